@@ -1,0 +1,17 @@
+// pybind11 module dem_core._core: thin bindings only, no physics here.
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+void bind_particles(py::module_& m);
+void bind_contact_params(py::module_& m);
+void bind_walls(py::module_& m);
+void bind_system(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "Compiled DEM core of gasgrain (private: use the dem_core package)";
+  bind_particles(m);
+  bind_contact_params(m);
+  bind_walls(m);
+  bind_system(m);
+}

@@ -1,0 +1,37 @@
+#pragma once
+// Broad phase: an O(N) cell grid feeding a Verlet half list with a skin.
+#include "dem_core/particles.hpp"
+#include <vector>
+
+namespace dem {
+
+/// Pairs (i, j), i < j, closer than r_i + r_j + skin at build time, in CSR form with
+/// each row sorted by j. Valid until some particle has moved more than skin/2.
+class NeighborList {
+ public:
+  explicit NeighborList(double skin = 0.0) : skin_(skin) {}
+
+  void build(const Particles& p);
+  /// True once some row in [0, n) has moved more than skin/2 since the last build.
+  bool stale(const Mat3X& x, Index n) const;
+
+  double skin() const { return skin_; }
+  void set_skin(double skin) { skin_ = skin; }
+  Index n_pairs() const { return static_cast<Index>(j_.size()); }
+  Index row_begin(Index i) const { return start_[i]; }
+  Index row_end(Index i) const { return start_[i + 1]; }
+  Index partner(Index k) const { return j_[k]; }
+  bool built_for(Index n) const { return static_cast<Index>(start_.size()) == n + 1; }
+  /// Moves per-pair data (e.g. tangential springs) from `old` to this list: a pair
+  /// present in both keeps its column, a new pair starts at zero.
+  void carry_over(const NeighborList& old, const Mat3X& old_data, Mat3X& data) const;
+
+ private:
+  double skin_;
+  std::vector<Index> start_, j_;
+  Mat3X x_at_build_;
+  // cell grid scratch, kept to avoid reallocating at each build
+  std::vector<Index> cell_of_, cell_start_, cell_items_;
+};
+
+}  // namespace dem

@@ -1,0 +1,33 @@
+#pragma once
+// Spheres as a struct of arrays: one contiguous array per quantity, so the force loop
+// streams through memory and Python sees each array as a numpy view without a copy.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+namespace dem {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+using Index = Eigen::Index;
+
+/// Rows [0, n_owned) are particles this rank integrates; rows [n_owned, size()) are
+/// ghosts, read-only copies of neighbours owned elsewhere (none in a serial run).
+/// `id` is global and stable: history and output key on it, never on the row.
+struct Particles {
+  Mat3X x, v, omega, force, torque;
+  Eigen::VectorXd radius, density, mass, inv_mass, inv_inertia;
+  std::vector<std::int64_t> id;
+  Index n_owned = 0;
+  std::int64_t next_id = 0;
+
+  Index size() const { return radius.size(); }
+
+  /// Append owned spheres (solid, I = 2/5 m r^2); returns the first new row.
+  Index add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
+            const Eigen::Ref<const Eigen::VectorXd>& rad,
+            const Eigen::Ref<const Eigen::VectorXd>& rho);
+};
+
+}  // namespace dem

@@ -1,0 +1,79 @@
+#pragma once
+// The DEM system: particles, walls, contact law, neighbour list and the time loop.
+#include "dem_core/contact_params.hpp"
+#include "dem_core/neighbor_list.hpp"
+#include "dem_core/particles.hpp"
+#include "dem_core/walls.hpp"
+#include <vector>
+
+namespace dem {
+
+/// Velocity Verlet ("kick-drift-kick", second order): half kick with F(t), drift,
+/// forces at t + dt from the drifted positions and half-kicked velocities, half kick.
+/// Friction off (mu = 0) means no torque, so neither tangential history nor rotation
+/// is stored or integrated.
+class DemSystem {
+ public:
+  DemSystem(const ContactParams& contact, const Vec3& gravity, double dt, double skin);
+
+  Particles& particles() { return p_; }
+  const Particles& particles() const { return p_; }
+  const ContactParams& contact() const { return contact_; }
+
+  Index add_particles(const Eigen::Ref<const Mat3X>& x, const Eigen::Ref<const Mat3X>& v,
+                      const Eigen::Ref<const Eigen::VectorXd>& radius,
+                      const Eigen::Ref<const Eigen::VectorXd>& density);
+  void add_plane(const Vec3& point, const Vec3& normal);
+  void add_mesh(TriangleMesh mesh);
+  /// Call after changing particle state from outside (positions, radii, velocities):
+  /// forces, neighbour list and wall bins are rebuilt before the next step.
+  void invalidate() { forces_valid_ = false; list_valid_ = false; }
+
+  void step(Index n);
+
+  double dt() const { return dt_; }
+  void set_dt(double dt);
+  double skin() const { return nl_.skin(); }
+  void set_skin(double skin);
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  std::int64_t list_builds() const { return builds_; }
+  Index n_pairs() const { return nl_.n_pairs(); }
+  const Vec3& gravity() const { return gravity_; }
+  bool friction_on() const { return contact_.friction > 0.0; }
+
+  /// Elastic energy stored in the normal and tangential springs of current contacts.
+  double contact_energy() const;
+  /// Number of touching pairs and wall contacts at the last force evaluation.
+  Index n_contacts() const { return n_contacts_; }
+
+ private:
+  static constexpr int kWallSlots = 6;
+
+  void prepare();
+  void refresh_list();
+  void compute_forces(bool advance_history);
+  template <bool Friction> void pair_forces(double hist_dt);
+  template <bool Friction> void wall_forces(double hist_dt);
+  void kick(double h);
+  void drift(double h);
+
+  ContactParams contact_;
+  double zeta_;
+  Vec3 gravity_;
+  double dt_;
+  Particles p_;
+  std::vector<PlaneWall> planes_;
+  std::vector<TriangleMesh> meshes_;
+  NeighborList nl_, nl_prev_;
+  Mat3X shear_, shear_prev_;  // per pair of nl_, only with friction
+  std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
+  Mat3X wall_shear_, wall_normal_;
+  std::vector<WallContact> scratch_;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0, builds_ = 0;
+  Index n_contacts_ = 0;
+  bool forces_valid_ = false, list_valid_ = false;
+};
+
+}  // namespace dem

@@ -1,0 +1,224 @@
+"""A DEM-only simulation: particles, walls, gravity and the time loop."""
+
+from __future__ import annotations
+
+import warnings
+from typing import Callable
+
+import numpy as np
+
+from dem_core import _core
+from dem_core.contact import ContactLaw
+from dem_core.surfaces import TriangleSurface
+
+
+class TimeStepWarning(UserWarning):
+    """The time step is too large for the stiffest contact to be resolved."""
+
+
+#: Default time step as a fraction of the contact time, and the warning threshold.
+DT_FRACTION_DEFAULT = 20.0
+DT_FRACTION_WARN = 10.0
+#: Default Verlet skin as a fraction of the largest diameter.
+SKIN_FRACTION_DEFAULT = 0.1
+
+
+class Simulation:
+    """Spheres under gravity with planes and triangle walls.
+
+    Arrays (``positions``, ``velocities``, ...) are numpy views of the C++ storage,
+    shape (n, 3) or (n,), writable, and valid until particles are next added; call
+    ``invalidate()`` after writing to them. Rows keep insertion order; ``ids`` are the
+    stable global identifiers.
+
+    dt: time step [s]; None picks t_c / 20 for the lightest particle pair when the
+        first step runs. A dt above t_c / 10 warns (TimeStepWarning).
+    skin: Verlet skin [m]; None picks 0.1 x the largest diameter.
+    """
+
+    def __init__(self, contact: ContactLaw | None = None,
+                 gravity=(0.0, -9.81, 0.0), dt: float | None = None,
+                 skin: float | None = None) -> None:
+        self.contact = contact or ContactLaw()
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be three finite numbers (m/s^2), got {gravity!r}")
+        self._dt_auto = dt is None
+        self._skin_auto = skin is None
+        self._core = _core.DemSystem(self.contact.to_core(), g,
+                                     1.0 if dt is None else float(dt),
+                                     0.0 if skin is None else float(skin))
+        self._checked_n = -1
+
+    # -- building the scene -------------------------------------------------------
+    def add_particles(self, positions, radius, density, velocities=None) -> np.ndarray:
+        """Add spheres; `radius` and `density` are scalars or per-particle arrays.
+        Returns the ids of the new particles."""
+        x = np.atleast_2d(np.asarray(positions, dtype=float))
+        if x.ndim != 2 or x.shape[1] != 3:
+            raise ValueError(f"positions must have shape (n, 3), got {x.shape}")
+        n = len(x)
+        v = np.zeros_like(x) if velocities is None else np.asarray(velocities, dtype=float)
+        if v.shape != x.shape:
+            raise ValueError(f"velocities must have shape {x.shape}, got {v.shape}")
+        r = np.broadcast_to(np.asarray(radius, dtype=float), (n,))
+        rho = np.broadcast_to(np.asarray(density, dtype=float), (n,))
+        for name, a in (("positions", x), ("velocities", v), ("radius", r), ("density", rho)):
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"{name} holds NaN or inf")
+        if n and r.min() <= 0:
+            raise ValueError(f"radius must be > 0 (m); got min {r.min()}")
+        if n and rho.min() <= 0:
+            raise ValueError(f"density must be > 0 (kg/m^3); got min {rho.min()}")
+        first = self._core.add_particles(x.T, v.T, np.ascontiguousarray(r),
+                                         np.ascontiguousarray(rho))
+        return self.ids[first:].copy()
+
+    def add_plane(self, point, normal) -> None:
+        """An infinite plane wall; `normal` points to the side the particles are on."""
+        self._core.add_plane(np.asarray(point, float), np.asarray(normal, float))
+
+    def add_box(self, lo, hi) -> None:
+        """Six planes enclosing the box [lo, hi]."""
+        lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+        if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
+            raise ValueError(f"box needs lo < hi in every axis, got lo={lo}, hi={hi}")
+        for axis in range(3):
+            e = np.eye(3)[axis]
+            self.add_plane(lo, e)
+            self.add_plane(hi, -e)
+
+    def add_surface(self, surface: TriangleSurface) -> None:
+        """A triangulated wall (see TriangleSurface.from_file for gmsh/meshio files)."""
+        self._core.add_mesh(surface._core)
+
+    def invalidate(self) -> None:
+        """Recompute forces and neighbours before the next step (after editing arrays)."""
+        self._core.invalidate()
+
+    # -- time step ------------------------------------------------------------------
+    def contact_time(self) -> float:
+        """Contact duration of the lightest particle pair (m_eff = m_min / 2)."""
+        if self.n_particles == 0:
+            raise ValueError("contact_time needs particles")
+        return self.contact.contact_time(0.5 * float(self.masses.min()))
+
+    def _check_step(self) -> None:
+        if self.n_particles == self._checked_n or self.n_particles == 0:
+            return
+        self._checked_n = self.n_particles
+        tc = self.contact_time()
+        if self._dt_auto:
+            self._core.dt = tc / DT_FRACTION_DEFAULT
+        elif self.dt > tc / DT_FRACTION_WARN:
+            warnings.warn(f"dt = {self.dt:.3g} s exceeds t_c/{DT_FRACTION_WARN:g} = "
+                          f"{tc / DT_FRACTION_WARN:.3g} s (t_c = {tc:.3g} s): contacts are "
+                          f"under-resolved; use dt <= t_c/{DT_FRACTION_DEFAULT:g}",
+                          TimeStepWarning, stacklevel=3)
+        if self._skin_auto:
+            self._core.skin = SKIN_FRACTION_DEFAULT * 2.0 * float(self.radii.max())
+
+    # -- running ------------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        """Advance n time steps."""
+        if n < 0:
+            raise ValueError(f"step count must be >= 0, got {n}")
+        self._check_step()
+        self._core.step(int(n))
+
+    def run(self, duration: float, callback: Callable[["Simulation"], object] | None = None,
+            every: int = 1000) -> None:
+        """Advance by `duration` seconds (rounded to whole steps), calling
+        `callback(self)` every `every` steps; a callback returning True stops the run."""
+        self._check_step()
+        remaining = int(round(duration / self.dt))
+        while remaining > 0:
+            chunk = min(every, remaining)
+            self._core.step(chunk)
+            remaining -= chunk
+            if callback is not None and callback(self) is True:
+                break
+
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        return self._core.dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        self._core.dt = float(value)
+        self._dt_auto = False
+        self._checked_n = -1
+
+    @property
+    def skin(self) -> float:
+        return self._core.skin
+
+    @property
+    def time(self) -> float:
+        return self._core.time
+
+    @property
+    def steps(self) -> int:
+        return self._core.steps
+
+    @property
+    def n_particles(self) -> int:
+        return len(self._core.particles)
+
+    @property
+    def positions(self) -> np.ndarray:
+        return self._core.particles.x
+
+    @property
+    def velocities(self) -> np.ndarray:
+        return self._core.particles.v
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        return self._core.particles.omega
+
+    @property
+    def forces(self) -> np.ndarray:
+        return self._core.particles.force
+
+    @property
+    def torques(self) -> np.ndarray:
+        return self._core.particles.torque
+
+    @property
+    def radii(self) -> np.ndarray:
+        return self._core.particles.radius
+
+    @property
+    def masses(self) -> np.ndarray:
+        return self._core.particles.mass
+
+    @property
+    def ids(self) -> np.ndarray:
+        return self._core.particles.id
+
+    @property
+    def neighbor_list_builds(self) -> int:
+        return self._core.list_builds
+
+    @property
+    def n_contacts(self) -> int:
+        """Touching pairs plus wall contacts at the last force evaluation."""
+        return self._core.n_contacts
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy [J]."""
+        m, r = self.masses, self.radii
+        trans = 0.5 * np.dot(m, np.einsum("ij,ij->i", self.velocities, self.velocities))
+        w = self.angular_velocities
+        rot = 0.5 * np.dot(0.4 * m * r * r, np.einsum("ij,ij->i", w, w))
+        return float(trans + rot)
+
+    def potential_energy(self) -> float:
+        """Gravitational energy -m g.x [J] (zero at the origin)."""
+        return float(-np.dot(self.masses, self.positions @ self._core.gravity))
+
+    def contact_energy(self) -> float:
+        """Elastic energy in the contact springs [J]."""
+        return self._core.contact_energy()

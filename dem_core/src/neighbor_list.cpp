@@ -1,0 +1,97 @@
+#include "dem_core/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dem {
+
+bool NeighborList::stale(const Mat3X& x, Index n) const {
+  if (!built_for(n)) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (Index i = 0; i < n; ++i)
+    if ((x.col(i) - x_at_build_.col(i)).squaredNorm() > limit2) return true;
+  return false;
+}
+
+void NeighborList::build(const Particles& p) {
+  const Index n = p.size();
+  start_.assign(n + 1, 0);
+  j_.clear();
+  x_at_build_ = p.x;
+  if (n == 0) return;
+
+  // Cells no smaller than the largest cut-off, so every partner is in the 27 around.
+  double rmax = 0.0;
+  Vec3 lo = p.x.col(0), hi = lo;
+  for (Index i = 0; i < n; ++i) {  // plain loops: GCC 12 warns inside Eigen's AVX-512 min/max
+    rmax = std::max(rmax, p.radius[i]);
+    lo = lo.cwiseMin(p.x.col(i));
+    hi = hi.cwiseMax(p.x.col(i));
+  }
+  double cell = 2.0 * rmax + skin_;
+  const Vec3 extent = (hi - lo).cwiseMax(cell);
+  // A stray particle far away must not blow up the grid: cap cells at ~4 per particle.
+  const double max_cells = std::max<double>(64.0, 4.0 * n);
+  while ((extent / cell).array().ceil().prod() > max_cells) cell *= 1.5;
+  std::array<Index, 3> nc;
+  for (int d = 0; d < 3; ++d) nc[d] = static_cast<Index>(std::ceil(extent[d] / cell)) + 1;
+  const double inv = 1.0 / cell;
+  auto coord = [&](const Vec3& xi, int d) {
+    return std::min<Index>(nc[d] - 1, static_cast<Index>((xi[d] - lo[d]) * inv));
+  };
+
+  // counting sort of particles into cells
+  const Index ncell = nc[0] * nc[1] * nc[2];
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  cell_items_.resize(n);
+  for (Index i = 0; i < n; ++i) {
+    const Vec3 xi = p.x.col(i);
+    cell_of_[i] = (coord(xi, 2) * nc[1] + coord(xi, 1)) * nc[0] + coord(xi, 0);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (Index c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  {
+    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (Index i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = i;
+  }
+
+  j_.reserve(static_cast<std::size_t>(8 * n));
+  for (Index i = 0; i < n; ++i) {
+    const Vec3 xi = p.x.col(i);
+    const double ri = p.radius[i] + skin_;
+    const Index cx = coord(xi, 0), cy = coord(xi, 1), cz = coord(xi, 2);
+    const std::size_t row = j_.size();
+    for (Index z = std::max<Index>(cz - 1, 0); z <= std::min(cz + 1, nc[2] - 1); ++z)
+      for (Index y = std::max<Index>(cy - 1, 0); y <= std::min(cy + 1, nc[1] - 1); ++y)
+        for (Index x = std::max<Index>(cx - 1, 0); x <= std::min(cx + 1, nc[0] - 1); ++x) {
+          const Index c = (z * nc[1] + y) * nc[0] + x;
+          for (Index k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+            const Index j = cell_items_[k];
+            if (j <= i) continue;
+            const double cut = ri + p.radius[j];
+            if ((xi - p.x.col(j)).squaredNorm() < cut * cut) j_.push_back(j);
+          }
+        }
+    // Sorted rows give forward memory access and let carry_over merge rows linearly.
+    std::sort(j_.begin() + static_cast<std::ptrdiff_t>(row), j_.end());
+    start_[i + 1] = static_cast<Index>(j_.size());
+  }
+}
+
+void NeighborList::carry_over(const NeighborList& old, const Mat3X& old_data,
+                              Mat3X& data) const {
+  data.setZero(3, n_pairs());
+  const Index rows = std::min<Index>(static_cast<Index>(start_.size()) - 1,
+                                     static_cast<Index>(old.start_.size()) - 1);
+  for (Index i = 0; i < rows; ++i) {
+    Index a = old.start_[i];
+    const Index a_end = old.start_[i + 1];
+    for (Index k = start_[i]; k < start_[i + 1] && a < a_end; ++k) {
+      while (a < a_end && old.j_[a] < j_[k]) ++a;
+      if (a < a_end && old.j_[a] == j_[k]) data.col(k) = old_data.col(a);
+    }
+  }
+}
+
+}  // namespace dem

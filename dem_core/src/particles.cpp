@@ -1,0 +1,32 @@
+#include "dem_core/particles.hpp"
+
+#include <cmath>
+
+namespace dem {
+
+Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
+                     const Eigen::Ref<const Eigen::VectorXd>& rad,
+                     const Eigen::Ref<const Eigen::VectorXd>& rho) {
+  const Index first = size(), n = pos.cols(), total = first + n;
+  for (Mat3X* a : {&x, &v, &omega, &force, &torque}) a->conservativeResize(3, total);
+  for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
+    a->conservativeResize(total);
+  x.rightCols(n) = pos;
+  v.rightCols(n) = vel;
+  omega.rightCols(n).setZero();
+  force.rightCols(n).setZero();
+  torque.rightCols(n).setZero();
+  radius.tail(n) = rad;
+  density.tail(n) = rho;
+  for (Index i = first; i < total; ++i) {
+    const double r = radius[i];
+    mass[i] = density[i] * (4.0 / 3.0) * M_PI * r * r * r;
+    inv_mass[i] = 1.0 / mass[i];
+    inv_inertia[i] = 1.0 / (0.4 * mass[i] * r * r);
+    id.push_back(next_id++);
+  }
+  n_owned = total;
+  return first;
+}
+
+}  // namespace dem

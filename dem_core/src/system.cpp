@@ -1,0 +1,316 @@
+#include "dem_core/system.hpp"
+
+#include "dem_core/contact_normal.hpp"
+#include "dem_core/contact_tangential.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dem {
+
+DemSystem::DemSystem(const ContactParams& contact, const Vec3& gravity, double dt,
+                     double skin)
+    : contact_(contact), gravity_(gravity), nl_(skin), nl_prev_(skin) {
+  contact_.validate();
+  zeta_ = contact_.damping_ratio();
+  set_skin(skin);
+  set_dt(dt);
+}
+
+void DemSystem::set_skin(double skin) {
+  if (!(skin >= 0.0 && std::isfinite(skin)))
+    throw std::invalid_argument("skin must be >= 0 (m)");
+  nl_.set_skin(skin);
+  nl_prev_.set_skin(skin);
+  invalidate();
+}
+
+void DemSystem::set_dt(double dt) {
+  if (!(dt > 0.0 && std::isfinite(dt))) {
+    std::ostringstream msg;
+    msg << "dt = " << dt << " is invalid: it must be > 0 (s)";
+    throw std::invalid_argument(msg.str());
+  }
+  dt_ = dt;
+}
+
+Index DemSystem::add_particles(const Eigen::Ref<const Mat3X>& x,
+                               const Eigen::Ref<const Mat3X>& v,
+                               const Eigen::Ref<const Eigen::VectorXd>& radius,
+                               const Eigen::Ref<const Eigen::VectorXd>& density) {
+  if (v.cols() != x.cols() || radius.size() != x.cols() || density.size() != x.cols())
+    throw std::invalid_argument("add_particles: x, v, radius, density differ in length");
+  for (Index i = 0; i < x.cols(); ++i) {
+    if (!(radius[i] > 0.0 && std::isfinite(radius[i])))
+      throw std::invalid_argument("add_particles: every radius must be > 0 (m)");
+    if (!(density[i] > 0.0 && std::isfinite(density[i])))
+      throw std::invalid_argument("add_particles: every density must be > 0 (kg/m^3)");
+  }
+  const Index first = p_.add(x, v, radius, density);
+  if (friction_on() && (!planes_.empty() || !meshes_.empty())) {
+    wall_key_.resize(static_cast<std::size_t>(p_.size() * kWallSlots), -1);
+    wall_shear_.conservativeResize(3, p_.size() * kWallSlots);
+    wall_normal_.conservativeResize(3, p_.size() * kWallSlots);
+    wall_shear_.rightCols(x.cols() * kWallSlots).setZero();
+  }
+  invalidate();
+  return first;
+}
+
+void DemSystem::add_plane(const Vec3& point, const Vec3& normal) {
+  if (!(normal.norm() > 0.0)) throw std::invalid_argument("plane wall: normal must be non-zero");
+  planes_.push_back({point, normal.normalized()});
+  if (friction_on() && wall_key_.empty()) {
+    wall_key_.assign(static_cast<std::size_t>(p_.size() * kWallSlots), -1);
+    wall_shear_.setZero(3, p_.size() * kWallSlots);
+    wall_normal_.setZero(3, p_.size() * kWallSlots);
+  }
+  invalidate();
+}
+
+void DemSystem::add_mesh(TriangleMesh mesh) {
+  meshes_.push_back(std::move(mesh));
+  if (friction_on() && wall_key_.empty()) {
+    wall_key_.assign(static_cast<std::size_t>(p_.size() * kWallSlots), -1);
+    wall_shear_.setZero(3, p_.size() * kWallSlots);
+    wall_normal_.setZero(3, p_.size() * kWallSlots);
+  }
+  invalidate();
+}
+
+void DemSystem::refresh_list() {
+  std::swap(nl_, nl_prev_);
+  nl_.build(p_);
+  if (friction_on()) {
+    std::swap(shear_, shear_prev_);
+    nl_.carry_over(nl_prev_, shear_prev_, shear_);
+  }
+  ++builds_;
+  list_valid_ = true;
+}
+
+void DemSystem::prepare() {
+  if (p_.size() > 0) {
+    double rmax = 0.0;
+    for (Index i = 0; i < p_.size(); ++i) rmax = std::max(rmax, p_.radius[i]);
+    for (auto& m : meshes_) m.prepare(rmax);
+  }
+  if (!list_valid_ || nl_.stale(p_.x, p_.size())) refresh_list();
+  // Forces at the current state; history is not advanced: no time has passed.
+  compute_forces(false);
+  forces_valid_ = true;
+}
+
+void DemSystem::step(Index n) {
+  if (!forces_valid_) prepare();
+  const double h = 0.5 * dt_;
+  for (Index s = 0; s < n; ++s) {
+    kick(h);
+    drift(dt_);
+    if (nl_.stale(p_.x, p_.size())) refresh_list();
+    compute_forces(true);
+    kick(h);
+    time_ += dt_;
+    ++steps_;
+  }
+}
+
+void DemSystem::kick(double h) {
+  const Index n = p_.n_owned;
+  for (Index i = 0; i < n; ++i) p_.v.col(i) += (h * p_.inv_mass[i]) * p_.force.col(i);
+  if (friction_on())
+    for (Index i = 0; i < n; ++i)
+      p_.omega.col(i) += (h * p_.inv_inertia[i]) * p_.torque.col(i);
+}
+
+void DemSystem::drift(double h) {
+  const Index n = p_.n_owned;
+  p_.x.leftCols(n) += h * p_.v.leftCols(n);
+}
+
+void DemSystem::compute_forces(bool advance_history) {
+  const Index n = p_.size();
+  if (gravity_.squaredNorm() > 0.0) {
+    for (Index i = 0; i < n; ++i) p_.force.col(i) = p_.mass[i] * gravity_;
+  } else {
+    p_.force.setZero();
+  }
+  n_contacts_ = 0;
+  const double hist_dt = advance_history ? dt_ : 0.0;
+  if (friction_on()) {
+    p_.torque.setZero();
+    pair_forces<true>(hist_dt);
+    if (!planes_.empty() || !meshes_.empty()) wall_forces<true>(hist_dt);
+  } else {
+    pair_forces<false>(hist_dt);
+    if (!planes_.empty() || !meshes_.empty()) wall_forces<false>(hist_dt);
+  }
+}
+
+template <bool Friction>
+void DemSystem::pair_forces(double hist_dt) {
+  const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
+  const double ct_ratio = contact_.tangential_damping_ratio;
+  const double two_zeta_sqrt_kn = 2.0 * zeta_ * std::sqrt(kn);
+  const Index n = p_.n_owned;
+  double* f = p_.force.data();
+  double* t = p_.torque.data();
+  const double* x = p_.x.data();
+  const double* v = p_.v.data();
+  const double* w = p_.omega.data();
+  Index touching = 0;
+  for (Index i = 0; i < n; ++i) {
+    const Vec3 xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+    const double ri = p_.radius[i], inv_mi = p_.inv_mass[i];
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    for (Index k = nl_.row_begin(i), end = nl_.row_end(i); k < end; ++k) {
+      const Index j = nl_.partner(k);
+      const Vec3 d = xi - Vec3(x[3 * j], x[3 * j + 1], x[3 * j + 2]);
+      const double rsum = ri + p_.radius[j];
+      const double r2 = d.squaredNorm();
+      if (r2 >= rsum * rsum) {
+        if constexpr (Friction) shear_.col(k).setZero();  // contact over: spring reset
+        continue;
+      }
+      ++touching;
+      const double r = std::sqrt(r2);
+      const Vec3 nrm = d / r;  // from j to i
+      const Vec3 vij = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) -
+                       Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]);
+      const double vn = vij.dot(nrm);
+      const double m_eff = 1.0 / (inv_mi + p_.inv_mass[j]);
+      const double cn = two_zeta_sqrt_kn * std::sqrt(m_eff);
+      const double fn = normal_force(rsum - r, vn, kn, cn);
+      Vec3 fij = fn * nrm;
+      if constexpr (Friction) {
+        const double rj = p_.radius[j];
+        const Vec3 wsum = ri * Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]) +
+                          rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
+        // contact-point velocity of i relative to j, tangential part
+        const Vec3 vc = vij - wsum.cross(nrm);
+        const Vec3 vt = vc - vc.dot(nrm) * nrm;
+        Vec3 s = shear_.col(k);
+        const Vec3 ft = tangential_force(s, nrm, vt, hist_dt, kt, ct_ratio * cn, mu, fn);
+        shear_.col(k) = s;
+        fij += ft;
+        const Vec3 arm = nrm.cross(ft);  // torque = (-r n) x ft on both bodies
+        ti -= ri * arm;
+        t[3 * j] -= rj * arm[0];
+        t[3 * j + 1] -= rj * arm[1];
+        t[3 * j + 2] -= rj * arm[2];
+      }
+      fi += fij;
+      f[3 * j] -= fij[0];
+      f[3 * j + 1] -= fij[1];
+      f[3 * j + 2] -= fij[2];
+    }
+    f[3 * i] += fi[0];
+    f[3 * i + 1] += fi[1];
+    f[3 * i + 2] += fi[2];
+    if constexpr (Friction) {
+      t[3 * i] += ti[0];
+      t[3 * i + 1] += ti[1];
+      t[3 * i + 2] += ti[2];
+    }
+  }
+  n_contacts_ += touching;
+}
+
+template <bool Friction>
+void DemSystem::wall_forces(double hist_dt) {
+  const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
+  const double ct_ratio = contact_.tangential_damping_ratio;
+  const double two_zeta_sqrt_kn = 2.0 * zeta_ * std::sqrt(kn);
+  const Index n = p_.n_owned;
+  for (Index i = 0; i < n; ++i) {
+    const Vec3 xi = p_.x.col(i);
+    const double ri = p_.radius[i];
+    scratch_.clear();
+    for (std::size_t w = 0; w < planes_.size(); ++w) {
+      const double dist = planes_[w].normal.dot(xi - planes_[w].point);
+      if (dist < ri) scratch_.push_back({planes_[w].normal, ri - dist,
+                                         static_cast<std::int64_t>(w) << 32});
+    }
+    for (std::size_t m = 0; m < meshes_.size(); ++m)
+      meshes_[m].contacts(xi, ri, static_cast<std::int64_t>(planes_.size() + m) << 32,
+                          scratch_);
+    std::int64_t* keys = Friction ? &wall_key_[static_cast<std::size_t>(i * kWallSlots)] : nullptr;
+    if (scratch_.empty()) {
+      if constexpr (Friction)
+        if (keys[0] != -1) std::fill(keys, keys + kWallSlots, -1);
+      continue;
+    }
+    n_contacts_ += static_cast<Index>(scratch_.size());
+    const double cn = two_zeta_sqrt_kn * std::sqrt(p_.mass[i]);
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    const Vec3 vi = p_.v.col(i);
+    // springs of this step's contacts, matched to last step's slots by key; a contact
+    // that moved onto a neighbouring triangle of the same mesh keeps its spring
+    Vec3 new_shear[kWallSlots], new_normal[kWallSlots];
+    std::int64_t new_key[kWallSlots];
+    int used = 0;
+    for (const WallContact& c : scratch_) {
+      const double vn = vi.dot(c.normal);
+      const double fn = normal_force(c.overlap, vn, kn, cn);
+      Vec3 fw = fn * c.normal;
+      if constexpr (Friction) {
+        const Vec3 vc = vi - (ri * p_.omega.col(i)).cross(c.normal);
+        const Vec3 vt = vc - vc.dot(c.normal) * c.normal;
+        Vec3 s = Vec3::Zero();
+        const Index base = i * kWallSlots;
+        int match = -1;
+        for (int q = 0; q < kWallSlots && match < 0; ++q)
+          if (keys[q] == c.key) match = q;
+        for (int q = 0; q < kWallSlots && match < 0; ++q)
+          if (keys[q] != -1 && (keys[q] >> 32) == (c.key >> 32) &&
+              wall_normal_.col(base + q).dot(c.normal) > 0.9)
+            match = q;
+        if (match >= 0) s = wall_shear_.col(base + match);
+        const Vec3 ft = tangential_force(s, c.normal, vt, hist_dt, kt, ct_ratio * cn, mu, fn);
+        fw += ft;
+        ti -= ri * c.normal.cross(ft);
+        if (used < kWallSlots) {
+          new_shear[used] = s;
+          new_key[used] = c.key;
+          new_normal[used] = c.normal;
+          ++used;
+        }
+      }
+      fi += fw;
+    }
+    p_.force.col(i) += fi;
+    if constexpr (Friction) {
+      p_.torque.col(i) += ti;
+      const Index base = i * kWallSlots;
+      for (int q = 0; q < kWallSlots; ++q) {
+        keys[q] = q < used ? new_key[q] : -1;
+        if (q < used) {
+          wall_shear_.col(base + q) = new_shear[q];
+          wall_normal_.col(base + q) = new_normal[q];
+        }
+      }
+    }
+  }
+}
+
+double DemSystem::contact_energy() const {
+  double e = 0.0;
+  const bool fr = friction_on() && shear_.cols() == nl_.n_pairs();
+  for (Index i = 0; i < p_.n_owned && nl_.built_for(p_.size()); ++i)
+    for (Index k = nl_.row_begin(i); k < nl_.row_end(i); ++k) {
+      const Index j = nl_.partner(k);
+      const double gap = (p_.x.col(i) - p_.x.col(j)).norm() - p_.radius[i] - p_.radius[j];
+      if (gap < 0.0) e += 0.5 * contact_.kn * gap * gap;
+      if (fr) e += 0.5 * contact_.kt * shear_.col(k).squaredNorm();
+    }
+  for (Index i = 0; i < p_.n_owned; ++i)
+    for (const auto& w : planes_) {
+      const double gap = w.normal.dot(p_.x.col(i) - w.point) - p_.radius[i];
+      if (gap < 0.0) e += 0.5 * contact_.kn * gap * gap;
+    }
+  return e;
+}
+
+}  // namespace dem
