@@ -44,7 +44,7 @@ test-cpp: $(CPP_BUILD)/build.ninja $(CPP_SOURCES)
 	$(BIN)/ctest --test-dir $(CPP_BUILD) --output-on-failure
 
 bench: $(BUILD_STAMP)
-	$(PY) benchmarks/dem_throughput.py --peer liggghts
+	$(PY) -m benchmarks.dem_throughput --peer liggghts
 
 validate: $(BUILD_STAMP)
 	$(PY) -m pytest -q tests --runslow

@@ -51,7 +51,7 @@ def _liggghts_binary():
 def _write_data(path, positions, velocities, radii, density, box_lo, box_hi):
     n = len(radii)
     lines = ["LIGGGHTS data written by gasgrain benchmarks.peers.liggghts", "",
-             "%d atoms" % n, "1 atom types", ""]
+             "%d atoms" % n, "2 atom types", ""]
     for lo, hi, ax in zip(box_lo, box_hi, "xyz"):
         lines.append("%.17g %.17g %slo %shi" % (lo, hi, ax, ax))
     # atom_style granular: id type diameter density x y z
@@ -66,7 +66,7 @@ def _write_data(path, positions, velocities, radii, density, box_lo, box_hi):
 
 
 def _input_script(data_file, dump_file, box_lo, box_hi, kn, kt, gamma_n, gamma_t, friction,
-                  dt, steps, skin, gravity):
+                  dt, steps, skin, gravity, gamma_n_wall, gamma_t_wall):
     lines = [
         "units si",
         "atom_style granular",
@@ -78,13 +78,17 @@ def _input_script(data_file, dump_file, box_lo, box_hi, kn, kt, gamma_n, gamma_t
         "neighbor %.17g bin" % skin,
         "neigh_modify delay 0 every 1 check yes",
     ]
-    for name, value in (("kn", kn), ("kt", kt), ("gamman_abs", gamma_n),
-                        ("gammat_abs", gamma_t), ("coefficientFriction", friction)):
-        lines.append("fix m_%s all property/global %s peratomtypepair 1 %.17g" % (name, name, value))
+    # type 1: particles, type 2: the walls, so that wall contacts (m_eff = m) can get
+    # their own absolute damping
+    for name, pair, wall in (("kn", kn, kn), ("kt", kt, kt), ("gamman_abs", gamma_n, gamma_n_wall),
+                             ("gammat_abs", gamma_t, gamma_t_wall),
+                             ("coefficientFriction", friction, friction)):
+        lines.append("fix m_%s all property/global %s peratomtypepair 2 %.17g %.17g %.17g %.17g"
+                     % (name, name, pair, wall, wall, wall))
     lines += ["pair_style gran %s %s" % (_MODEL, _SETTINGS), "pair_coeff * *"]
     for axis, (lo, hi) in zip("xyz", zip(box_lo, box_hi)):
         for side, pos in (("lo", lo), ("hi", hi)):
-            lines.append("fix wall_%s%s all wall/gran %s primitive type 1 %splane %.17g %s"
+            lines.append("fix wall_%s%s all wall/gran %s primitive type 2 %splane %.17g %s"
                          % (axis, side, _MODEL, axis, pos, _SETTINGS))
     lines.append("fix integrate all nve/sphere")
     g = math.sqrt(sum(c * c for c in gravity))
@@ -116,8 +120,11 @@ def _read_dump(path, n):
 
 
 def run_liggghts(positions, velocities, radii, density, box_lo, box_hi, kn, kt, gamma_n, gamma_t, friction,
-                 dt, steps, skin, gravity=(0.0, -9.81, 0.0), workdir=None, threads=1) -> dict:
+                 dt, steps, skin, gravity=(0.0, -9.81, 0.0), workdir=None, threads=1,
+                 gamma_n_wall=None, gamma_t_wall=None) -> dict:
     """Run the scene in LIGGGHTS and return timings and the final state.
+
+    gamma_n_wall, gamma_t_wall: damping of particle-wall contacts (default: as pairs).
 
     LIGGGHTS-PUBLIC has no OpenMP styles, so ``threads > 1`` runs that many MPI
     ranks through mpirun. peak_rss_mb is the largest single child process seen
@@ -140,7 +147,9 @@ def run_liggghts(positions, velocities, radii, density, box_lo, box_hi, kn, kt, 
     _write_data(data_file, positions, velocities, radii, density, box_lo, box_hi)
     with open(script, "w") as f:
         f.write(_input_script(data_file, dump_file, box_lo, box_hi, kn, kt, gamma_n, gamma_t,
-                              friction, dt, steps, skin, gravity))
+                              friction, dt, steps, skin, gravity,
+                              gamma_n if gamma_n_wall is None else gamma_n_wall,
+                              gamma_t if gamma_t_wall is None else gamma_t_wall))
 
     cmd = [exe, "-in", script, "-log", log_file, "-echo", "none", "-screen", "none", "-nocite"]
     if threads > 1:

@@ -79,6 +79,13 @@ void NeighborList::build(const Particles& p) {
   }
 }
 
+void NeighborList::set_damping(const Particles& p, double factor) {
+  damping_.resize(j_.size());
+  for (Index i = 0; i + 1 < static_cast<Index>(start_.size()); ++i)
+    for (Index k = start_[i]; k < start_[i + 1]; ++k)
+      damping_[k] = factor / std::sqrt(p.inv_mass[i] + p.inv_mass[j_[k]]);
+}
+
 void NeighborList::carry_over(const NeighborList& old, const Mat3X& old_data,
                               Mat3X& data) const {
   data.setZero(3, n_pairs());

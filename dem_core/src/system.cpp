@@ -83,9 +83,22 @@ void DemSystem::add_mesh(TriangleMesh mesh) {
 void DemSystem::refresh_list() {
   std::swap(nl_, nl_prev_);
   nl_.build(p_);
+  nl_.set_damping(p_, 2.0 * zeta_ * std::sqrt(contact_.kn));
   if (friction_on()) {
     std::swap(shear_, shear_prev_);
     nl_.carry_over(nl_prev_, shear_prev_, shear_);
+  }
+  // Walls get a Verlet list too: only rows within r + skin of a wall can touch one
+  // before the next build.
+  wall_near_.clear();
+  const double skin = nl_.skin();
+  for (Index i = 0; i < p_.n_owned; ++i) {
+    const Vec3 xi = p_.x.col(i);
+    const double reach = p_.radius[i] + skin;
+    bool near = false;
+    for (const auto& w : planes_) near = near || w.normal.dot(xi - w.point) < reach;
+    for (const auto& m : meshes_) near = near || m.near(xi);
+    if (near) wall_near_.push_back(i);
   }
   ++builds_;
   list_valid_ = true;
@@ -95,7 +108,7 @@ void DemSystem::prepare() {
   if (p_.size() > 0) {
     double rmax = 0.0;
     for (Index i = 0; i < p_.size(); ++i) rmax = std::max(rmax, p_.radius[i]);
-    for (auto& m : meshes_) m.prepare(rmax);
+    for (auto& m : meshes_) m.prepare(rmax + nl_.skin());
   }
   if (!list_valid_ || nl_.stale(p_.x, p_.size())) refresh_list();
   // Forces at the current state; history is not advanced: no time has passed.
@@ -108,8 +121,7 @@ void DemSystem::step(Index n) {
   const double h = 0.5 * dt_;
   for (Index s = 0; s < n; ++s) {
     kick(h);
-    drift(dt_);
-    if (nl_.stale(p_.x, p_.size())) refresh_list();
+    if (drift(dt_)) refresh_list();
     compute_forces(true);
     kick(h);
     time_ += dt_;
@@ -125,9 +137,16 @@ void DemSystem::kick(double h) {
       p_.omega.col(i) += (h * p_.inv_inertia[i]) * p_.torque.col(i);
 }
 
-void DemSystem::drift(double h) {
+bool DemSystem::drift(double h) {
   const Index n = p_.n_owned;
-  p_.x.leftCols(n) += h * p_.v.leftCols(n);
+  const Mat3X& x0 = nl_.positions_at_build();
+  const double limit2 = 0.25 * nl_.skin() * nl_.skin();
+  bool stale = !nl_.built_for(p_.size());
+  for (Index i = 0; i < n; ++i) {
+    p_.x.col(i) += h * p_.v.col(i);
+    stale = stale || (p_.x.col(i) - x0.col(i)).squaredNorm() > limit2;
+  }
+  return stale;
 }
 
 void DemSystem::compute_forces(bool advance_history) {
@@ -153,7 +172,6 @@ template <bool Friction>
 void DemSystem::pair_forces(double hist_dt) {
   const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
   const double ct_ratio = contact_.tangential_damping_ratio;
-  const double two_zeta_sqrt_kn = 2.0 * zeta_ * std::sqrt(kn);
   const Index n = p_.n_owned;
   double* f = p_.force.data();
   double* t = p_.torque.data();
@@ -163,7 +181,7 @@ void DemSystem::pair_forces(double hist_dt) {
   Index touching = 0;
   for (Index i = 0; i < n; ++i) {
     const Vec3 xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
-    const double ri = p_.radius[i], inv_mi = p_.inv_mass[i];
+    const double ri = p_.radius[i];
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (Index k = nl_.row_begin(i), end = nl_.row_end(i); k < end; ++k) {
       const Index j = nl_.partner(k);
@@ -174,15 +192,14 @@ void DemSystem::pair_forces(double hist_dt) {
         if constexpr (Friction) shear_.col(k).setZero();  // contact over: spring reset
         continue;
       }
-      ++touching;
       const double r = std::sqrt(r2);
-      const Vec3 nrm = d / r;  // from j to i
+      const Vec3 nrm = d * (1.0 / r);  // from j to i
       const Vec3 vij = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) -
                        Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]);
       const double vn = vij.dot(nrm);
-      const double m_eff = 1.0 / (inv_mi + p_.inv_mass[j]);
-      const double cn = two_zeta_sqrt_kn * std::sqrt(m_eff);
+      const double cn = nl_.damping(k);
       const double fn = normal_force(rsum - r, vn, kn, cn);
+      touching += fn > 0.0;
       Vec3 fij = fn * nrm;
       if constexpr (Friction) {
         const double rj = p_.radius[j];
@@ -223,8 +240,7 @@ void DemSystem::wall_forces(double hist_dt) {
   const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
   const double ct_ratio = contact_.tangential_damping_ratio;
   const double two_zeta_sqrt_kn = 2.0 * zeta_ * std::sqrt(kn);
-  const Index n = p_.n_owned;
-  for (Index i = 0; i < n; ++i) {
+  for (const Index i : wall_near_) {
     const Vec3 xi = p_.x.col(i);
     const double ri = p_.radius[i];
     scratch_.clear();
@@ -242,7 +258,6 @@ void DemSystem::wall_forces(double hist_dt) {
         if (keys[0] != -1) std::fill(keys, keys + kWallSlots, -1);
       continue;
     }
-    n_contacts_ += static_cast<Index>(scratch_.size());
     const double cn = two_zeta_sqrt_kn * std::sqrt(p_.mass[i]);
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     const Vec3 vi = p_.v.col(i);
@@ -254,6 +269,7 @@ void DemSystem::wall_forces(double hist_dt) {
     for (const WallContact& c : scratch_) {
       const double vn = vi.dot(c.normal);
       const double fn = normal_force(c.overlap, vn, kn, cn);
+      n_contacts_ += fn > 0.0;
       Vec3 fw = fn * c.normal;
       if constexpr (Friction) {
         const Vec3 vc = vi - (ri * p_.omega.col(i)).cross(c.normal);

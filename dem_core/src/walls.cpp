@@ -124,16 +124,26 @@ bool TriangleMesh::covered(const Candidate& c, const std::vector<Candidate>& kep
   return false;
 }
 
-void TriangleMesh::contacts(const Vec3& x, double r, std::int64_t base_key,
-                            std::vector<WallContact>& out) const {
-  if (bin_start_.empty()) return;
+Index TriangleMesh::bin_of(const Vec3& x) const {
+  if (bin_start_.empty()) return -1;
   std::array<Index, 3> b;
   for (int d = 0; d < 3; ++d) {
     const double s = (x[d] - lo_[d]) / bin_;
-    if (s < 0.0 || s >= static_cast<double>(nbin_[d])) return;
+    if (s < 0.0 || s >= static_cast<double>(nbin_[d])) return -1;
     b[d] = static_cast<Index>(s);
   }
-  const Index bin = (b[2] * nbin_[1] + b[1]) * nbin_[0] + b[0];
+  return (b[2] * nbin_[1] + b[1]) * nbin_[0] + b[0];
+}
+
+bool TriangleMesh::near(const Vec3& x) const {
+  const Index bin = bin_of(x);
+  return bin >= 0 && bin_start_[bin + 1] > bin_start_[bin];
+}
+
+void TriangleMesh::contacts(const Vec3& x, double r, std::int64_t base_key,
+                            std::vector<WallContact>& out) const {
+  const Index bin = bin_of(x);
+  if (bin < 0) return;
   scratch_.clear();
   for (Index k = bin_start_[bin]; k < bin_start_[bin + 1]; ++k) {
     const int t = static_cast<int>(bin_items_[k]);

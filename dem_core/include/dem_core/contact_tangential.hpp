@@ -15,9 +15,16 @@ inline Vec3 tangential_force(Vec3& shear, const Vec3& n, const Vec3& vt, double 
   // tangent plane, keeping its length, so turning alone neither stores nor frees energy.
   const double len2 = shear.squaredNorm();
   if (len2 > 0.0) {
-    shear -= shear.dot(n) * n;
-    const double proj2 = shear.squaredNorm();
-    if (proj2 > 0.0) shear *= std::sqrt(len2 / proj2);
+    const double sn = shear.dot(n);
+    const double x = sn * sn / len2;  // sin^2 of the turn since the last step
+    shear -= sn * n;
+    // rescale by 1/sqrt(1 - x); the turn per step is tiny, so the series is exact
+    // to round-off (error ~ x^3) and saves a square root in the hot loop
+    if (x < 1e-4) {
+      shear *= 1.0 + x * (0.5 + 0.375 * x);
+    } else if (x < 1.0) {
+      shear /= std::sqrt(1.0 - x);
+    }
   }
   shear += vt * dt;
   Vec3 ft = -kt * shear - ct * vt;

@@ -44,8 +44,10 @@ class DemSystem {
 
   /// Elastic energy stored in the normal and tangential springs of current contacts.
   double contact_energy() const;
-  /// Number of touching pairs and wall contacts at the last force evaluation.
+  /// Contacts carrying a normal force (> 0) at the last force evaluation.
   Index n_contacts() const { return n_contacts_; }
+  /// Tangential springs held (per listed pair and per wall slot); 0 without friction.
+  Index history_size() const { return shear_.cols() + wall_shear_.cols(); }
 
  private:
   static constexpr int kWallSlots = 6;
@@ -56,7 +58,8 @@ class DemSystem {
   template <bool Friction> void pair_forces(double hist_dt);
   template <bool Friction> void wall_forces(double hist_dt);
   void kick(double h);
-  void drift(double h);
+  /// Moves particles; true once one has left its neighbour-list skin.
+  bool drift(double h);
 
   ContactParams contact_;
   double zeta_;
@@ -70,6 +73,7 @@ class DemSystem {
   std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
   Mat3X wall_shear_, wall_normal_;
   std::vector<WallContact> scratch_;
+  std::vector<Index> wall_near_;  // rows within reach of some wall at the last build
   double time_ = 0.0;
   std::int64_t steps_ = 0, builds_ = 0;
   Index n_contacts_ = 0;

@@ -48,6 +48,8 @@ class TriangleMesh {
   void contacts(const Vec3& x, double r, std::int64_t base_key,
                 std::vector<WallContact>& out) const;
   Index n_triangles() const { return static_cast<Index>(tris_.size()); }
+  /// False when no triangle can be within the prepared reach of x.
+  bool near(const Vec3& x) const;
 
  private:
   struct Candidate {
@@ -56,6 +58,7 @@ class TriangleMesh {
     double dist2;
   };
   bool covered(const Candidate& c, const std::vector<Candidate>& kept) const;
+  Index bin_of(const Vec3& x) const;  // -1 outside the grid
   int feature_id(const Candidate& c) const;
 
   std::vector<Vec3> verts_;

@@ -204,8 +204,13 @@ class Simulation:
 
     @property
     def n_contacts(self) -> int:
-        """Touching pairs plus wall contacts at the last force evaluation."""
+        """Pair and wall contacts carrying a normal force at the last force evaluation."""
         return self._core.n_contacts
+
+    @property
+    def history_size(self) -> int:
+        """Tangential springs stored (pairs in the list plus wall slots); 0 when mu = 0."""
+        return self._core.history_size
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy [J]."""

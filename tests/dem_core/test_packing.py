@@ -1,0 +1,34 @@
+"""The paper's fill of its box with 6 mm spheres (Table 1 parameters), settled.
+
+Reference: Table 2 of the paper, d = 6 mm: bed packing fraction 0.619, bulk 0.587,
+N = 10,374; tolerance +-0.02 on both fractions (the issue's; LIGGGHTS 3.8.0 gives 0.613
+in the interior and 0.572-0.590 in bulk on this scene depending on the bed height
+definition). N depends on the stopping rule of the fill: within 10 %.
+Definitions: dem_core.packing. Runs demos/settle_bed.py's settle() (about 2 minutes).
+"""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+DEMO = Path(__file__).resolve().parents[2] / "demos" / "settle_bed.py"
+
+
+def load_demo():
+    spec = importlib.util.spec_from_file_location("settle_bed", DEMO)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_six_mm_bed_packing_matches_table2():
+    demo = load_demo()
+    sim, res = demo.settle(0.006, verbose=False)
+    eps, eps_b, n = demo.TABLE2[0.006]
+    print(f"\nN = {res['n']}, eps = {res['bed']:.4f}, eps_b = {res['bulk']:.4f}, "
+          f"H = {res['height']:.4f} m, {res['wall_s']:.0f} s wall")
+    assert res["bed"] == pytest.approx(eps, abs=0.02)
+    assert res["bulk"] == pytest.approx(eps_b, abs=0.02)
+    assert res["n"] == pytest.approx(n, rel=0.10)
+    assert res["height"] == pytest.approx(2.0 / 3.0 * 0.306, rel=0.05)
