@@ -45,8 +45,8 @@ def lattice(n: int, d: float, pitch: float, top: float, seed: int = 1) -> np.nda
     return pts
 
 
-def make_sim(x, v, d) -> Simulation:
-    sim = Simulation(LAW, skin=0.1 * d)
+def make_sim(x, v, d, law: ContactLaw = LAW) -> Simulation:
+    sim = Simulation(law, skin=0.1 * d)
     sim.add_box(BOX_LO, BOX_HI)
     sim.add_particles(x, 0.5 * d, DENSITY, v)
     return sim
@@ -83,7 +83,8 @@ def time_ours(x, v, d, steps: int) -> dict:
     now = rss_mb()
     return dict(wall_s=wall, particle_steps_per_s=len(x) * steps / wall,
                 peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
-                bytes_per_particle=(now - base) * 2**20 / len(x), dt=sim.dt,
+                bytes_per_particle=sim.memory_bytes / len(x),
+                rss_growth_bytes_per_particle=(now - base) * 2**20 / len(x), dt=sim.dt,
                 neighbor_builds=sim.neighbor_list_builds)
 
 
@@ -103,6 +104,21 @@ def time_liggghts(x, v, d, steps: int, dt: float) -> dict:
                 peak_rss_mb=res["peak_rss_mb"],
                 bytes_per_particle=res["peak_rss_mb"] * 2**20 / len(x),
                 final_mean_y=float(res["positions"][:, 1].mean()))
+
+
+def friction_cost(x, v, d, steps: int) -> dict:
+    """Same settled bed and steps with mu = 0.1 and mu = 0: what friction (tangential
+    history, torques, rotation) costs, and that switching it off saves it."""
+    rates = {}
+    for mu in (LAW.friction, 0.0):
+        sim = make_sim(x, v, d, ContactLaw(stiffness=LAW.stiffness,
+                                           restitution=LAW.restitution, friction=mu))
+        sim.step(0)
+        t0 = time.perf_counter()
+        sim.step(steps)
+        rates[f"mu={mu:g}"] = len(x) * steps / (time.perf_counter() - t0)
+    return dict(scene="dense3", steps=steps, particle_steps_per_s=rates,
+                speedup_without_friction=rates["mu=0"] / rates[f"mu={LAW.friction:g}"])
 
 
 def main() -> None:
@@ -129,6 +145,7 @@ def main() -> None:
         rec = dict(scene=name, particles=len(x), steps=steps, dt=ours["dt"],
                    diameter=d, **{k: ours[k] for k in ("wall_s", "particle_steps_per_s",
                                                         "peak_rss_mb", "bytes_per_particle",
+                                                        "rss_growth_bytes_per_particle",
                                                         "neighbor_builds")})
         print(f"  gasgrain  {ours['particle_steps_per_s']:.3g} particle-steps/s "
               f"({ours['wall_s']:.1f} s), {ours['bytes_per_particle']:.0f} B/particle")
@@ -140,9 +157,11 @@ def main() -> None:
                   f"({peer['wall_s']:.1f} s); ratio ours/LIGGGHTS = "
                   f"{rec['ratio_ours_over_peer']:.2f}")
         results.append(rec)
+    fc = friction_cost(x3, v3, 0.003, min(args.dense_steps, 1000))
+    print(f"friction off: {fc['speedup_without_friction']:.2f}x the throughput of mu = 0.1")
     out = HERE / "results" / ("dem_throughput_quick.json" if args.quick else "dem_throughput.json")
     out.parent.mkdir(exist_ok=True)
-    out.write_text(json.dumps(dict(machine_cores=1, results=results), indent=2))
+    out.write_text(json.dumps(dict(threads=1, results=results, friction_cost=fc), indent=2))
     print(f"wrote {out}")
 
 

@@ -28,6 +28,7 @@ void bind_system(py::module_& m) {
       .def_property_readonly("n_pairs", &DemSystem::n_pairs)
       .def_property_readonly("n_contacts", &DemSystem::n_contacts)
       .def_property_readonly("history_size", &DemSystem::history_size)
+      .def_property_readonly("memory_bytes", &DemSystem::memory_bytes)
       .def_property_readonly("friction_on", &DemSystem::friction_on)
       .def("contact_energy", &DemSystem::contact_energy);
 }

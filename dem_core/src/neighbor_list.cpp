@@ -79,6 +79,12 @@ void NeighborList::build(const Particles& p) {
   }
 }
 
+std::size_t NeighborList::memory_bytes() const {
+  return sizeof(Index) * (start_.capacity() + j_.capacity() + cell_of_.capacity() +
+                          cell_start_.capacity() + cell_items_.capacity()) +
+         sizeof(double) * (damping_.capacity() + static_cast<std::size_t>(x_at_build_.size()));
+}
+
 void NeighborList::set_damping(const Particles& p, double factor) {
   damping_.resize(j_.size());
   for (Index i = 0; i + 1 < static_cast<Index>(start_.size()); ++i)

@@ -311,6 +311,14 @@ void DemSystem::wall_forces(double hist_dt) {
   }
 }
 
+std::size_t DemSystem::memory_bytes() const {
+  const std::size_t n = static_cast<std::size_t>(p_.size());
+  const std::size_t doubles = n * (5 * 3 + 5) + static_cast<std::size_t>(
+      shear_.size() + shear_prev_.size() + wall_shear_.size() + wall_normal_.size());
+  return sizeof(double) * doubles + sizeof(std::int64_t) * (p_.id.capacity() + wall_key_.capacity()) +
+         sizeof(Index) * wall_near_.capacity() + nl_.memory_bytes() + nl_prev_.memory_bytes();
+}
+
 double DemSystem::contact_energy() const {
   double e = 0.0;
   const bool fr = friction_on() && shear_.cols() == nl_.n_pairs();

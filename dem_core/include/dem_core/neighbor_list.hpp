@@ -21,6 +21,8 @@ class NeighborList {
   Index row_begin(Index i) const { return start_[i]; }
   Index row_end(Index i) const { return start_[i + 1]; }
   Index partner(Index k) const { return j_[k]; }
+  /// Heap bytes held (capacities), for memory accounting.
+  std::size_t memory_bytes() const;
   bool built_for(Index n) const { return static_cast<Index>(start_.size()) == n + 1; }
   const Mat3X& positions_at_build() const { return x_at_build_; }
   /// Normal damping C_n of pair k, computed at build from the pair's effective mass.

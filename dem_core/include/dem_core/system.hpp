@@ -46,6 +46,8 @@ class DemSystem {
   double contact_energy() const;
   /// Contacts carrying a normal force (> 0) at the last force evaluation.
   Index n_contacts() const { return n_contacts_; }
+  /// Heap bytes held by particles, neighbour lists, histories and wall slots.
+  std::size_t memory_bytes() const;
   /// Tangential springs held (per listed pair and per wall slot); 0 without friction.
   Index history_size() const { return shear_.cols() + wall_shear_.cols(); }
 

@@ -212,6 +212,11 @@ class Simulation:
         """Tangential springs stored (pairs in the list plus wall slots); 0 when mu = 0."""
         return self._core.history_size
 
+    @property
+    def memory_bytes(self) -> int:
+        """Heap bytes the core holds for this scene (arrays, lists, histories)."""
+        return self._core.memory_bytes
+
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy [J]."""
         m, r = self.masses, self.radii
