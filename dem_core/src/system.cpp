@@ -49,34 +49,30 @@ Index DemSystem::add_particles(const Eigen::Ref<const Mat3X>& x,
       throw std::invalid_argument("add_particles: every density must be > 0 (kg/m^3)");
   }
   const Index first = p_.add(x, v, radius, density);
-  if (friction_on() && (!planes_.empty() || !meshes_.empty())) {
-    wall_key_.resize(static_cast<std::size_t>(p_.size() * kWallSlots), -1);
-    wall_shear_.conservativeResize(3, p_.size() * kWallSlots);
-    wall_normal_.conservativeResize(3, p_.size() * kWallSlots);
-    wall_shear_.rightCols(x.cols() * kWallSlots).setZero();
-  }
+  size_wall_slots();
   invalidate();
   return first;
+}
+
+void DemSystem::size_wall_slots() {
+  if (!friction_on() || (planes_.empty() && meshes_.empty())) return;
+  const Index old = static_cast<Index>(wall_key_.size()), total = p_.size() * kWallSlots;
+  wall_key_.resize(static_cast<std::size_t>(total), -1);
+  wall_shear_.conservativeResize(3, total);
+  wall_normal_.conservativeResize(3, total);
+  wall_shear_.rightCols(total - old).setZero();
 }
 
 void DemSystem::add_plane(const Vec3& point, const Vec3& normal) {
   if (!(normal.norm() > 0.0)) throw std::invalid_argument("plane wall: normal must be non-zero");
   planes_.push_back({point, normal.normalized()});
-  if (friction_on() && wall_key_.empty()) {
-    wall_key_.assign(static_cast<std::size_t>(p_.size() * kWallSlots), -1);
-    wall_shear_.setZero(3, p_.size() * kWallSlots);
-    wall_normal_.setZero(3, p_.size() * kWallSlots);
-  }
+  size_wall_slots();
   invalidate();
 }
 
 void DemSystem::add_mesh(TriangleMesh mesh) {
   meshes_.push_back(std::move(mesh));
-  if (friction_on() && wall_key_.empty()) {
-    wall_key_.assign(static_cast<std::size_t>(p_.size() * kWallSlots), -1);
-    wall_shear_.setZero(3, p_.size() * kWallSlots);
-    wall_normal_.setZero(3, p_.size() * kWallSlots);
-  }
+  size_wall_slots();
   invalidate();
 }
 

@@ -55,6 +55,8 @@ class DemSystem {
   static constexpr int kWallSlots = 6;
 
   void prepare();
+  /// kWallSlots tangential-history slots per particle, only with friction and walls.
+  void size_wall_slots();
   void refresh_list();
   void compute_forces(bool advance_history);
   template <bool Friction> void pair_forces(double hist_dt);
