@@ -1,11 +1,82 @@
 #include "dem_core/system.hpp"
 
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
 
 namespace py = pybind11;
 using dem::DemSystem;
 using dem::Vec3;
+
+namespace {
+using IntArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+using RealArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+void require_rows(const py::array& a, py::ssize_t n, py::ssize_t cols, const char* name) {
+  if (a.shape(0) != n || (cols > 0 && (a.ndim() != 2 || a.shape(1) != cols)))
+    throw std::invalid_argument(std::string("contact history: ") + name +
+                                " has the wrong shape");
+}
+
+py::tuple export_pairs(DemSystem& s) {
+  const auto springs = s.pair_springs();
+  const py::ssize_t n = static_cast<py::ssize_t>(springs.size());
+  IntArray ids({n, py::ssize_t(2)});
+  RealArray shear({n, py::ssize_t(3)});
+  auto id = ids.mutable_unchecked<2>();
+  auto sh = shear.mutable_unchecked<2>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    id(k, 0) = springs[k].id_a;
+    id(k, 1) = springs[k].id_b;
+    for (int d = 0; d < 3; ++d) sh(k, d) = springs[k].shear[d];
+  }
+  return py::make_tuple(ids, shear);
+}
+
+void import_pairs(DemSystem& s, IntArray ids, RealArray shear) {
+  const py::ssize_t n = ids.ndim() == 2 ? ids.shape(0) : 0;
+  require_rows(ids, n, 2, "pair ids");
+  require_rows(shear, n, 3, "pair springs");
+  auto id = ids.unchecked<2>();
+  auto sh = shear.unchecked<2>();
+  std::vector<dem::PairSpring> springs(n);
+  for (py::ssize_t k = 0; k < n; ++k)
+    springs[k] = {id(k, 0), id(k, 1), Vec3(sh(k, 0), sh(k, 1), sh(k, 2))};
+  s.set_pair_springs(std::move(springs));
+}
+
+py::tuple export_walls(const DemSystem& s) {
+  const auto springs = s.wall_springs();
+  const py::ssize_t n = static_cast<py::ssize_t>(springs.size());
+  IntArray ids({n}), keys({n});
+  RealArray shear({n, py::ssize_t(3)}), normal({n, py::ssize_t(3)});
+  for (py::ssize_t k = 0; k < n; ++k) {
+    ids.mutable_at(k) = springs[k].id;
+    keys.mutable_at(k) = springs[k].key;
+    for (int d = 0; d < 3; ++d) {
+      shear.mutable_at(k, d) = springs[k].shear[d];
+      normal.mutable_at(k, d) = springs[k].normal[d];
+    }
+  }
+  return py::make_tuple(ids, keys, shear, normal);
+}
+
+void import_walls(DemSystem& s, IntArray ids, IntArray keys, RealArray shear,
+                  RealArray normal) {
+  const py::ssize_t n = ids.shape(0);
+  require_rows(keys, n, 0, "wall keys");
+  require_rows(shear, n, 3, "wall springs");
+  require_rows(normal, n, 3, "wall normals");
+  std::vector<dem::WallSpring> springs(n);
+  for (py::ssize_t k = 0; k < n; ++k)
+    springs[k] = {ids.at(k), keys.at(k), Vec3(shear.at(k, 0), shear.at(k, 1), shear.at(k, 2)),
+                  Vec3(normal.at(k, 0), normal.at(k, 1), normal.at(k, 2))};
+  s.set_wall_springs(springs);
+}
+}  // namespace
 
 void bind_system(py::module_& m) {
   py::class_<DemSystem>(m, "DemSystem")
@@ -14,10 +85,11 @@ void bind_system(py::module_& m) {
       .def_property_readonly("particles", py::overload_cast<>(&DemSystem::particles),
                              py::return_value_policy::reference_internal)
       .def("add_particles", &DemSystem::add_particles, py::arg("x"), py::arg("v"),
-           py::arg("radius"), py::arg("density"))
+           py::arg("radius"), py::arg("density"), py::arg("ids") = std::vector<std::int64_t>{})
       .def("add_plane", &DemSystem::add_plane, py::arg("point"), py::arg("normal"))
       .def("add_mesh", &DemSystem::add_mesh, py::arg("mesh"))
       .def("invalidate", &DemSystem::invalidate)
+      .def("set_forces_current", &DemSystem::set_forces_current)
       .def("step", &DemSystem::step, py::arg("n"), py::call_guard<py::gil_scoped_release>())
       .def_property("dt", &DemSystem::dt, &DemSystem::set_dt)
       .def_property("skin", &DemSystem::skin, &DemSystem::set_skin)
@@ -30,5 +102,10 @@ void bind_system(py::module_& m) {
       .def_property_readonly("history_size", &DemSystem::history_size)
       .def_property_readonly("memory_bytes", &DemSystem::memory_bytes)
       .def_property_readonly("friction_on", &DemSystem::friction_on)
-      .def("contact_energy", &DemSystem::contact_energy);
+      .def("contact_energy", &DemSystem::contact_energy)
+      .def("pair_springs", &export_pairs)
+      .def("set_pair_springs", &import_pairs, py::arg("ids"), py::arg("shear"))
+      .def("wall_springs", &export_walls)
+      .def("set_wall_springs", &import_walls, py::arg("ids"), py::arg("keys"),
+           py::arg("shear"), py::arg("normal"));
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 namespace dem {
 
@@ -15,6 +17,8 @@ bool NeighborList::stale(const Mat3X& x, Index n) const {
 
 void NeighborList::build(const Particles& p) {
   const Index n = p.size();
+  if (n > std::numeric_limits<std::int32_t>::max())
+    throw std::length_error("neighbour list: more than 2^31 particles on one rank");
   start_.assign(n + 1, 0);
   j_.clear();
   x_at_build_ = p.x;
@@ -70,7 +74,8 @@ void NeighborList::build(const Particles& p) {
             const Index j = cell_items_[k];
             if (j <= i) continue;
             const double cut = ri + p.radius[j];
-            if ((xi - p.x.col(j)).squaredNorm() < cut * cut) j_.push_back(j);
+            if ((xi - p.x.col(j)).squaredNorm() < cut * cut)
+              j_.push_back(static_cast<std::int32_t>(j));
           }
         }
     // Sorted rows give forward memory access and let carry_over merge rows linearly.
@@ -79,9 +84,12 @@ void NeighborList::build(const Particles& p) {
   }
 }
 
+void NeighborList::release() { *this = NeighborList(skin_); }
+
 std::size_t NeighborList::memory_bytes() const {
-  return sizeof(Index) * (start_.capacity() + j_.capacity() + cell_of_.capacity() +
-                          cell_start_.capacity() + cell_items_.capacity()) +
+  return sizeof(Index) * (start_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
+                          cell_items_.capacity()) +
+         sizeof(std::int32_t) * j_.capacity() +
          sizeof(double) * (damping_.capacity() + static_cast<std::size_t>(x_at_build_.size()));
 }
 

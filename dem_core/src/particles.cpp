@@ -1,12 +1,14 @@
 #include "dem_core/particles.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dem {
 
 Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
                      const Eigen::Ref<const Eigen::VectorXd>& rad,
-                     const Eigen::Ref<const Eigen::VectorXd>& rho) {
+                     const Eigen::Ref<const Eigen::VectorXd>& rho,
+                     const std::vector<std::int64_t>* ids) {
   const Index first = size(), n = pos.cols(), total = first + n;
   for (Mat3X* a : {&x, &v, &omega, &force, &torque}) a->conservativeResize(3, total);
   for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
@@ -23,7 +25,9 @@ Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const 
     mass[i] = density[i] * (4.0 / 3.0) * M_PI * r * r * r;
     inv_mass[i] = 1.0 / mass[i];
     inv_inertia[i] = 1.0 / (0.4 * mass[i] * r * r);
-    id.push_back(next_id++);
+    const std::int64_t given = ids ? (*ids)[static_cast<std::size_t>(i - first)] : next_id;
+    id.push_back(given);
+    next_id = std::max(next_id, given + 1);
   }
   n_owned = total;
   return first;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace dem {
 
@@ -22,6 +23,7 @@ DemSystem::DemSystem(const ContactParams& contact, const Vec3& gravity, double d
 void DemSystem::set_skin(double skin) {
   if (!(skin >= 0.0 && std::isfinite(skin)))
     throw std::invalid_argument("skin must be >= 0 (m)");
+  if (skin == nl_.skin()) return;  // keep restored forces and a valid list
   nl_.set_skin(skin);
   nl_prev_.set_skin(skin);
   invalidate();
@@ -39,16 +41,18 @@ void DemSystem::set_dt(double dt) {
 Index DemSystem::add_particles(const Eigen::Ref<const Mat3X>& x,
                                const Eigen::Ref<const Mat3X>& v,
                                const Eigen::Ref<const Eigen::VectorXd>& radius,
-                               const Eigen::Ref<const Eigen::VectorXd>& density) {
-  if (v.cols() != x.cols() || radius.size() != x.cols() || density.size() != x.cols())
-    throw std::invalid_argument("add_particles: x, v, radius, density differ in length");
+                               const Eigen::Ref<const Eigen::VectorXd>& density,
+                               const std::vector<std::int64_t>& ids) {
+  if (v.cols() != x.cols() || radius.size() != x.cols() || density.size() != x.cols() ||
+      (!ids.empty() && static_cast<Index>(ids.size()) != x.cols()))
+    throw std::invalid_argument("add_particles: x, v, radius, density, ids differ in length");
   for (Index i = 0; i < x.cols(); ++i) {
     if (!(radius[i] > 0.0 && std::isfinite(radius[i])))
       throw std::invalid_argument("add_particles: every radius must be > 0 (m)");
     if (!(density[i] > 0.0 && std::isfinite(density[i])))
       throw std::invalid_argument("add_particles: every density must be > 0 (kg/m^3)");
   }
-  const Index first = p_.add(x, v, radius, density);
+  const Index first = p_.add(x, v, radius, density, ids.empty() ? nullptr : &ids);
   size_wall_slots();
   invalidate();
   return first;
@@ -83,7 +87,12 @@ void DemSystem::refresh_list() {
   if (friction_on()) {
     std::swap(shear_, shear_prev_);
     nl_.carry_over(nl_prev_, shear_prev_, shear_);
+    shear_prev_.resize(3, 0);
+    if (!pending_springs_.empty()) place_pending_springs();
   }
+  // The old list was only needed for the carry-over; holding it would double the
+  // largest per-pair arrays.
+  nl_prev_.release();
   // Walls get a Verlet list too: only rows within r + skin of a wall can touch one
   // before the next build.
   wall_near_.clear();
@@ -100,7 +109,104 @@ void DemSystem::refresh_list() {
   list_valid_ = true;
 }
 
-void DemSystem::prepare() {
+namespace {
+struct IdPairHash {
+  std::size_t operator()(const std::pair<std::int64_t, std::int64_t>& k) const {
+    return std::hash<std::int64_t>()(k.first * 0x9E3779B97F4A7C15LL ^ k.second);
+  }
+};
+
+std::unordered_map<std::int64_t, Index> rows_by_id(const Particles& p) {
+  std::unordered_map<std::int64_t, Index> rows;
+  rows.reserve(static_cast<std::size_t>(p.size()));
+  for (Index i = 0; i < p.size(); ++i) rows.emplace(p.id[i], i);
+  return rows;
+}
+
+void require_id(const std::unordered_map<std::int64_t, Index>& rows, std::int64_t id) {
+  if (rows.find(id) == rows.end()) {
+    std::ostringstream msg;
+    msg << "contact history names particle id " << id << ", which is not in the system";
+    throw std::invalid_argument(msg.str());
+  }
+}
+}  // namespace
+
+void DemSystem::set_pair_springs(std::vector<PairSpring> springs) {
+  if (springs.empty()) return;
+  if (!friction_on())
+    throw std::invalid_argument("pair springs given, but this system has no friction");
+  const auto rows = rows_by_id(p_);
+  for (const PairSpring& s : springs) {
+    require_id(rows, s.id_a);
+    require_id(rows, s.id_b);
+  }
+  pending_springs_ = std::move(springs);
+  list_valid_ = false;  // placed at the build; forces stay as they are
+}
+
+void DemSystem::place_pending_springs() {
+  std::unordered_map<std::pair<std::int64_t, std::int64_t>, Vec3, IdPairHash> by_ids;
+  for (const PairSpring& s : pending_springs_) {
+    if (s.id_a < s.id_b) by_ids[{s.id_a, s.id_b}] = s.shear;
+    else by_ids[{s.id_b, s.id_a}] = -s.shear;
+  }
+  for (Index i = 0; i < p_.n_owned; ++i)
+    for (Index k = nl_.row_begin(i); k < nl_.row_end(i); ++k) {
+      const std::int64_t a = p_.id[i], b = p_.id[nl_.partner(k)];
+      const auto it = by_ids.find(a < b ? std::make_pair(a, b) : std::make_pair(b, a));
+      if (it != by_ids.end()) shear_.col(k) = a < b ? it->second : Vec3(-it->second);
+    }
+  pending_springs_.clear();
+}
+
+std::vector<PairSpring> DemSystem::pair_springs() {
+  if (!pending_springs_.empty()) refresh_list();  // not yet placed: place them first
+  std::vector<PairSpring> out;
+  if (!friction_on() || shear_.cols() != nl_.n_pairs()) return out;
+  for (Index i = 0; i < p_.n_owned; ++i)
+    for (Index k = nl_.row_begin(i); k < nl_.row_end(i); ++k)
+      if (shear_.col(k).squaredNorm() > 0.0)
+        out.push_back({p_.id[i], p_.id[nl_.partner(k)], shear_.col(k)});
+  return out;
+}
+
+std::vector<WallSpring> DemSystem::wall_springs() const {
+  std::vector<WallSpring> out;
+  for (std::size_t s = 0; s < wall_key_.size(); ++s)
+    if (wall_key_[s] != -1) {
+      const Index slot = static_cast<Index>(s);
+      out.push_back({p_.id[slot / kWallSlots], wall_key_[s], wall_shear_.col(slot),
+                     wall_normal_.col(slot)});
+    }
+  return out;
+}
+
+void DemSystem::set_wall_springs(const std::vector<WallSpring>& springs) {
+  if (springs.empty()) return;
+  if (wall_key_.empty())
+    throw std::invalid_argument("wall springs given, but this system has no walls or no friction");
+  const auto rows = rows_by_id(p_);
+  std::fill(wall_key_.begin(), wall_key_.end(), -1);
+  for (const WallSpring& w : springs) {
+    require_id(rows, w.id);
+    const Index base = rows.at(w.id) * kWallSlots;
+    Index q = 0;
+    while (q < kWallSlots && wall_key_[static_cast<std::size_t>(base + q)] != -1) ++q;
+    if (q == kWallSlots) continue;  // as in the force loop: contacts beyond the slots keep none
+    wall_key_[static_cast<std::size_t>(base + q)] = w.key;
+    wall_shear_.col(base + q) = w.shear;
+    wall_normal_.col(base + q) = w.normal;
+  }
+}
+
+void DemSystem::set_forces_current() {
+  if (p_.force.cols() != p_.size() || p_.torque.cols() != p_.size())
+    throw std::invalid_argument("forces and torques must have one column per particle");
+  forces_valid_ = true;
+}
+
+void DemSystem::prepare(bool with_forces) {
   if (p_.size() > 0) {
     double rmax = 0.0;
     for (Index i = 0; i < p_.size(); ++i) rmax = std::max(rmax, p_.radius[i]);
@@ -108,12 +214,12 @@ void DemSystem::prepare() {
   }
   if (!list_valid_ || nl_.stale(p_.x, p_.size())) refresh_list();
   // Forces at the current state; history is not advanced: no time has passed.
-  compute_forces(false);
+  if (with_forces) compute_forces(false);
   forces_valid_ = true;
 }
 
 void DemSystem::step(Index n) {
-  if (!forces_valid_) prepare();
+  if (!forces_valid_ || !list_valid_) prepare(!forces_valid_);
   const double h = 0.5 * dt_;
   for (Index s = 0; s < n; ++s) {
     kick(h);

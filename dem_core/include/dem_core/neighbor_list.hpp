@@ -1,6 +1,7 @@
 #pragma once
 // Broad phase: an O(N) cell grid feeding a Verlet half list with a skin.
 #include "dem_core/particles.hpp"
+#include <cstdint>
 #include <vector>
 
 namespace dem {
@@ -21,6 +22,8 @@ class NeighborList {
   Index row_begin(Index i) const { return start_[i]; }
   Index row_end(Index i) const { return start_[i + 1]; }
   Index partner(Index k) const { return j_[k]; }
+  /// Frees all storage (the list is then empty and stale).
+  void release();
   /// Heap bytes held (capacities), for memory accounting.
   std::size_t memory_bytes() const;
   bool built_for(Index n) const { return static_cast<Index>(start_.size()) == n + 1; }
@@ -35,7 +38,8 @@ class NeighborList {
 
  private:
   double skin_;
-  std::vector<Index> start_, j_;
+  std::vector<Index> start_;
+  std::vector<std::int32_t> j_;  // 32-bit partners: half the bytes of the largest array
   std::vector<double> damping_;
   Mat3X x_at_build_;
   // cell grid scratch, kept to avoid reallocating at each build

@@ -1,5 +1,6 @@
 #pragma once
 // The DEM system: particles, walls, contact law, neighbour list and the time loop.
+#include "dem_core/contact_history.hpp"
 #include "dem_core/contact_params.hpp"
 #include "dem_core/neighbor_list.hpp"
 #include "dem_core/particles.hpp"
@@ -22,12 +23,18 @@ class DemSystem {
 
   Index add_particles(const Eigen::Ref<const Mat3X>& x, const Eigen::Ref<const Mat3X>& v,
                       const Eigen::Ref<const Eigen::VectorXd>& radius,
-                      const Eigen::Ref<const Eigen::VectorXd>& density);
+                      const Eigen::Ref<const Eigen::VectorXd>& density,
+                      const std::vector<std::int64_t>& ids = {});
   void add_plane(const Vec3& point, const Vec3& normal);
   void add_mesh(TriangleMesh mesh);
   /// Call after changing particle state from outside (positions, radii, velocities):
   /// forces, neighbour list and wall bins are rebuilt before the next step.
   void invalidate() { forces_valid_ = false; list_valid_ = false; }
+  /// The force and torque arrays hold the last step's values (restored from a
+  /// checkpoint or a hand-over): use them for the next half kick instead of
+  /// recomputing. Verlet evaluates damping at half-step velocities, so recomputing
+  /// from full-step velocities would not continue a run bit for bit.
+  void set_forces_current();
 
   void step(Index n);
 
@@ -46,6 +53,15 @@ class DemSystem {
   double contact_energy() const;
   /// Contacts carrying a normal force (> 0) at the last force evaluation.
   Index n_contacts() const { return n_contacts_; }
+  /// Springs of all contacts holding tangential history, keyed by ids.
+  std::vector<PairSpring> pair_springs();
+  std::vector<WallSpring> wall_springs() const;
+  /// Put springs back (after a restart or a change of rows): pair springs are matched
+  /// to pairs at the next neighbour-list build, wall springs are placed at once.
+  /// Every id must be present; a pair that is no longer listed is dropped.
+  void set_pair_springs(std::vector<PairSpring> springs);
+  void set_wall_springs(const std::vector<WallSpring>& springs);
+
   /// Heap bytes held by particles, neighbour lists, histories and wall slots.
   std::size_t memory_bytes() const;
   /// Tangential springs held (per listed pair and per wall slot); 0 without friction.
@@ -54,10 +70,11 @@ class DemSystem {
  private:
   static constexpr int kWallSlots = 6;
 
-  void prepare();
+  void prepare(bool with_forces);
   /// kWallSlots tangential-history slots per particle, only with friction and walls.
   void size_wall_slots();
   void refresh_list();
+  void place_pending_springs();
   void compute_forces(bool advance_history);
   template <bool Friction> void pair_forces(double hist_dt);
   template <bool Friction> void wall_forces(double hist_dt);
@@ -74,6 +91,7 @@ class DemSystem {
   std::vector<TriangleMesh> meshes_;
   NeighborList nl_, nl_prev_;
   Mat3X shear_, shear_prev_;  // per pair of nl_, only with friction
+  std::vector<PairSpring> pending_springs_;  // set_pair_springs, until the next build
   std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
   Mat3X wall_shear_, wall_normal_;
   std::vector<WallContact> scratch_;

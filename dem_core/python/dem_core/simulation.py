@@ -9,6 +9,7 @@ import numpy as np
 
 from dem_core import _core
 from dem_core.contact import ContactLaw
+from dem_core.contact_history import ContactHistory
 from dem_core.surfaces import TriangleSurface
 
 
@@ -51,9 +52,11 @@ class Simulation:
         self._checked_n = -1
 
     # -- building the scene -------------------------------------------------------
-    def add_particles(self, positions, radius, density, velocities=None) -> np.ndarray:
+    def add_particles(self, positions, radius, density, velocities=None,
+                      ids=None) -> np.ndarray:
         """Add spheres; `radius` and `density` are scalars or per-particle arrays.
-        Returns the ids of the new particles."""
+        `ids` keeps the global ids of spheres re-created from elsewhere (a checkpoint,
+        another rank); by default new ids are drawn. Returns the new particles' ids."""
         x = np.atleast_2d(np.asarray(positions, dtype=float))
         if x.ndim != 2 or x.shape[1] != 3:
             raise ValueError(f"positions must have shape (n, 3), got {x.shape}")
@@ -70,8 +73,14 @@ class Simulation:
             raise ValueError(f"radius must be > 0 (m); got min {r.min()}")
         if n and rho.min() <= 0:
             raise ValueError(f"density must be > 0 (kg/m^3); got min {rho.min()}")
+        given = [] if ids is None else np.asarray(ids, dtype=np.int64).ravel()
+        if ids is not None:
+            if len(given) != n:
+                raise ValueError(f"ids must have one entry per particle ({n}), got {len(given)}")
+            if len(np.unique(given)) != n or np.isin(given, self.ids).any():
+                raise ValueError("ids must be unique and not already in the simulation")
         first = self._core.add_particles(x.T, v.T, np.ascontiguousarray(r),
-                                         np.ascontiguousarray(rho))
+                                         np.ascontiguousarray(rho), list(given))
         return self.ids[first:].copy()
 
     def add_plane(self, point, normal) -> None:
@@ -95,6 +104,32 @@ class Simulation:
     def invalidate(self) -> None:
         """Recompute forces and neighbours before the next step (after editing arrays)."""
         self._core.invalidate()
+
+    def contact_history(self) -> ContactHistory:
+        """The tangential springs of all current contacts, keyed by particle ids."""
+        pair_ids, pair_springs = self._core.pair_springs()
+        return ContactHistory(pair_ids, pair_springs, *self._core.wall_springs())
+
+    def set_contact_history(self, history: ContactHistory) -> None:
+        """Give contacts their springs back (after a restart, or after particles were
+        re-created in another order or on another rank). Pair springs are matched by
+        the ids of both particles at the next neighbour-list build."""
+        self._core.set_pair_springs(history.pair_ids, history.pair_springs)
+        self._core.set_wall_springs(history.wall_ids, history.wall_keys,
+                                    history.wall_springs, history.wall_normals)
+
+    def restore_forces(self, forces, torques) -> None:
+        """Put back the forces and torques of the last step (from a checkpoint or a
+        hand-over) so that the run continues exactly: Verlet evaluates damping with
+        half-step velocities, which a recomputation from the stored (full-step)
+        velocities cannot reproduce. Call after the particles and their history are in."""
+        f, t = np.asarray(forces, float), np.asarray(torques, float)
+        if f.shape != self.forces.shape or t.shape != self.torques.shape:
+            raise ValueError(f"forces and torques must have shape {self.forces.shape}")
+        self._check_step()  # settle dt and skin first: changing the skin drops forces
+        self.forces[:] = f
+        self.torques[:] = t
+        self._core.set_forces_current()
 
     # -- time step ------------------------------------------------------------------
     def contact_time(self) -> float:
@@ -189,6 +224,10 @@ class Simulation:
     @property
     def radii(self) -> np.ndarray:
         return self._core.particles.radius
+
+    @property
+    def densities(self) -> np.ndarray:
+        return self._core.particles.density
 
     @property
     def masses(self) -> np.ndarray:

@@ -1,0 +1,88 @@
+"""Contact history travels with the particles, keyed by ids.
+
+Reference: the uninterrupted run itself. A frictional bed (plane side walls, a
+triangulated floor) is re-created in reversed row order with the same ids, and its
+springs are handed over with set_contact_history (and the last step's forces with
+restore_forces): it must then follow the original trajectory to round-off (1e-12 m over 300 steps; rows in another order sum forces in
+another order, nothing else). Without the hand-over the same copy departs by far more
+(> 1e-9 m), so the check can fail.
+"""
+
+import numpy as np
+import pytest
+
+from conftest import DENSITY, RADIUS, make_sim
+from dem_core import TriangleSurface
+from test_triangle_walls import grid_surface
+
+BOX = 0.03
+
+
+def build(x, v, w, ids, r):
+    sim = make_sim(restitution=0.5, friction=0.3, gravity=(0, -9.81, 0), dt=2e-5)
+    for axis in (0, 2):
+        e = np.eye(3)[axis]
+        sim.add_plane(-0.5 * BOX * e, e)
+        sim.add_plane(0.5 * BOX * e, -e)
+    sim.add_surface(grid_surface(6, size=0.08))  # floor y = 0
+    sim.add_particles(x, r, DENSITY, v, ids=ids)
+    sim.angular_velocities[:] = w
+    sim.invalidate()
+    return sim
+
+
+@pytest.fixture(scope="module")
+def settled():
+    g = (np.arange(4) - 1.5) * 2.2 * RADIUS
+    x = np.array([(a, RADIUS * (1.2 + 2.3 * k), c) for k in range(6) for a in g for c in g])
+    x[:, [0, 2]] += np.random.default_rng(7).uniform(-2e-4, 2e-4, (len(x), 2))
+    sim = build(x, np.zeros_like(x), np.zeros_like(x), None, RADIUS)
+    sim.run(0.15)
+    return sim
+
+
+def by_id(sim, a):
+    return a[np.argsort(sim.ids)]
+
+
+def copy_reversed(src, with_history):
+    rows = np.arange(src.n_particles)[::-1]
+    sim = build(src.positions[rows], src.velocities[rows], src.angular_velocities[rows],
+                src.ids[rows], src.radii[rows])
+    if with_history:
+        sim.set_contact_history(src.contact_history())
+    sim.restore_forces(src.forces[rows], src.torques[rows])
+    return sim
+
+
+def test_history_moves_with_particles(settled):
+    hist = settled.contact_history()
+    assert len(hist.pair_ids) > 50 and len(hist.wall_ids) > 10  # springs exist to move
+    copy = copy_reversed(settled, with_history=True)
+    plain = copy_reversed(settled, with_history=False)
+    for s in (settled, copy, plain):
+        s.step(300)
+    x_ref = by_id(settled, settled.positions)
+    assert np.abs(by_id(copy, copy.positions) - x_ref).max() < 1e-12
+    assert np.abs(by_id(plain, plain.positions) - x_ref).max() > 1e-9
+
+
+def test_history_round_trip_and_subset(settled):
+    hist = settled.contact_history()
+    some = settled.ids[:5]
+    part = hist.for_particles(some)
+    assert np.isin(part.pair_ids, some).any(axis=1).all()
+    assert len(part.pair_ids) < len(hist.pair_ids)
+    copy = copy_reversed(settled, with_history=True)
+    again = copy.contact_history()
+    key = lambda h: {tuple(sorted(p)): (s if p[0] < p[1] else -s).round(18).tobytes()  # noqa: E731
+                     for p, s in zip(h.pair_ids, h.pair_springs)}
+    assert key(again) == key(hist)
+
+
+def test_history_naming_unknown_ids_is_refused(settled):
+    hist = settled.contact_history()
+    sim = build(settled.positions[:3], np.zeros((3, 3)), np.zeros((3, 3)),
+                settled.ids[:3], RADIUS)
+    with pytest.raises(ValueError, match="not in the system"):
+        sim.set_contact_history(hist)
