@@ -134,24 +134,30 @@ def main() -> None:
     x6 = lattice(n6, d6, 1.05 * d6, BOX_HI[1] - 0.5 * d6)
     v6 = np.random.default_rng(2).normal(0.0, 0.01, x6.shape)
     dt6 = LAW.contact_time(0.5 * DENSITY * np.pi / 6 * d6 ** 3) / 20.0
-    scenes.append(("settle6", x6, v6, d6, int(round(args.settle_time / dt6))))
+    scenes.append(("settle6", x6, v6, d6, int(round(args.settle_time / dt6)), 1))
     x3, v3 = dense_bed(0.003, n3, settle_s=0.05 if args.quick else 0.15)
-    scenes.append(("dense3", x3, v3, 0.003, args.dense_steps))
+    scenes.append(("dense3", x3, v3, 0.003, args.dense_steps, 3))
 
     results = []
-    for name, x, v, d, steps in scenes:
-        print(f"{name}: {len(x)} particles of {d * 1e3:g} mm, {steps} steps")
-        ours = time_ours(x, v, d, steps)
-        rec = dict(scene=name, particles=len(x), steps=steps, dt=ours["dt"],
-                   diameter=d, **{k: ours[k] for k in ("wall_s", "particle_steps_per_s",
-                                                        "peak_rss_mb", "bytes_per_particle",
-                                                        "rss_growth_bytes_per_particle",
-                                                        "neighbor_builds")})
+    for name, x, v, d, steps, repeats in scenes:
+        print(f"{name}: {len(x)} particles of {d * 1e3:g} mm, {steps} steps, "
+              f"{repeats} interleaved run(s) per code, fastest kept")
+        ours_runs, peer_runs = [], []
+        for _ in range(repeats):  # interleaved, so both codes see the same machine load
+            ours_runs.append(time_ours(x, v, d, steps))
+            if args.peer:
+                peer_runs.append(time_liggghts(x, v, d, steps, ours_runs[-1]["dt"]))
+        ours = min(ours_runs, key=lambda r: r["wall_s"])
+        rec = dict(scene=name, particles=len(x), steps=steps, dt=ours["dt"], diameter=d,
+                   runs_wall_s=[r["wall_s"] for r in ours_runs],
+                   **{k: ours[k] for k in ("wall_s", "particle_steps_per_s", "peak_rss_mb",
+                                           "bytes_per_particle", "rss_growth_bytes_per_particle",
+                                           "neighbor_builds")})
         print(f"  gasgrain  {ours['particle_steps_per_s']:.3g} particle-steps/s "
               f"({ours['wall_s']:.1f} s), {ours['bytes_per_particle']:.0f} B/particle")
         if args.peer:
-            peer = time_liggghts(x, v, d, steps, ours["dt"])
-            rec["peer"] = peer
+            peer = min(peer_runs, key=lambda r: r["wall_s"])
+            rec["peer"] = dict(peer, runs_wall_s=[r["wall_s"] for r in peer_runs])
             rec["ratio_ours_over_peer"] = ours["particle_steps_per_s"] / peer["particle_steps_per_s"]
             print(f"  {peer['code']}  {peer['particle_steps_per_s']:.3g} particle-steps/s "
                   f"({peer['wall_s']:.1f} s); ratio ours/LIGGGHTS = "
