@@ -1,0 +1,123 @@
+"""UFL forms of the volume-averaged gas equations (see fem_gas.solver for the model).
+
+Two discretisations:
+* "taylor-hood": P2/P1 (Q2/Q1), plain Galerkin — accurate, costly per cell;
+* "equal-order": P1/P1 (Q1/Q1) with PSPG and SUPG — the residual-based
+  stabilisation of Lethe's VANS solver and of Tezduyar's Navier-Stokes work. The
+  stabilisation uses the strong momentum residual
+      R = rho d_t(eps u) + rho [eps (grad u) w + u div(eps w)] + eps grad p + beta u - F
+  - div(eps tau(u)) (evaluated cell by cell), weighted by
+      tau = [(rho eps c0)^2 + (2 rho eps |w| / h)^2 + (12 eps eta / h^2)^2 + beta^2]^(-1/2),
+  so it vanishes for any exact solution (consistent: plug flow through a uniform bed
+  is reproduced exactly) and scales correctly from Stokes to Darcy to convection.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ufl
+
+#: Degree 4 integrates the quadratic mass matrix exactly; UFL's own estimate for the
+#: products with eps and w on hexahedra is far higher and makes assembly ~10x slower
+#: for no change in the observed orders. Manufactured sources get more.
+QUADRATURE_DEGREE = {"taylor-hood": 4, "equal-order": 2}
+SOURCE_QUADRATURE_DEGREE = 8
+DISCRETISATIONS = tuple(QUADRATURE_DEGREE)
+
+
+@dataclass
+class FormFields:
+    """Everything the forms read: unknowns' spaces' test/trial functions come from
+    the spaces of u and p; the rest are Functions and Constants the solver updates."""
+
+    u_n: object
+    u_nm1: object
+    w: object            # convection velocity (extrapolated)
+    eps: object
+    eps_n: object
+    eps_nm1: object
+    beta: object
+    solid_velocity: object
+    body_force: object
+    bdf: list            # c0, c1, c2: d_t(y) = c0 y + c1 y_n + c2 y_nm1
+    convection: object   # 1 or 0
+    gravity: object
+    density: float
+    viscosity: float
+
+
+def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
+               mass_source=None, slip=(), weak_walls=(), tractions=()):
+    """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p]. `slip` and
+    `weak_walls` list (ds measure of a boundary, penalty) for free-slip walls and for
+    no-slip walls imposed weakly; `tractions` (ds, vector) the outlets' tractions."""
+    if discretisation not in DISCRETISATIONS:
+        raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
+                         f"{discretisation!r}")
+    rho, eta = f.density, f.viscosity
+    u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
+    p, q = ufl.TrialFunction(Q), ufl.TestFunction(Q)
+    c0, c1, c2 = f.bdf
+    eps, w = f.eps, f.w
+    dx = ufl.dx(metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
+    dxs = ufl.dx(metadata={"quadrature_degree": SOURCE_QUADRATURE_DEGREE})
+    tau_visc = lambda z: eta * (ufl.grad(z) + ufl.grad(z).T)  # noqa: E731
+
+    # momentum: parts that act on u, on p, and what is known
+    r_u = (rho * c0 * eps * u + rho * f.convection * (eps * ufl.grad(u) * w + u * ufl.div(eps * w))
+           + f.beta * u)
+    known = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
+             + f.beta * f.solid_velocity + f.body_force + rho * eps * f.gravity)
+    a_uu = (ufl.inner(r_u, v) + eps * ufl.inner(tau_visc(u), ufl.grad(v))) * dx
+    a_up = -p * ufl.div(eps * v) * dx
+    a_pu = -q * ufl.div(eps * u) * dx
+    L_u = ufl.inner(known, v) * dx
+    L_p = q * (c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1) * dx
+    a_pp = None
+    if momentum_source is not None:
+        L_u += ufl.inner(momentum_source, v) * dxs
+    if mass_source is not None:
+        L_p += -q * mass_source * dxs
+
+    if discretisation == "equal-order":
+        h = ufl.CellDiameter(V.mesh)
+        speed = ufl.sqrt(ufl.dot(w, w) + 1e-30)
+        tau = 1.0 / ufl.sqrt((rho * eps * c0) ** 2 + (2 * rho * eps * speed / h) ** 2
+                             + (12 * eps * eta / h ** 2) ** 2 + f.beta ** 2)
+        pspg = -tau * ufl.grad(q)
+        supg = tau * rho * f.convection * ufl.grad(v) * (eps * w)
+        r_p = eps * ufl.grad(p)
+        # the strong residual keeps the viscous term (cell-wise second derivatives: zero
+        # for P1 but not for Q1, plus grad(eps).tau): without it the stabilisation is
+        # inconsistent and the velocity loses its second order in L2
+        r_us = r_u - ufl.div(eps * tau_visc(u))
+        a_uu += ufl.inner(r_us, supg) * dx
+        a_up += ufl.inner(r_p, supg) * dx
+        a_pu += ufl.inner(r_us, pspg) * dx
+        a_pp = ufl.inner(r_p, pspg) * dx
+        L_u += ufl.inner(known, supg) * dx
+        L_p += ufl.inner(known, pspg) * dx
+        if momentum_source is not None:
+            L_u += ufl.inner(momentum_source, supg) * dxs
+            L_p += ufl.inner(momentum_source, pspg) * dxs
+    for ds, traction in tractions:
+        L_u += ufl.inner(traction, v) * ds
+    # Free slip by Nitsche's method (u.n = 0, no tangential traction): the normal
+    # traction terms that integration by parts leaves, their symmetric twins, and a
+    # penalty eta/h; consistent, so any exact solution with u.n = 0 is kept exactly.
+    # No-slip walls imposed weakly use the same terms for the whole vector (Bazilevs &
+    # Hughes 2007): on a grid far coarser than the wall boundary layer (a packed bed's
+    # Brinkman layer is ~0.4 mm) they act as a resolved wall would, where a strong
+    # u = 0 on linear elements would block the whole first cell.
+    if slip or weak_walls:
+        n, h = ufl.FacetNormal(V.mesh), ufl.CellDiameter(V.mesh)
+        normal = lambda z: ufl.dot(z, n) * n  # noqa: E731
+        for ds, penalty, part in ([(d, pen, normal) for d, pen in slip]
+                                  + [(d, pen, lambda z: z) for d, pen in weak_walls]):
+            traction = lambda z: eps * tau_visc(z) * n  # noqa: E731
+            a_uu += (-ufl.inner(traction(u), part(v)) - ufl.inner(traction(v), part(u))
+                     + penalty * eps * eta / h * ufl.inner(part(u), part(v))) * ds
+            a_up += eps * p * ufl.dot(v, n) * ds
+            a_pu += eps * q * ufl.dot(u, n) * ds
+    return [[a_uu, a_up], [a_pu, a_pp]], [L_u, L_p]

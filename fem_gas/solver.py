@@ -1,0 +1,351 @@
+"""Volume-averaged incompressible gas flow, "model A" (pressure shared by both phases):
+
+    rho [d(eps u)/dt + div(eps u (x) u)] = -eps grad p + div(eps tau) - beta (u - v_s)
+                                           + f + eps rho g,
+    d(eps)/dt + div(eps u) = 0,              tau = eta (grad u + grad u^T),
+
+for the interstitial gas velocity u and pressure p, with the gas fraction eps, the
+semi-implicit drag coefficient beta >= 0, the solid velocity v_s and an explicit body
+force f given as fields. eps = 1, beta = 0 is plain incompressible Navier-Stokes.
+
+Discretisation (fem_gas.forms): Taylor-Hood (P2/P1, Q2/Q1) or stabilised equal order
+(P1/P1, Q1/Q1 with PSPG/SUPG); BDF1 for the first step then BDF2; convection
+linearised about the extrapolated velocity (one linear solve per step); the drag
+beta u in the matrix. Galerkin part of the weak form (v, q tests):
+
+    rho (d_t(eps u), v) + rho ((eps w.grad) u + u div(eps w), v) + (eps tau, grad v)
+      - (p, div(eps v)) + (beta u, v) = (beta v_s + f + eps rho g, v)
+    -(q, div(eps u)) = (q, d_t eps)
+
+so that the outlet's natural condition is eps (tau n - p n) = 0.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx/petsc4py)
+import numpy as np
+import ufl
+from basix.ufl import element
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from dolfinx.io import VTXWriter
+from petsc4py import PETSc
+
+from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary, vector_values
+from fem_gas.forms import DISCRETISATIONS, FormFields, vans_forms
+from fem_gas.mesh_io import GasMesh
+
+#: MUMPS LU: robust, right for up to ~10^5 unknowns.
+DIRECT = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps",
+          "ksp_error_if_not_converged": True}
+
+
+@dataclass(frozen=True)
+class GasProperties:
+    density: float = 1.2            #: rho_g [kg/m^3]
+    viscosity: float = 1.8e-5       #: eta [Pa s]
+    gravity: tuple = (0.0, -9.81, 0.0)
+
+    def __post_init__(self) -> None:
+        if not self.density > 0:
+            raise ValueError(f"gas density must be > 0 (kg/m^3), got {self.density}")
+        if not self.viscosity > 0:
+            raise ValueError(f"gas viscosity must be > 0 (Pa s), got {self.viscosity}")
+        if len(self.gravity) != 3:
+            raise ValueError(f"gravity must have three components, got {self.gravity}")
+
+
+@dataclass
+class StepTiming:
+    assemble_s: float = 0.0
+    solve_s: float = 0.0
+    steps: int = 0
+    history: list = field(default_factory=list)
+
+
+class GasSolver:
+    """The gas of one mesh. Set fields with set_fields(), advance with step(dt) or
+    solve_steady(); u and p are dolfinx Functions.
+
+    discretisation: "equal-order" (default: Q1/Q1 or P1/P1 stabilised, cheap) or
+        "taylor-hood" (Q2/Q1, P2/P1: more accurate per unknown, ~10x dearer per cell).
+    field_degree: Lagrange degree of the given fields (default: the velocity's).
+    boundaries: {name: condition} for every named boundary group of the mesh, a
+        condition being "inlet", "outlet", "wall", "slip" or an object from
+        fem_gas.boundary (Inlet(velocity=...), Velocity(value) ...).
+    momentum_source, mass_source: optional UFL expressions added to the right-hand
+        sides (for manufactured solutions; they may use Constants the caller updates).
+    petsc_options: KSP/PC options (default: MUMPS LU).
+    """
+
+    def __init__(self, gas_mesh: GasMesh, properties: GasProperties | None = None,
+                 boundaries: dict | None = None, *, convection: bool = True,
+                 discretisation: str = "equal-order", field_degree: int | None = None,
+                 momentum_source=None,
+                 mass_source=None, petsc_options: dict | None = None,
+                 name: str = "gas") -> None:
+        if discretisation not in DISCRETISATIONS:
+            raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
+                             f"{discretisation!r}")
+        self.discretisation = discretisation
+        self.gas_mesh = gas_mesh
+        self.props = properties or GasProperties()
+        mesh = gas_mesh.mesh
+        self.mesh = mesh
+        cell = mesh.basix_cell()
+        self._degree_u = 2 if discretisation == "taylor-hood" else 1
+        self.V = fem.functionspace(mesh, element("Lagrange", cell, self._degree_u, shape=(3,)))
+        self.Q = fem.functionspace(mesh, element("Lagrange", cell, 1))
+        # Given fields (eps, beta, v_s, f) live in Lagrange spaces of `field_degree`
+        # (default: the velocity's). Note that div(eps u) sees grad(eps): a degree-1 eps
+        # costs the velocity its second order in L2 when eps varies (observed 1.7).
+        kf = self._degree_u if field_degree is None else int(field_degree)
+        self.E = fem.functionspace(mesh, element("Lagrange", cell, kf))
+        self.S = fem.functionspace(mesh, element("Lagrange", cell, kf, shape=(3,)))
+        self.u, self.p = fem.Function(self.V, name="u"), fem.Function(self.Q, name="p")
+        self._u_n, self._u_nm1, self._w = (fem.Function(self.V) for _ in range(3))
+        # fields given by the caller (gas fraction at the new and old levels, drag)
+        self.eps = fem.Function(self.E, name="eps")
+        self.eps.x.array[:] = 1.0
+        self._eps_n, self._eps_nm1 = fem.Function(self.E), fem.Function(self.E)
+        self._eps_n.x.array[:] = 1.0
+        self._eps_nm1.x.array[:] = 1.0
+        self.beta = fem.Function(self.E, name="beta")
+        self.solid_velocity = fem.Function(self.S, name="solid_velocity")
+        self.body_force = fem.Function(self.S, name="body_force")
+        self.time = 0.0
+        self.steps = 0
+        self.timing = StepTiming()
+        self._c = [fem.Constant(mesh, PETSc.ScalarType(0.0)) for _ in range(3)]  # BDF
+        self._conv = fem.Constant(mesh, PETSc.ScalarType(1.0 if convection else 0.0))
+
+        names = set(gas_mesh.boundaries)
+        given = boundaries or {}
+        unknown = set(given) - names
+        if unknown:
+            raise ValueError(f"boundary conditions for {sorted(unknown)}, which the mesh "
+                             f"does not have; its boundaries are {sorted(names)}")
+        missing = names - set(given)
+        if missing:
+            raise ValueError(f"no condition for boundary {sorted(missing)}; give one of "
+                             f"'inlet', 'outlet', 'wall', 'slip' for each")
+        self.boundaries = {n: parse_boundary(n, s) for n, s in given.items()}
+        self._build_bcs()
+        self._build_forms(momentum_source, mass_source)
+        opts = DIRECT if petsc_options is None else petsc_options
+        self._setup_solver(opts, name)
+
+    # -- boundary conditions ----------------------------------------------------------
+    def _build_bcs(self) -> None:
+        mesh, tags = self.mesh, self.gas_mesh.facet_tags
+        fdim = mesh.topology.dim - 1
+        mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+        self._bc_values = []  # (Function, condition) refreshed at every step
+        self.bcs = []
+        for name, cond in self.boundaries.items():
+            if isinstance(cond, (Outlet, Slip)) or (isinstance(cond, Wall) and cond.weak):
+                continue
+            facets = tags.find(self.gas_mesh.tag(name))
+            dofs = fem.locate_dofs_topological(self.V, fdim, facets)
+            g = fem.Function(self.V)
+            if not isinstance(cond, Wall):
+                self._bc_values.append((g, cond))
+            self.bcs.append(fem.dirichletbc(g, dofs))
+        self._has_outlet = any(isinstance(c, Outlet) for c in self.boundaries.values())
+        if not self._has_outlet:
+            # without an outlet the pressure is defined up to a constant: fix it at the
+            # first pressure node of rank 0
+            self._p_pin = fem.Function(self.Q)
+            pin = np.array([0] if self.mesh.comm.rank == 0 else [], dtype=np.int32)
+            self.bcs.append(fem.dirichletbc(self._p_pin, pin))
+            point = self.Q.tabulate_dof_coordinates()[0] if self.mesh.comm.rank == 0 else None
+            self.pressure_reference_point = self.mesh.comm.bcast(point, root=0)
+
+    def set_pressure_reference(self, value: float) -> None:
+        """The pressure at pressure_reference_point, when no outlet fixes the level."""
+        if self._has_outlet:
+            raise ValueError("the outlet fixes the pressure level; no reference needed")
+        self._p_pin.x.array[:] = value
+
+    def _refresh_bc_values(self) -> None:
+        for g, cond in self._bc_values:
+            if isinstance(cond, Inlet):  # superficial U -> interstitial U / eps
+                g.interpolate(lambda x: vector_values(cond.velocity, x))
+                g.x.array.reshape(-1, 3)[:] /= self.eps.x.array[:, None]
+            elif isinstance(cond, Velocity):
+                if isinstance(cond.value, ufl.core.expr.Expr):
+                    g.interpolate(fem.Expression(cond.value, self.V.element.interpolation_points))
+                else:
+                    g.interpolate(lambda x: vector_values(cond.value, x))
+
+    # -- forms ------------------------------------------------------------------------
+    def _build_forms(self, momentum_source, mass_source) -> None:
+        fields = FormFields(
+            u_n=self._u_n, u_nm1=self._u_nm1, w=self._w, eps=self.eps, eps_n=self._eps_n,
+            eps_nm1=self._eps_nm1, beta=self.beta, solid_velocity=self.solid_velocity,
+            body_force=self.body_force, bdf=self._c, convection=self._conv,
+            gravity=fem.Constant(self.mesh, np.asarray(self.props.gravity, dtype=PETSc.ScalarType)),
+            density=self.props.density, viscosity=self.props.viscosity)
+        ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.gas_mesh.facet_tags)
+        slips = [(ds(self.gas_mesh.tag(name)), c.penalty)
+                 for name, c in self.boundaries.items() if isinstance(c, Slip)]
+        weak = [(ds(self.gas_mesh.tag(name)), c.penalty)
+                for name, c in self.boundaries.items() if isinstance(c, Wall) and c.weak]
+        tractions = [(ds(self.gas_mesh.tag(name)), c.traction)
+                     for name, c in self.boundaries.items()
+                     if isinstance(c, Outlet) and c.traction is not None]
+        a, L = vans_forms(self.V, self.Q, fields, self.discretisation, momentum_source,
+                          mass_source, slips, weak, tractions)
+        if a[1][1] is None and not self._has_outlet:  # the pinned pressure needs a block
+            zero = fem.Constant(self.mesh, PETSc.ScalarType(0.0))
+            a[1][1] = zero * ufl.TrialFunction(self.Q) * ufl.TestFunction(self.Q) * ufl.dx
+        self._a, self._L = fem.form(a), fem.form(L)
+
+    def _setup_solver(self, opts: dict, name: str) -> None:
+        self._A = fem_petsc.create_matrix(self._a, kind="mpi")
+        self._b = fem_petsc.create_vector(fem.extract_function_spaces(self._L), kind="mpi")
+        self._x = fem_petsc.create_vector(fem.extract_function_spaces(self._L), kind="mpi")
+        self.ksp = PETSc.KSP().create(self.mesh.comm)
+        self.ksp.setOperators(self._A)
+        prefix = f"{name}_{id(self)}_"
+        self.ksp.setOptionsPrefix(prefix)
+        store = PETSc.Options()
+        for k, val in opts.items():
+            store[prefix + k] = val
+        self.ksp.setFromOptions()
+        for k in opts:
+            del store[prefix + k]
+
+    # -- fields -----------------------------------------------------------------------
+    def set_fields(self, eps=None, beta=None, solid_velocity=None, body_force=None) -> None:
+        """Fields at the new time level: a number, a dolfinx Function, a UFL expression
+        or a callable x -> values. eps must lie in (0, 1], beta >= 0."""
+        for target, value, label in ((self.eps, eps, "eps"), (self.beta, beta, "beta"),
+                                     (self.solid_velocity, solid_velocity, "solid_velocity"),
+                                     (self.body_force, body_force, "body_force")):
+            if value is None:
+                continue
+            if isinstance(value, ufl.core.expr.Expr) and not isinstance(value, fem.Function):
+                target.interpolate(fem.Expression(
+                    value, target.function_space.element.interpolation_points))
+            elif isinstance(value, fem.Function) or callable(value):
+                target.interpolate(value)
+            else:
+                arr = np.asarray(value, dtype=float)
+                bs = target.function_space.dofmap.index_map_bs
+                target.x.array[:] = np.tile(arr.ravel(), target.x.array.size // bs) \
+                    if arr.size == bs else arr
+        if self.steps == 0 and eps is not None:
+            # the run starts from this state: no spurious d(eps)/dt at the first step
+            self._eps_n.x.array[:] = self.eps.x.array
+            self._eps_nm1.x.array[:] = self.eps.x.array
+        e = self.eps.x.array
+        if e.size and (e.min() <= 0.0 or e.max() > 1.0 + 1e-12):
+            raise ValueError(f"gas fraction eps must lie in (0, 1]; got [{e.min():.3g}, "
+                             f"{e.max():.3g}]")
+        if self.beta.x.array.size and self.beta.x.array.min() < 0.0:
+            raise ValueError("drag coefficient beta must be >= 0")
+
+    def set_initial_velocity(self, value) -> None:
+        """Initial gas velocity (a Function, UFL expression or callable x -> values)."""
+        if isinstance(value, ufl.core.expr.Expr) and not isinstance(value, fem.Function):
+            value = fem.Expression(value, self.V.element.interpolation_points)
+        self.u.interpolate(value)
+        self._u_n.x.array[:] = self._u_nm1.x.array[:] = self.u.x.array
+
+    # -- stepping ---------------------------------------------------------------------
+    def step(self, dt: float) -> None:
+        """Advance by dt: BDF1 on the first step, BDF2 after."""
+        if not dt > 0:
+            raise ValueError(f"gas time step must be > 0 (s), got {dt}")
+        bdf2 = self.steps > 0
+        c = (1.5 / dt, -2.0 / dt, 0.5 / dt) if bdf2 else (1.0 / dt, -1.0 / dt, 0.0)
+        for const, val in zip(self._c, c):
+            const.value = val
+        # convection about the extrapolated velocity
+        un, unm1 = self._u_n.x.array, self._u_nm1.x.array
+        self._w.x.array[:] = 2.0 * un - unm1 if bdf2 else un
+        self.time += dt
+        self._solve_linear()
+        # shift the histories
+        self._u_nm1.x.array[:] = un
+        self._u_n.x.array[:] = self.u.x.array
+        self._eps_nm1.x.array[:] = self._eps_n.x.array
+        self._eps_n.x.array[:] = self.eps.x.array
+        self.steps += 1
+
+    def solve_steady(self, rtol: float = 1e-10, max_iterations: int = 50) -> int:
+        """Steady state for the current fields (no time derivative), by Picard
+        iteration on the convection velocity; returns the iterations used."""
+        for const in self._c:
+            const.value = 0.0
+        for it in range(1, max_iterations + 1):
+            self._w.x.array[:] = self.u.x.array
+            before = self.u.x.petsc_vec.copy()
+            self._solve_linear()
+            change = (self.u.x.petsc_vec - before).norm()
+            scale = self.u.x.petsc_vec.norm()
+            if change <= rtol * max(scale, 1e-300) or not self._conv.value:
+                self._u_n.x.array[:] = self._u_nm1.x.array[:] = self.u.x.array
+                return it
+        raise RuntimeError(f"steady gas solve: Picard did not converge in {max_iterations} "
+                           f"iterations (last relative change {change / scale:.3g}); lower "
+                           f"the Reynolds number or step in time instead")
+
+    def _solve_linear(self) -> None:
+        self._refresh_bc_values()
+        t0 = time.perf_counter()
+        self._assemble()
+        t1 = time.perf_counter()
+        self.ksp.solve(self._b, self._x)
+        reason = self.ksp.getConvergedReason()
+        if reason <= 0:
+            raise RuntimeError(f"gas solve failed at step {self.steps + 1} (t = {self.time:.4g} s): "
+                               f"KSP reason {reason}, residual {self.ksp.getResidualNorm():.3g}")
+        self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        fem_petsc.assign(self._x, [self.u, self.p])
+        self.timing.assemble_s += t1 - t0
+        self.timing.solve_s += time.perf_counter() - t1
+        self.timing.steps += 1
+
+    def _assemble(self) -> None:
+        A, b = self._A, self._b
+        A.zeroEntries()
+        fem_petsc.assemble_matrix(A, self._a, bcs=self.bcs)
+        A.assemble()
+        with b.localForm() as loc:
+            loc.set(0.0)
+        fem_petsc.assemble_vector(b, self._L)
+        bcs1 = fem.bcs_by_block(fem.extract_function_spaces(self._a, 1), self.bcs)
+        fem_petsc.apply_lifting(b, self._a, bcs=bcs1)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fem_petsc.set_bc(b, fem.bcs_by_block(fem.extract_function_spaces(self._L), self.bcs))
+
+    # -- output -----------------------------------------------------------------------
+    def writer(self, folder: str | Path) -> "GasWriter":
+        return GasWriter(self, Path(folder))
+
+
+class GasWriter:
+    """ParaView output (VTX/ADIOS2): u in u.bp, p and eps in p_eps.bp."""
+
+    def __init__(self, solver: GasSolver, folder: Path) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        comm = solver.mesh.comm
+        self._writers = [VTXWriter(comm, folder / "u.bp", [solver.u]),
+                         VTXWriter(comm, folder / "p_eps.bp", [solver.p, solver.eps])]
+        self._solver = solver
+
+    def write(self) -> None:
+        for w in self._writers:
+            w.write(self._solver.time)
+
+    def close(self) -> None:
+        for w in self._writers:
+            w.close()
+

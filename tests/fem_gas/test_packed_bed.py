@@ -1,0 +1,38 @@
+"""Plug flow through a uniform packed bed, the reference of the coupled bed.
+
+Reference: with eps and beta uniform, free-slip side walls and a uniform inflow U
+(superficial), u = U/eps and eps dp/dy = -beta u + eps rho g_y exactly, so
+dp/dy = -beta U / eps^2 + rho g_y. We take beta from Ergun's equation (void-fraction
+form) for d = 4 mm, eps = 0.4, U = 0.4 m/s, so dp/dy is also Ergun's gradient plus
+hydrostatics. Both discretisations, hexahedra and tetrahedra: 1e-6 relative (the
+formulation is exact for this flow; what remains is the linear solver's round-off).
+"""
+
+import numpy as np
+import pytest
+
+from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
+
+ETA, RHO, D, EPS, U = 1.8e-5, 1.2, 0.004, 0.4, 0.4
+
+
+def ergun_gradient(eps, u_sup, d):
+    return (150 * ETA * (1 - eps) ** 2 * u_sup / (eps ** 3 * d ** 2)
+            + 1.75 * RHO * (1 - eps) * u_sup ** 2 / (eps ** 3 * d))
+
+
+@pytest.mark.parametrize("discretisation", ["equal-order", "taylor-hood"])
+@pytest.mark.parametrize("hexahedra", [True, False], ids=["hex", "tet"])
+def test_uniform_bed_pressure_gradient(discretisation, hexahedra):
+    beta = ergun_gradient(EPS, U, D) * EPS ** 2 / U
+    gm = box_mesh(size=(0.102, 0.306, 0.102), cells=(3, 9, 3), hexahedra=hexahedra)
+    s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
+                                                "walls": "slip"},
+                  discretisation=discretisation)
+    s.set_fields(eps=EPS, beta=beta)
+    s.solve_steady()
+    y = s.Q.tabulate_dof_coordinates()[:, 1]
+    slope = np.polyfit(y, s.p.x.array, 1)[0]
+    expected = -ergun_gradient(EPS, U, D) - RHO * 9.81
+    assert slope == pytest.approx(expected, rel=1e-6)
+    assert np.allclose(s.u.x.array.reshape(-1, 3), (0, U / EPS, 0), atol=1e-9)
