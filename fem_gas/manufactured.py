@@ -75,5 +75,19 @@ def manufactured_solver(gm: GasMesh, discretisation: str, time_dependent: bool =
     return solver, u, p, t
 
 
+def manufactured_study(discretisation: str, hexahedra: bool, sizes, log=print):
+    """The convergence study of this problem on unit cubes with `sizes` cells per edge."""
+    from fem_gas.convergence import errors_against, run_study
+
+    def solve(gm):
+        solver, u, p, _ = manufactured_solver(gm, discretisation)
+        its = solver.solve_steady(rtol=1e-9)
+        dofs = 3 * solver.V.dofmap.index_map.size_global + solver.Q.dofmap.index_map.size_global
+        log(f"  {dofs:7d} unknowns: steady in {its} Picard iterations")
+        return dofs, errors_against(solver.u, solver.p, u, p)
+
+    return run_study((unit_cube(n, hexahedra) for n in sizes), solve)
+
+
 def unit_cube(n: int, hexahedra: bool) -> GasMesh:
     return box_mesh(size=(1.0, 1.0, 1.0), cells=(n, n, n), hexahedra=hexahedra)

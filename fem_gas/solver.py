@@ -23,7 +23,7 @@ so that the outlet's natural condition is eps (tau n - p n) = 0.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -40,9 +40,17 @@ from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary
 from fem_gas.forms import DISCRETISATIONS, FormFields, vans_forms
 from fem_gas.mesh_io import GasMesh
 
+#: The forms are compiled on the machine that runs them: tune the kernels for it.
+JIT_OPTIONS = {"cffi_extra_compile_args": ["-O3", "-march=native", "-g0"]}
 #: MUMPS LU: robust, right for up to ~10^5 unknowns.
 DIRECT = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps",
           "ksp_error_if_not_converged": True}
+#: GMRES preconditioned by an LU factorisation that is kept for `refactor_every` steps:
+#: the matrix changes little from one step to the next (eps, beta, convection), so a
+#: few GMRES iterations replace most factorisations.
+LAGGED_LU = {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14,
+             "ksp_gmres_restart": 50, "ksp_max_it": 200, "pc_type": "lu",
+             "pc_factor_mat_solver_type": "mumps", "ksp_error_if_not_converged": True}
 
 
 @dataclass(frozen=True)
@@ -65,7 +73,7 @@ class StepTiming:
     assemble_s: float = 0.0
     solve_s: float = 0.0
     steps: int = 0
-    history: list = field(default_factory=list)
+    iterations: int = 0
 
 
 class GasSolver:
@@ -80,7 +88,9 @@ class GasSolver:
         fem_gas.boundary (Inlet(velocity=...), Velocity(value) ...).
     momentum_source, mass_source: optional UFL expressions added to the right-hand
         sides (for manufactured solutions; they may use Constants the caller updates).
-    petsc_options: KSP/PC options (default: MUMPS LU).
+    petsc_options: KSP/PC options (default: MUMPS LU, DIRECT; see also LAGGED_LU).
+    refactor_every: with a preconditioner that can be kept (LAGGED_LU), rebuild it
+        every this many solves (1: every solve).
     """
 
     def __init__(self, gas_mesh: GasMesh, properties: GasProperties | None = None,
@@ -88,7 +98,10 @@ class GasSolver:
                  discretisation: str = "equal-order", field_degree: int | None = None,
                  momentum_source=None,
                  mass_source=None, petsc_options: dict | None = None,
-                 name: str = "gas") -> None:
+                 refactor_every: int = 1, name: str = "gas") -> None:
+        if refactor_every < 1:
+            raise ValueError(f"refactor_every must be >= 1, got {refactor_every}")
+        self.refactor_every = refactor_every
         if discretisation not in DISCRETISATIONS:
             raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
                              f"{discretisation!r}")
@@ -204,7 +217,8 @@ class GasSolver:
         if a[1][1] is None and not self._has_outlet:  # the pinned pressure needs a block
             zero = fem.Constant(self.mesh, PETSc.ScalarType(0.0))
             a[1][1] = zero * ufl.TrialFunction(self.Q) * ufl.TestFunction(self.Q) * ufl.dx
-        self._a, self._L = fem.form(a), fem.form(L)
+        self._a = fem.form(a, jit_options=JIT_OPTIONS)
+        self._L = fem.form(L, jit_options=JIT_OPTIONS)
 
     def _setup_solver(self, opts: dict, name: str) -> None:
         self._A = fem_petsc.create_matrix(self._a, kind="mpi")
@@ -302,6 +316,7 @@ class GasSolver:
         t0 = time.perf_counter()
         self._assemble()
         t1 = time.perf_counter()
+        self.ksp.getPC().setReusePreconditioner(self.timing.steps % self.refactor_every != 0)
         self.ksp.solve(self._b, self._x)
         reason = self.ksp.getConvergedReason()
         if reason <= 0:
@@ -312,6 +327,7 @@ class GasSolver:
         self.timing.assemble_s += t1 - t0
         self.timing.solve_s += time.perf_counter() - t1
         self.timing.steps += 1
+        self.timing.iterations += self.ksp.getIterationNumber()
 
     def _assemble(self) -> None:
         A, b = self._A, self._b

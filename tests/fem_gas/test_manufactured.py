@@ -13,18 +13,11 @@ for eps = 1: a Stokes variant of this problem gives 1.99); recorded in the READM
 
 import pytest
 
-from fem_gas.convergence import errors_against, run_study
-from fem_gas.manufactured import manufactured_solver, unit_cube
+from fem_gas.manufactured import manufactured_study
 
 
 def study(discretisation, hexahedra, sizes):
-    def solve(gm):
-        s, u, p, _ = manufactured_solver(gm, discretisation)
-        s.solve_steady(rtol=1e-9)
-        dofs = 3 * s.V.dofmap.index_map.size_global + s.Q.dofmap.index_map.size_global
-        return dofs, errors_against(s.u, s.p, u, p)
-
-    result = run_study((unit_cube(n, hexahedra) for n in sizes), solve)
+    result = manufactured_study(discretisation, hexahedra, sizes, log=lambda line: None)
     print("\n" + result.table())
     return result
 
@@ -43,3 +36,18 @@ def test_equal_order_orders(hexahedra):
     assert r.orders("u H1")[-1] == pytest.approx(1.0, abs=0.15)
     assert r.orders("u L2")[-1] > 1.5
     assert r.orders("p L2")[-1] > 1.0 - 0.15
+
+
+def test_mesh_convergence_demo_runs(tmp_path):
+    """The demo (a user-facing study) prints its table and writes plot and data."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    demo = Path(__file__).resolve().parents[2] / "demos" / "mesh_convergence.py"
+    out = subprocess.run([sys.executable, str(demo), "--sizes", "2", "3", "-o", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "order" in out.stdout
+    assert (tmp_path / "taylor-hood_hex.png").stat().st_size > 1000
+    assert (tmp_path / "taylor-hood_hex.json").exists()
