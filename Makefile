@@ -45,6 +45,7 @@ test-cpp: $(CPP_BUILD)/build.ninja $(CPP_SOURCES)
 
 bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.dem_throughput --peer liggghts
+	$(PY) -m benchmarks.gas_step
 
 validate: $(BUILD_STAMP)
 	$(PY) -m pytest -q tests --runslow
