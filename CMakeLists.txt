@@ -16,6 +16,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_library(dem_core_lib STATIC
+  dem_core/src/cell_locator.cpp
   dem_core/src/contact_params.cpp
   dem_core/src/particles.cpp
   dem_core/src/neighbor_list.cpp
@@ -33,6 +34,7 @@ if(GASGRAIN_PYTHON)
   find_package(Python 3.12 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core
+    dem_core/bindings/cell_locator.cpp
     dem_core/bindings/module.cpp
     dem_core/bindings/particles.cpp
     dem_core/bindings/contact_params.cpp

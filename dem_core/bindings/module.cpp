@@ -3,6 +3,7 @@
 
 namespace py = pybind11;
 
+void bind_cell_locator(py::module_& m);
 void bind_particles(py::module_& m);
 void bind_contact_params(py::module_& m);
 void bind_walls(py::module_& m);
@@ -10,6 +11,7 @@ void bind_system(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "Compiled DEM core of gasgrain (private: use the dem_core package)";
+  bind_cell_locator(m);
   bind_particles(m);
   bind_contact_params(m);
   bind_walls(m);
