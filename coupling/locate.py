@@ -36,6 +36,10 @@ class ParticleLocator:
     def n_cells(self) -> int:
         return self._core.n_cells
 
+    @property
+    def n_vertices(self) -> int:
+        return self._core.n_vertices
+
     def initial_cells(self, x: np.ndarray) -> np.ndarray:
         """Cells of points x (n, 3) from scratch, with dolfinx's tree search."""
         if self._tree is None:

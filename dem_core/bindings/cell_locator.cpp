@@ -30,5 +30,12 @@ void bind_cell_locator(py::module_& m) {
            }, py::arg("x"), py::arg("guess") = 0)
       .def("track", &CellLocator::track, py::arg("x"), py::arg("cells"),
            py::call_guard<py::gil_scoped_release>())
-      .def_property_readonly("n_cells", &CellLocator::n_cells);
+      .def("deposit", &CellLocator::deposit, py::arg("x"), py::arg("cells"), py::arg("value"),
+           py::arg("nodal"))
+      .def("interpolate", &CellLocator::interpolate, py::arg("x"), py::arg("cells"),
+           py::arg("nodal"), py::arg("out"))
+      .def("gradient", &CellLocator::gradient, py::arg("x"), py::arg("cells"), py::arg("nodal"),
+           py::arg("out"))
+      .def_property_readonly("n_cells", &CellLocator::n_cells)
+      .def_property_readonly("n_vertices", &CellLocator::n_vertices);
 }

@@ -148,6 +148,101 @@ Index CellLocator::locate(const Vec3& x, Index guess, bool* walked) const {
   return search(x, guess);
 }
 
+void CellLocator::shape(Index c, const Vec3& x, double* n) const {
+  const Vec3 r = reference(c, x);
+  if (corners_ == 4) {
+    n[0] = 1.0 - r.sum();
+    for (int k = 0; k < 3; ++k) n[k + 1] = r[k];
+    return;
+  }
+  for (int k = 0; k < 8; ++k)
+    n[k] = ((k & 1) ? r[0] : 1.0 - r[0]) * ((k & 2) ? r[1] : 1.0 - r[1]) *
+           ((k & 4) ? r[2] : 1.0 - r[2]);
+}
+
+void CellLocator::shape_gradients(Index c, const Vec3& x, double* dn) const {
+  Eigen::Map<Eigen::Matrix<double, 3, Eigen::Dynamic>> g(dn, 3, corners_);
+  if (corners_ == 4) {
+    // reference gradients (-1,-1,-1), e1, e2, e3 mapped by J^-T
+    const Eigen::Matrix3d jt = inv_jac_[c].transpose();
+    g.col(0) = -jt.rowwise().sum();
+    g.rightCols(3) = jt;
+    return;
+  }
+  const Vec3 r = reference(c, x);
+  std::array<Vec3, 8> cn;
+  for (int k = 0; k < 8; ++k) cn[k] = corner(c, k);
+  Eigen::Matrix3d jac;
+  trilinear(cn, r, &jac);
+  const Eigen::Matrix3d jt = jac.inverse().transpose();
+  for (int k = 0; k < 8; ++k) {
+    const double n0 = (k & 1) ? r[0] : 1.0 - r[0], d0 = (k & 1) ? 1.0 : -1.0;
+    const double n1 = (k & 2) ? r[1] : 1.0 - r[1], d1 = (k & 2) ? 1.0 : -1.0;
+    const double n2 = (k & 4) ? r[2] : 1.0 - r[2], d2 = (k & 4) ? 1.0 : -1.0;
+    g.col(k) = jt * Vec3(d0 * n1 * n2, n0 * d1 * n2, n0 * n1 * d2);
+  }
+}
+
+Index CellLocator::deposit(const Eigen::Ref<const Mat3X>& x,
+                           const Eigen::Ref<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>& cells,
+                           const Eigen::Ref<const Eigen::VectorXd>& value,
+                           Eigen::Ref<Eigen::VectorXd> nodal) const {
+  if (cells.size() != x.cols() || value.size() != x.cols() || nodal.size() != n_vertices())
+    throw std::invalid_argument("deposit: one cell and value per point, one entry per vertex");
+  Index skipped = 0;
+  double n[8];
+  for (Index i = 0; i < x.cols(); ++i) {
+    const Index c = cells[i];
+    if (c < 0 || c >= n_cells_) {
+      ++skipped;
+      continue;
+    }
+    shape(c, x.col(i), n);
+    for (int k = 0; k < corners_; ++k) nodal[cells_[c * corners_ + k]] += value[i] * n[k];
+  }
+  return skipped;
+}
+
+void CellLocator::interpolate(const Eigen::Ref<const Mat3X>& x,
+                              const Eigen::Ref<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>& cells,
+                              const Eigen::Ref<const Eigen::MatrixXd>& nodal,
+                              Eigen::Ref<Eigen::MatrixXd> out) const {
+  if (cells.size() != x.cols() || nodal.cols() != n_vertices() || out.cols() != x.cols() ||
+      out.rows() != nodal.rows())
+    throw std::invalid_argument("interpolate: shapes of points, cells, nodal values and output differ");
+  double n[8];
+  for (Index i = 0; i < x.cols(); ++i) {
+    const Index c = cells[i];
+    if (c < 0 || c >= n_cells_) {
+      out.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    shape(c, x.col(i), n);
+    out.col(i).setZero();
+    for (int k = 0; k < corners_; ++k) out.col(i) += n[k] * nodal.col(cells_[c * corners_ + k]);
+  }
+}
+
+void CellLocator::gradient(const Eigen::Ref<const Mat3X>& x,
+                           const Eigen::Ref<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>& cells,
+                           const Eigen::Ref<const Eigen::VectorXd>& nodal, Eigen::Ref<Mat3X> out) const {
+  if (cells.size() != x.cols() || nodal.size() != n_vertices() || out.cols() != x.cols())
+    throw std::invalid_argument("gradient: shapes of points, cells, nodal values and output differ");
+  double dn[24];
+  for (Index i = 0; i < x.cols(); ++i) {
+    const Index c = cells[i];
+    if (c < 0 || c >= n_cells_) {
+      out.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    shape_gradients(c, x.col(i), dn);
+    Vec3 g = Vec3::Zero();
+    for (int k = 0; k < corners_; ++k)
+      g += nodal[cells_[c * corners_ + k]] * Vec3(dn[3 * k], dn[3 * k + 1], dn[3 * k + 2]);
+    out.col(i) = g;
+  }
+}
+
 Index CellLocator::track(const Eigen::Ref<const Mat3X>& x,
                          Eigen::Ref<Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>> cells) const {
   if (cells.size() != x.cols()) throw std::invalid_argument("track: one cell per point");

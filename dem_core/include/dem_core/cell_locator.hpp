@@ -26,7 +26,32 @@ class CellLocator {
   /// Updates cells[i] for every point (-1: outside); returns how many walked.
   Index track(const Eigen::Ref<const Mat3X>& x, Eigen::Ref<Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>> cells) const;
 
+  /// Linear (tetrahedron) or trilinear (hexahedron) shape functions of the cell's
+  /// corners at x: non-negative inside the cell and summing to one.
+  void shape(Index cell, const Vec3& x, double* n) const;
+  /// Gradients of the shape functions at x, as the columns of a 3 x corners matrix.
+  void shape_gradients(Index cell, const Vec3& x, double* dn) const;
+
+  /// Particle -> field: adds value[i] * N_a(x_i) to nodal[vertex a] for every point
+  /// with a cell >= 0. The shape functions partition unity, so the total deposited
+  /// equals the total of the values (to round-off). Returns the points skipped.
+  Index deposit(const Eigen::Ref<const Mat3X>& x,
+                const Eigen::Ref<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>& cells,
+                const Eigen::Ref<const Eigen::VectorXd>& value,
+                Eigen::Ref<Eigen::VectorXd> nodal) const;
+  /// Field -> particle: out[:, i] = sum_a N_a(x_i) nodal[:, vertex a] (rows are
+  /// components); NaN for points without a cell.
+  void interpolate(const Eigen::Ref<const Mat3X>& x,
+                   const Eigen::Ref<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>& cells,
+                   const Eigen::Ref<const Eigen::MatrixXd>& nodal,
+                   Eigen::Ref<Eigen::MatrixXd> out) const;
+  /// Gradient of a scalar nodal field at the points (3 x n); NaN without a cell.
+  void gradient(const Eigen::Ref<const Mat3X>& x,
+                const Eigen::Ref<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>& cells,
+                const Eigen::Ref<const Eigen::VectorXd>& nodal, Eigen::Ref<Mat3X> out) const;
+
   Index n_cells() const { return n_cells_; }
+  Index n_vertices() const { return static_cast<Index>(verts_.size()); }
   int corners() const { return corners_; }
 
  private:
