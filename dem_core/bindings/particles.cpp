@@ -1,22 +1,14 @@
 #include "dem_core/particles.hpp"
 
+#include "views.hpp"
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 namespace py = pybind11;
-using dem::Mat3X;
 using dem::Particles;
-
-namespace {
-// (N, 3) numpy view of a 3 x N column-major Eigen matrix; `owner` keeps it alive.
-py::array view3(Mat3X& a, py::handle owner) {
-  return py::array_t<double>({a.cols(), Eigen::Index(3)},
-                             {3 * sizeof(double), sizeof(double)}, a.data(), owner);
-}
-py::array view1(Eigen::VectorXd& a, py::handle owner) {
-  return py::array_t<double>({a.size()}, {sizeof(double)}, a.data(), owner);
-}
-}  // namespace
+using dem_bindings::view1;
+using dem_bindings::view3;
 
 void bind_particles(py::module_& m) {
   py::class_<Particles>(m, "Particles")

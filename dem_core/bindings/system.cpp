@@ -1,5 +1,7 @@
 #include "dem_core/system.hpp"
 
+#include "views.hpp"
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -103,6 +105,24 @@ void bind_system(py::module_& m) {
       .def_property_readonly("memory_bytes", &DemSystem::memory_bytes)
       .def_property_readonly("friction_on", &DemSystem::friction_on)
       .def("contact_energy", &DemSystem::contact_energy)
+      .def("enable_gas", [](DemSystem& s, int law, double rho, double eta) {
+             if (law < 0 || law > 2) throw std::invalid_argument("unknown drag law");
+             s.enable_gas(static_cast<dem::DragLaw>(law), dem::GasProperties{rho, eta});
+           }, py::arg("law"), py::arg("density"), py::arg("viscosity"))
+      .def_property_readonly("gas_on", &DemSystem::gas_on)
+      .def("gas_view", [](py::object self, const std::string& what) -> py::array {
+             auto& g = self.cast<DemSystem&>().gas();
+             if (what == "velocity") return dem_bindings::view3(g.velocity, self);
+             if (what == "pressure_gradient") return dem_bindings::view3(g.pressure_gradient, self);
+             if (what == "force") return dem_bindings::view3(g.force, self);
+             if (what == "fraction") return dem_bindings::view1(g.fraction, self);
+             if (what == "scale") return dem_bindings::view1(g.scale, self);
+             throw std::invalid_argument("unknown gas array " + what);
+           })
+      .def_static("fine_drag", [](int law, const Vec3& ur, double eps, double d, double rho,
+                                  double eta) {
+             return dem::fine_drag(static_cast<dem::DragLaw>(law), ur, eps, d, {rho, eta});
+           })
       .def("pair_springs", &export_pairs)
       .def("set_pair_springs", &import_pairs, py::arg("ids"), py::arg("shear"))
       .def("wall_springs", &export_walls)

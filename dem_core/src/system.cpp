@@ -54,8 +54,43 @@ Index DemSystem::add_particles(const Eigen::Ref<const Mat3X>& x,
   }
   const Index first = p_.add(x, v, radius, density, ids.empty() ? nullptr : &ids);
   size_wall_slots();
+  size_gas_arrays();
   invalidate();
   return first;
+}
+
+void DemSystem::enable_gas(DragLaw law, const GasProperties& gas) {
+  if (!(gas.density > 0.0) || !(gas.viscosity > 0.0))
+    throw std::invalid_argument("gas density and viscosity must be > 0");
+  gas_on_ = true;
+  drag_law_ = law;
+  gas_props_ = gas;
+  size_gas_arrays();
+  invalidate();
+}
+
+void DemSystem::size_gas_arrays() {
+  if (!gas_on_) return;
+  const Index old = gas_.fraction.size(), n = p_.size();
+  for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force}) {
+    a->conservativeResize(3, n);
+    a->rightCols(n - old).setZero();
+  }
+  gas_.fraction.conservativeResize(n);
+  gas_.fraction.tail(n - old).setOnes();
+  gas_.scale.conservativeResize(n);
+  gas_.scale.tail(n - old).setOnes();
+}
+
+void DemSystem::gas_forces() {
+  for (Index i = 0; i < p_.n_owned; ++i) {
+    const double r = p_.radius[i];
+    const Vec3 ur = gas_.velocity.col(i) - p_.v.col(i);
+    const Vec3 f = grain_drag(drag_law_, ur, gas_.fraction[i], 2.0 * r, gas_.scale[i], gas_props_) -
+                   (4.0 / 3.0 * M_PI * r * r * r) * gas_.pressure_gradient.col(i);
+    gas_.force.col(i) = f;
+    p_.force.col(i) += f;
+  }
 }
 
 void DemSystem::size_wall_slots() {
@@ -268,6 +303,7 @@ void DemSystem::compute_forces(bool advance_history) {
     pair_forces<false>(hist_dt);
     if (!planes_.empty() || !meshes_.empty()) wall_forces<false>(hist_dt);
   }
+  if (gas_on_) gas_forces();
 }
 
 template <bool Friction>
@@ -416,6 +452,8 @@ void DemSystem::wall_forces(double hist_dt) {
 std::size_t DemSystem::memory_bytes() const {
   const std::size_t n = static_cast<std::size_t>(p_.size());
   const std::size_t doubles = n * (5 * 3 + 5) + static_cast<std::size_t>(
+      gas_.velocity.size() + gas_.pressure_gradient.size() + gas_.force.size() +
+      gas_.fraction.size() + gas_.scale.size()) + static_cast<std::size_t>(
       shear_.size() + shear_prev_.size() + wall_shear_.size() + wall_normal_.size());
   return sizeof(double) * doubles + sizeof(std::int64_t) * (p_.id.capacity() + wall_key_.capacity()) +
          sizeof(Index) * wall_near_.capacity() + nl_.memory_bytes() + nl_prev_.memory_bytes();

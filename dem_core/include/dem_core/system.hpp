@@ -2,6 +2,7 @@
 // The DEM system: particles, walls, contact law, neighbour list and the time loop.
 #include "dem_core/contact_history.hpp"
 #include "dem_core/contact_params.hpp"
+#include "dem_core/drag.hpp"
 #include "dem_core/neighbor_list.hpp"
 #include "dem_core/particles.hpp"
 #include "dem_core/walls.hpp"
@@ -62,6 +63,19 @@ class DemSystem {
   void set_pair_springs(std::vector<PairSpring> springs);
   void set_wall_springs(const std::vector<WallSpring>& springs);
 
+  /// Gas forces, for coupled runs. Per particle the coupling sets the gas velocity,
+  /// gas fraction and pressure gradient at its centre (held between couplings) and the
+  /// coarse-grain scale s (1: resolved); every step then adds
+  /// grain_drag(u_gas - v) - V grad p, evaluated with the current velocity, and keeps
+  /// it in `force` for the momentum the gas receives. Off (and free) until enabled.
+  struct GasCoupling {
+    Mat3X velocity, pressure_gradient, force;
+    Eigen::VectorXd fraction, scale;
+  };
+  void enable_gas(DragLaw law, const GasProperties& gas);
+  bool gas_on() const { return gas_on_; }
+  GasCoupling& gas() { return gas_; }
+
   /// Heap bytes held by particles, neighbour lists, histories and wall slots.
   std::size_t memory_bytes() const;
   /// Tangential springs held (per listed pair and per wall slot); 0 without friction.
@@ -78,6 +92,8 @@ class DemSystem {
   void compute_forces(bool advance_history);
   template <bool Friction> void pair_forces(double hist_dt);
   template <bool Friction> void wall_forces(double hist_dt);
+  void gas_forces();
+  void size_gas_arrays();
   void kick(double h);
   /// Moves particles; true once one has left its neighbour-list skin.
   bool drift(double h);
@@ -96,6 +112,10 @@ class DemSystem {
   Mat3X wall_shear_, wall_normal_;
   std::vector<WallContact> scratch_;
   std::vector<Index> wall_near_;  // rows within reach of some wall at the last build
+  bool gas_on_ = false;
+  DragLaw drag_law_ = DragLaw::di_felice;
+  GasProperties gas_props_;
+  GasCoupling gas_;
   double time_ = 0.0;
   std::int64_t steps_ = 0, builds_ = 0;
   Index n_contacts_ = 0;

@@ -13,6 +13,10 @@ from dem_core.contact_history import ContactHistory
 from dem_core.surfaces import TriangleSurface
 
 
+#: Drag laws of the core (paper Eq. 8 and the common closures), by name.
+DRAG_LAWS = {"di_felice": 0, "gidaspow": 1, "beetstra": 2}
+
+
 class TimeStepWarning(UserWarning):
     """The time step is too large for the stiffest contact to be resolved."""
 
@@ -130,6 +134,42 @@ class Simulation:
         self.forces[:] = f
         self.torques[:] = t
         self._core.set_forces_current()
+
+    # -- gas forces ---------------------------------------------------------------------
+    def enable_gas(self, drag: str = "di_felice", density: float = 1.2,
+                   viscosity: float = 1.8e-5) -> None:
+        """Add gas forces to every step: drag(u_gas - v) - V grad p, with the gas state
+        at each particle in gas_velocity, gas_fraction, pressure_gradient (set by the
+        coupling; quiescent gas, eps = 1 by default) and the coarse-grain scale
+        s = d / d_fine in drag_scale (1: resolved). The force applied is in gas_force."""
+        if drag not in DRAG_LAWS:
+            raise ValueError(f"drag law {drag!r} is unknown; use one of {sorted(DRAG_LAWS)}")
+        self._core.enable_gas(DRAG_LAWS[drag], float(density), float(viscosity))
+
+    def _gas(self, what: str) -> np.ndarray:
+        if not self._core.gas_on:
+            raise RuntimeError("gas forces are off; call enable_gas() first")
+        return self._core.gas_view(what)
+
+    @property
+    def gas_velocity(self) -> np.ndarray:
+        return self._gas("velocity")
+
+    @property
+    def gas_fraction(self) -> np.ndarray:
+        return self._gas("fraction")
+
+    @property
+    def pressure_gradient(self) -> np.ndarray:
+        return self._gas("pressure_gradient")
+
+    @property
+    def drag_scale(self) -> np.ndarray:
+        return self._gas("scale")
+
+    @property
+    def gas_force(self) -> np.ndarray:
+        return self._gas("force")
 
     # -- time step ------------------------------------------------------------------
     def contact_time(self) -> float:
