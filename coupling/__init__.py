@@ -2,5 +2,6 @@
 next, deposition and interpolation operators and the coupled loop)."""
 
 from coupling.locate import ParticleLocator
+from coupling.exchange import GasParticleExchange
 
-__all__ = ["ParticleLocator"]
+__all__ = ["GasParticleExchange", "ParticleLocator"]

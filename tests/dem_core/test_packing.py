@@ -7,25 +7,12 @@ definition). N depends on the stopping rule of the fill: within 10 %.
 Definitions: dem_core.packing. Runs demos/settle_bed.py's settle() (about 2 minutes).
 """
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-DEMO = Path(__file__).resolve().parents[2] / "demos" / "settle_bed.py"
 
-
-def load_demo():
-    spec = importlib.util.spec_from_file_location("settle_bed", DEMO)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_six_mm_bed_packing_matches_table2():
-    demo = load_demo()
-    sim, res = demo.settle(0.006, verbose=False)
-    eps, eps_b, n = demo.TABLE2[0.006]
+def test_six_mm_bed_packing_matches_table2(settle_demo, settled_6mm_bed):
+    sim, res = settled_6mm_bed
+    eps, eps_b, n = settle_demo.TABLE2[0.006]
     print(f"\nN = {res['n']}, eps = {res['bed']:.4f}, eps_b = {res['bulk']:.4f}, "
           f"H = {res['height']:.4f} m, {res['wall_s']:.0f} s wall")
     assert res["bed"] == pytest.approx(eps, abs=0.02)
