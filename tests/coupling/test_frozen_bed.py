@@ -4,13 +4,10 @@ box, frozen, with gas entering at 0.2-0.6 m/s (superficial) through the base.
 References: (1) Ergun's equation, Eq. 33 written with the void fraction, for the
 bed's mean deposited void fraction in the region where the gradient is measured
 (interior, 3-17 cm), after marching 0.15 s to a steady state: within 10 % (our drag is Di Felice's, not Ergun's, and the bed is
-resolved by 10.2 mm cells). Free-slip walls.
-
-Not yet asserted: the momentum balance (p_in - p_out) A - rho_g g H A = total gas force
-on the particles. It is printed: the gas feels the drag as a continuum beta(u - v_s)
-deposited from the particles, the particles feel it at their centres, and the two
-differ by 3.4 % here (issue 4 asks for 1 %; exact balance needs the drag assembled
-with the particles as quadrature points — next step of the coupling work).
+resolved by 10.2 mm cells). (2) Momentum balance with free-slip walls (no wall
+shear): the pressure drop over the box minus the weight of the gas in it,
+(p_in - p_out) A - rho_g g int(eps) dx, equals the total gas force on the particles
+(drag plus pressure-gradient force), within 1 %.
 """
 
 import dolfinx_solver  # noqa: F401
@@ -42,7 +39,7 @@ def ergun(void, u):
 
 
 @pytest.mark.parametrize("u_in", [0.2, 0.4, 0.6])
-def test_pressure_gradient_matches_ergun(frozen_bed, u_in):
+def test_pressure_gradient_and_momentum_balance(frozen_bed, u_in):
     sim = frozen_bed
     gm = box_mesh(cells=(10, 30, 10))
     gas = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, u_in, 0)),
@@ -70,6 +67,7 @@ def test_pressure_gradient_matches_ergun(frozen_bed, u_in):
     area = 0.102 * 0.102
     p_in = total(gas.p * ds(gm.tag("inlet"))) / area
     p_out = total(gas.p * ds(gm.tag("outlet"))) / area
-    net = (p_in - p_out) * area - RHO * 9.81 * 0.306 * area
+    net = (p_in - p_out) * area - RHO * 9.81 * total(gas.eps * ufl.dx)
     on_particles = sim.gas_force[:, 1].sum()
-    print(f"   (p_in - p_out) A - weight = {net:.5f} N, force on particles = {on_particles:.5f} N")
+    print(f"   (p_in - p_out) A - gas weight = {net:.5f} N, on particles = {on_particles:.5f} N")
+    assert on_particles == pytest.approx(net, rel=0.01)
