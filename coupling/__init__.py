@@ -1,7 +1,7 @@
-"""Exchange between particles and gas fields: particle location in the gas mesh (and,
-next, deposition and interpolation operators and the coupled loop)."""
+"""Exchange between particles and gas fields: particle location in the gas mesh,
+deposition and interpolation operators, and the exchange of one coupling step."""
 
-from coupling.locate import ParticleLocator
 from coupling.exchange import GasParticleExchange
+from coupling.locate import ParticleLocator
 
 __all__ = ["GasParticleExchange", "ParticleLocator"]

@@ -36,3 +36,23 @@ def test_uniform_bed_pressure_gradient(discretisation, hexahedra):
     expected = -ergun_gradient(EPS, U, D) - RHO * 9.81
     assert slope == pytest.approx(expected, rel=1e-6)
     assert np.allclose(s.u.x.array.reshape(-1, 3), (0, U / EPS, 0), atol=1e-9)
+
+
+def test_pressure_level_without_outlet():
+    """With velocities given on every boundary the pressure level is free: the solver
+    pins it at one node, where set_pressure_reference puts the given value; the
+    gradient is the plug-flow one as with an outlet."""
+    from fem_gas import Velocity
+
+    beta = 500.0
+    gm = box_mesh(size=(0.1, 0.3, 0.1), cells=(2, 6, 2))
+    plug = Velocity((0.0, U / EPS, 0.0))
+    s = GasSolver(gm, GasProperties(RHO, ETA, gravity=(0, 0, 0)),
+                  {"inlet": plug, "outlet": plug, "walls": "slip"})
+    s.set_fields(eps=EPS, beta=beta)
+    s.set_pressure_reference(7.0)
+    s.solve_steady()
+    X = s.Q.tabulate_dof_coordinates()
+    at = np.argmin(np.linalg.norm(X - s.pressure_reference_point, axis=1))
+    assert s.p.x.array[at] == pytest.approx(7.0, abs=1e-9)
+    assert np.polyfit(X[:, 1], s.p.x.array, 1)[0] == pytest.approx(-beta * U / EPS ** 2, rel=1e-6)
