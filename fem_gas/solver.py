@@ -250,10 +250,15 @@ class GasSolver:
             elif isinstance(value, fem.Function) or callable(value):
                 target.interpolate(value)
             else:
-                arr = np.asarray(value, dtype=float)
+                arr = np.asarray(value, dtype=float).ravel()
                 bs = target.function_space.dofmap.index_map_bs
-                target.x.array[:] = np.tile(arr.ravel(), target.x.array.size // bs) \
-                    if arr.size == bs else arr
+                if arr.size == bs:
+                    arr = np.tile(arr, target.x.array.size // bs)
+                elif arr.size != target.x.array.size:
+                    raise ValueError(f"{label}: give a number (or {bs} components), a "
+                                     f"function or {target.x.array.size} dof values; got "
+                                     f"{arr.size} values")
+                target.x.array[:] = arr
         if self.steps == 0 and eps is not None:
             # the run starts from this state: no spurious d(eps)/dt at the first step
             self._eps_n.x.array[:] = self.eps.x.array

@@ -56,3 +56,21 @@ def test_pressure_level_without_outlet():
     at = np.argmin(np.linalg.norm(X - s.pressure_reference_point, axis=1))
     assert s.p.x.array[at] == pytest.approx(7.0, abs=1e-9)
     assert np.polyfit(X[:, 1], s.p.x.array, 1)[0] == pytest.approx(-beta * U / EPS ** 2, rel=1e-6)
+
+
+def test_bad_fields_and_boundaries_are_refused():
+    gm = box_mesh(size=(0.1, 0.3, 0.1), cells=(1, 2, 1))
+    with pytest.raises(ValueError, match="no condition for boundary"):
+        GasSolver(gm, GasProperties(), {"inlet": "inlet", "outlet": "outlet"})
+    with pytest.raises(ValueError, match="does not have"):
+        GasSolver(gm, GasProperties(), {"inlet": "inlet", "outlet": "outlet", "walls": "wall",
+                                        "top": "wall"})
+    with pytest.raises(ValueError, match="unknown condition"):
+        GasSolver(gm, GasProperties(), {"inlet": "inlet", "outlet": "exit", "walls": "wall"})
+    s = GasSolver(gm, GasProperties(), {"inlet": "inlet", "outlet": "outlet", "walls": "wall"})
+    with pytest.raises(ValueError, match="eps must lie in"):
+        s.set_fields(eps=1.5)
+    with pytest.raises(ValueError, match="beta: give a number"):
+        s.set_fields(beta=[1.0, 2.0])
+    with pytest.raises(ValueError, match="viscosity"):
+        GasProperties(viscosity=0.0)
