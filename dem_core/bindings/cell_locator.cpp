@@ -1,5 +1,7 @@
 #include "dem_core/cell_locator.hpp"
 
+#include "views.hpp"
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -12,13 +14,10 @@ using dem::Vec3;
 
 void bind_cell_locator(py::module_& m) {
   py::class_<CellLocator>(m, "CellLocator")
-      .def(py::init([](py::array_t<double, py::array::c_style | py::array::forcecast> verts,
+      .def(py::init([](const dem_bindings::PointArray& verts,
                        py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> cells) {
-             if (verts.ndim() != 2 || verts.shape(1) != 3 || cells.ndim() != 2)
-               throw std::invalid_argument("CellLocator: vertices (n, 3), cells (m, 4 or 8)");
-             std::vector<Vec3> v(verts.shape(0));
-             auto va = verts.unchecked<2>();
-             for (py::ssize_t i = 0; i < verts.shape(0); ++i) v[i] = Vec3(va(i, 0), va(i, 1), va(i, 2));
+             if (cells.ndim() != 2) throw std::invalid_argument("CellLocator: cells (m, 4 or 8)");
+             auto v = dem_bindings::to_points(verts, "CellLocator: vertices");
              std::vector<std::int64_t> c(cells.data(), cells.data() + cells.size());
              return CellLocator(std::move(v), std::move(c), static_cast<int>(cells.shape(1)));
            }),

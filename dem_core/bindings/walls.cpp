@@ -1,5 +1,7 @@
 #include "dem_core/walls.hpp"
 
+#include "views.hpp"
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -13,15 +15,11 @@ using dem::Vec3;
 
 void bind_walls(py::module_& m) {
   py::class_<TriangleMesh>(m, "TriangleMesh")
-      .def(py::init([](py::array_t<double, py::array::c_style | py::array::forcecast> verts,
+      .def(py::init([](const dem_bindings::PointArray& verts,
                        py::array_t<long long, py::array::c_style | py::array::forcecast> tris) {
-             if (verts.ndim() != 2 || verts.shape(1) != 3 || tris.ndim() != 2 ||
-                 tris.shape(1) != 3)
-               throw std::invalid_argument(
-                   "TriangleMesh: vertices must be (n, 3) floats and triangles (m, 3) ints");
-             std::vector<Vec3> v(verts.shape(0));
-             auto va = verts.unchecked<2>();
-             for (py::ssize_t i = 0; i < verts.shape(0); ++i) v[i] = Vec3(va(i, 0), va(i, 1), va(i, 2));
+             if (tris.ndim() != 2 || tris.shape(1) != 3)
+               throw std::invalid_argument("TriangleMesh: triangles must have shape (m, 3)");
+             auto v = dem_bindings::to_points(verts, "TriangleMesh: vertices");
              std::vector<std::array<int, 3>> t(tris.shape(0));
              auto ta = tris.unchecked<2>();
              for (py::ssize_t i = 0; i < tris.shape(0); ++i)
