@@ -43,10 +43,13 @@ class FieldOperators:
         self.node_to_dof = np.empty(locator.n_vertices, dtype=np.int64)
         self.node_to_dof[geom.ravel()] = dofs.ravel()
         lumped = fem.Function(self.P1)
-        fem.assemble_vector(lumped.x.array, fem.form(ufl.TestFunction(self.P1) * ufl.dx))
+        # the node's share of the volume by vertex quadrature: the same weights the gas
+        # solver's lumped drag uses, so that deposited densities integrate back exactly
+        vertex_dx = ufl.dx(domain=mesh, scheme="vertex", degree=1)
+        fem.assemble_vector(lumped.x.array, fem.form(ufl.TestFunction(self.P1) * vertex_dx))
         lumped.x.scatter_reverse(la.InsertMode.add)
         lumped.x.scatter_forward()
-        self.nodal_volume = lumped.x.array.copy()  # int N_a dx, per dof
+        self.nodal_volume = lumped.x.array.copy()  # per dof
         self.clamped_nodes = 0
 
     # -- particle -> field ---------------------------------------------------------------

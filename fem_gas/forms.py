@@ -48,10 +48,10 @@ class FormFields:
 
 
 def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
-               mass_source=None, slip=(), weak_walls=(), tractions=()):
+               mass_source=None, slip=(), weak_walls=(), outlets=()):
     """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p]. `slip` and
     `weak_walls` list (ds measure of a boundary, penalty) for free-slip walls and for
-    no-slip walls imposed weakly; `tractions` (ds, vector) the outlets' tractions."""
+    no-slip walls imposed weakly; `outlets` (ds, traction vector or None)."""
     if discretisation not in DISCRETISATIONS:
         raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
                          f"{discretisation!r}")
@@ -64,15 +64,23 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
     dxs = ufl.dx(metadata={"quadrature_degree": SOURCE_QUADRATURE_DEGREE})
     tau_visc = lambda z: eta * (ufl.grad(z) + ufl.grad(z).T)  # noqa: E731
 
-    # momentum: parts that act on u, on p, and what is known
-    r_u = (rho * c0 * eps * u + rho * f.convection * (eps * ufl.grad(u) * w + u * ufl.div(eps * w))
-           + f.beta * u)
-    known = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
-             + f.beta * f.solid_velocity + f.body_force + rho * eps * f.gravity)
-    a_uu = (ufl.inner(r_u, v) + eps * ufl.inner(tau_visc(u), ufl.grad(v))) * dx
+    # momentum: parts that act on u, on p, and what is known (drag kept apart)
+    inertia = rho * c0 * eps * u + rho * f.convection * (eps * ufl.grad(u) * w + u * ufl.div(eps * w))
+    given = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
+             + f.body_force + rho * eps * f.gravity)
+    # Equal order: the drag's Galerkin term at the vertices (a lumped, diagonal drag
+    # matrix). With beta and v_s deposited at the nodes from the particles, the gas
+    # then feels exactly minus the sum of K_p (u(x_p) - v_p) over the particles: the
+    # exchange conserves momentum to round-off (coupling.exchange).
+    dx_drag = ufl.dx(scheme="vertex", degree=1) if discretisation == "equal-order" else dx
+    a_uu = ((ufl.inner(inertia, v) + eps * ufl.inner(tau_visc(u), ufl.grad(v))) * dx
+            + ufl.inner(f.beta * u, v) * dx_drag)
+    L_u = ufl.inner(given, v) * dx + ufl.inner(f.beta * f.solid_velocity, v) * dx_drag
+    # the strong residual (for the stabilisation): the parts acting on u, and the rest
+    r_u = inertia + f.beta * u
+    known = given + f.beta * f.solid_velocity
     a_up = -p * ufl.div(eps * v) * dx
     a_pu = -q * ufl.div(eps * u) * dx
-    L_u = ufl.inner(known, v) * dx
     L_p = q * (c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1) * dx
     a_pp = None
     if momentum_source is not None:
@@ -102,8 +110,18 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
         if momentum_source is not None:
             L_u += ufl.inner(momentum_source, supg) * dxs
             L_p += ufl.inner(momentum_source, pspg) * dxs
-    for ds, traction in tractions:
-        L_u += ufl.inner(traction, v) * ds
+    # Backflow stabilisation (Bazilevs et al. 2009) wherever the flux through the
+    # boundary is not fixed strongly (outlets, Nitsche walls): gas entering there
+    # would carry kinetic energy in unchecked (a slip-walled freeboard blew up at a
+    # cell CFL of 1.5). The term takes it out and vanishes where w.n >= 0, so it is
+    # consistent.
+    n = ufl.FacetNormal(V.mesh)
+    for ds in [d for d, _ in outlets] + [d for d, _ in slip] + [d for d, _ in weak_walls]:
+        inflow = ufl.min_value(ufl.dot(w, n), 0.0)
+        a_uu += -rho * f.convection * eps * inflow * ufl.inner(u, v) * ds
+    for ds, traction in outlets:
+        if traction is not None:
+            L_u += ufl.inner(traction, v) * ds
     # Free slip by Nitsche's method (u.n = 0, no tangential traction): the normal
     # traction terms that integration by parts leaves, their symmetric twins, and a
     # penalty eta/h; consistent, so any exact solution with u.n = 0 is kept exactly.
@@ -112,7 +130,7 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
     # Brinkman layer is ~0.4 mm) they act as a resolved wall would, where a strong
     # u = 0 on linear elements would block the whole first cell.
     if slip or weak_walls:
-        n, h = ufl.FacetNormal(V.mesh), ufl.CellDiameter(V.mesh)
+        h = ufl.CellDiameter(V.mesh)
         normal = lambda z: ufl.dot(z, n) * n  # noqa: E731
         for ds, penalty, part in ([(d, pen, normal) for d, pen in slip]
                                   + [(d, pen, lambda z: z) for d, pen in weak_walls]):

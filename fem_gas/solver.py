@@ -209,11 +209,10 @@ class GasSolver:
                  for name, c in self.boundaries.items() if isinstance(c, Slip)]
         weak = [(ds(self.gas_mesh.tag(name)), c.penalty)
                 for name, c in self.boundaries.items() if isinstance(c, Wall) and c.weak]
-        tractions = [(ds(self.gas_mesh.tag(name)), c.traction)
-                     for name, c in self.boundaries.items()
-                     if isinstance(c, Outlet) and c.traction is not None]
+        outlets = [(ds(self.gas_mesh.tag(name)), c.traction)
+                   for name, c in self.boundaries.items() if isinstance(c, Outlet)]
         a, L = vans_forms(self.V, self.Q, fields, self.discretisation, momentum_source,
-                          mass_source, slips, weak, tractions)
+                          mass_source, slips, weak, outlets)
         if a[1][1] is None and not self._has_outlet:  # the pinned pressure needs a block
             zero = fem.Constant(self.mesh, PETSc.ScalarType(0.0))
             a[1][1] = zero * ufl.TrialFunction(self.Q) * ufl.TestFunction(self.Q) * ufl.dx
