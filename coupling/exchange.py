@@ -3,18 +3,27 @@
   locate particles -> deposit solid fraction and momentum exchange -> (gas solve) ->
   interpolate u, eps and grad p back to the particles.
 
-The drag is split as the gas solver wants it: each particle's drag F_p = K_p u_r
-(K_p = |F_p| / |u_r|, from the DEM's own drag law, coarse grain included) is deposited
-as beta = sum_p K_p N_a / V_a and beta v_s = sum_p K_p v_p N_a / V_a, so the gas
-feels -beta (u - v_s) implicitly in u. The particles feel the drag law evaluated with
-the interpolated gas state.
+The drag is split as the gas solver wants it. Each particle's drag is written
+F_p = K_p (u(x_p) - v_p), with K_p = |F_p| / |u_r| from the DEM's own drag law
+(coarse grain included) at the gas state interpolated at its current position. The
+nodal sums D_a = sum_p K_p N_a(x_p) and sum_p K_p v_p N_a(x_p) give
+beta_a = D_a / V_a and v_s,a = sum_p K_p v_p N_a / D_a, and the gas solver applies
+beta (u - v_s) with vertex quadrature (weights V_a). The gas then receives
+
+    sum_a V_a beta_a (u_a - v_s,a) = sum_p K_p (sum_a N_a(x_p) u_a - v_p)
+                                   = sum_p K_p (u(x_p) - v_p),
+
+exactly the particles' drag with the opposite sign: momentum is conserved to
+round-off (drag_on_gas / drag_on_particles check it).
 """
 
 from __future__ import annotations
 
 import dolfinx_solver  # noqa: F401
 import numpy as np
+import ufl
 from dolfinx import fem
+from mpi4py import MPI
 
 from coupling.locate import ParticleLocator
 from coupling.operators import FieldOperators
@@ -24,18 +33,24 @@ from fem_gas.solver import GasSolver
 
 class GasParticleExchange:
     """Exchange operators between one DEM simulation (gas forces enabled) and one gas
-    solver with P1 fields (the equal-order discretisation)."""
+    solver with P1 fields (the equal-order discretisation). filter_length: see
+    coupling.smoothing (None: particle-centroid solid fraction)."""
 
-    def __init__(self, sim: Simulation, gas: GasSolver) -> None:
+    def __init__(self, sim: Simulation, gas: GasSolver,
+                 filter_length: float | None = None) -> None:
         if gas.E.element.basix_element.degree != 1:
             raise ValueError("the exchange needs the gas fields in P1 "
                              "(GasSolver(discretisation='equal-order'))")
         self.sim, self.gas = sim, gas
         self.locator = ParticleLocator(gas.gas_mesh)
-        self.ops = FieldOperators(self.locator)
+        self.ops = FieldOperators(self.locator, filter_length)
         self.cells = self.locator.initial_cells(sim.positions)
         self._check_inside()
         self._vs = fem.Function(gas.S)
+        self.drag_coefficient = np.zeros(sim.n_particles)  # K_p of the last to_gas
+        vertex_dx = ufl.dx(domain=gas.mesh, scheme="vertex", degree=1)
+        self._gas_drag = [fem.form((gas.beta * (gas.u - gas.solid_velocity))[i] * vertex_dx)
+                          for i in range(3)]
 
     def _check_inside(self) -> None:
         outside = int(np.sum(self.cells < 0))
@@ -43,36 +58,62 @@ class GasParticleExchange:
             raise ValueError(f"{outside} particles lie outside the gas mesh")
 
     def to_gas(self) -> None:
-        """Deposit eps, beta and v_s from the particles into the gas fields."""
+        """Locate the particles, read the gas state at their new positions, and
+        deposit eps, beta and v_s into the gas solver's fields."""
         sim, ops = self.sim, self.ops
         self.locator.track(sim.positions, self.cells)
         self._check_inside()
+        self._interpolate_gas_state()
         phi = ops.solid_fraction(sim.positions, sim.radii, self.cells)
-        k = self.drag_coefficients()
-        beta = ops.deposit(sim.positions, self.cells, k) / ops.nodal_volume
+        k = self.drag_coefficient = self.drag_coefficients()
+        # a particle on a cell face can get shape functions of -1e-17: clip that
+        summed = np.maximum(ops.deposit(sim.positions, self.cells, k), 0.0)
         momentum = ops.deposit(sim.positions, self.cells, k[:, None] * sim.velocities)
-        summed = ops.deposit(sim.positions, self.cells, k)
         vs = np.divide(momentum, summed[:, None], out=np.zeros_like(momentum),
                        where=summed[:, None] > 0)
         self._vs.x.array[:] = vs.ravel()
-        self.gas.set_fields(eps=1.0 - phi.x.array, beta=beta, solid_velocity=self._vs)
+        self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume,
+                            solid_velocity=self._vs)
 
     def to_particles(self) -> None:
-        """Interpolate u, eps and grad p of the gas at the particle centres."""
+        """Interpolate u, eps and grad p of the gas at the particle centres; the
+        particles' gas forces follow."""
+        self._interpolate_gas_state()
+
+    def _interpolate_gas_state(self) -> None:
         sim, ops, gas = self.sim, self.ops, self.gas
         gas.u.x.scatter_forward()
         gas.p.x.scatter_forward()
         sim.gas_velocity[:] = ops.interpolate(gas.u, sim.positions, self.cells)
         sim.gas_fraction[:] = ops.interpolate(gas.eps, sim.positions, self.cells)
         sim.pressure_gradient[:] = ops.gradient(gas.p, sim.positions, self.cells)
-        sim.invalidate()  # forces now see the new gas state
+        sim.refresh_gas_forces()
 
     def drag_coefficients(self) -> np.ndarray:
         """K_p = |F_drag| / |u_r| of each particle at its current gas state."""
         sim = self.sim
-        sim.invalidate()
-        sim.step(0)  # evaluates the forces, gas forces included, at the current state
-        v_p = sim.radii ** 3 * (4.0 / 3.0 * np.pi)
-        drag = sim.gas_force + v_p[:, None] * sim.pressure_gradient  # remove -V grad p
+        drag = self.particle_drag()
         ur = np.linalg.norm(sim.gas_velocity - sim.velocities, axis=1)
         return np.divide(np.linalg.norm(drag, axis=1), ur, out=np.zeros(len(ur)), where=ur > 0)
+
+    def particle_drag(self) -> np.ndarray:
+        """The drag part of each particle's gas force (without -V grad p), (n, 3)."""
+        sim = self.sim
+        volume = sim.radii ** 3 * (4.0 / 3.0 * np.pi)
+        return sim.gas_force + volume[:, None] * sim.pressure_gradient
+
+    # -- momentum balance -------------------------------------------------------------
+    def drag_on_gas(self) -> np.ndarray:
+        """Total drag force the gas equations apply to the gas, -int beta (u - v_s),
+        over all ranks (3,)."""
+        comm = self.gas.mesh.comm
+        return -np.array([comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
+                          for f in self._gas_drag])
+
+    def drag_on_particles(self) -> np.ndarray:
+        """Total drag on the particles, with each particle's K_p of the last to_gas
+        and the current gas velocity at it: sum_p K_p (u(x_p) - v_p), all ranks (3,)."""
+        sim = self.sim
+        u = self.ops.interpolate(self.gas.u, sim.positions, self.cells)
+        local = (self.drag_coefficient[:, None] * (u - sim.velocities)).sum(axis=0)
+        return self.gas.mesh.comm.allreduce(local, op=MPI.SUM)

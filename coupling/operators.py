@@ -19,6 +19,7 @@ from basix.ufl import element
 from dolfinx import fem, la
 
 from coupling.locate import ParticleLocator
+from coupling.smoothing import HelmholtzFilter
 
 #: Solid fraction is capped below 1 so the gas fraction stays positive: a node whose
 #: deposited volume exceeds this (a coarse cell packed beyond random close packing,
@@ -27,9 +28,11 @@ MAX_SOLID_FRACTION = 0.9
 
 
 class FieldOperators:
-    """Deposition and interpolation between particles and scalar/vector P1 fields."""
+    """Deposition and interpolation between particles and scalar/vector P1 fields.
+    filter_length: None for the particle-centroid solid fraction, else the length L
+    [m] of the Helmholtz filter that smooths it (coupling.smoothing)."""
 
-    def __init__(self, locator: ParticleLocator) -> None:
+    def __init__(self, locator: ParticleLocator, filter_length: float | None = None) -> None:
         self.locator = locator
         mesh = locator.mesh
         self.mesh = mesh
@@ -51,6 +54,7 @@ class FieldOperators:
         lumped.x.scatter_forward()
         self.nodal_volume = lumped.x.array.copy()  # per dof
         self.clamped_nodes = 0
+        self.filter = None if filter_length is None else HelmholtzFilter(self.P1, filter_length)
 
     # -- particle -> field ---------------------------------------------------------------
     def deposit(self, x: np.ndarray, cells: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -78,10 +82,12 @@ class FieldOperators:
 
     def solid_fraction(self, x, radii, cells, target: fem.Function | None = None
                        ) -> fem.Function:
-        """Particle-centroid solid volume fraction at the P1 nodes, clamped to
-        [0, MAX_SOLID_FRACTION] (clamped nodes counted in self.clamped_nodes)."""
+        """Solid volume fraction at the P1 nodes (particle-centroid, or smoothed with
+        the filter), clamped to [0, MAX_SOLID_FRACTION] (clamped nodes counted in
+        self.clamped_nodes)."""
         volume = 4.0 / 3.0 * np.pi * np.asarray(radii, float) ** 3
-        phi = self.deposit(x, cells, volume) / self.nodal_volume
+        deposited = self.deposit(x, cells, volume)
+        phi = deposited / self.nodal_volume if self.filter is None else self.filter.apply(deposited)
         self.clamped_nodes = int(np.sum(phi > MAX_SOLID_FRACTION))
         out = target if target is not None else fem.Function(self.P1, name="solid_fraction")
         out.x.array[:] = np.minimum(phi, MAX_SOLID_FRACTION)

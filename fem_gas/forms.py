@@ -5,7 +5,8 @@ Two discretisations:
 * "equal-order": P1/P1 (Q1/Q1) with PSPG and SUPG — the residual-based
   stabilisation of Lethe's VANS solver and of Tezduyar's Navier-Stokes work. The
   stabilisation uses the strong momentum residual
-      R = rho d_t(eps u) + rho [eps (grad u) w + u div(eps w)] + eps grad p + beta u - F
+      R = rho d_t(eps u) + rho [eps (grad u) w + u div(eps w) / 2 - u d_t(eps) / 2]
+          + eps grad p + beta u - F
   (without its viscous part, which linear elements cannot represent), weighted by
       tau = [(rho eps c0)^2 + (2 rho eps |w| / h)^2 + (12 eps eta / h^2)^2 + beta^2]^(-1/2),
   so it vanishes for any exact solution (consistent: plug flow through a uniform bed
@@ -65,7 +66,14 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
     tau_visc = lambda z: eta * (ufl.grad(z) + ufl.grad(z).T)  # noqa: E731
 
     # momentum: parts that act on u, on p, and what is known (drag kept apart)
-    inertia = rho * c0 * eps * u + rho * f.convection * (eps * ufl.grad(u) * w + u * ufl.div(eps * w))
+    # Convection in Temam's skew-symmetric form: the conservative d_t(eps u) +
+    # div(eps u w) minus half of u (d_t eps + div(eps w)), which vanishes by
+    # continuity. The discrete continuity residual is never exactly zero (PSPG,
+    # extrapolated w); without the half it pumps kinetic energy in wherever eps
+    # varies sharply (one particle on one node: the gas blew up within 0.2 s).
+    dt_eps = c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1
+    inertia = rho * c0 * eps * u + rho * f.convection * (
+        eps * ufl.grad(u) * w + 0.5 * u * ufl.div(eps * w) - 0.5 * dt_eps * u)
     given = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
              + f.body_force + rho * eps * f.gravity)
     # Equal order: the drag's Galerkin term at the vertices (a lumped, diagonal drag

@@ -110,6 +110,7 @@ void bind_system(py::module_& m) {
              s.enable_gas(static_cast<dem::DragLaw>(law), dem::GasProperties{rho, eta});
            }, py::arg("law"), py::arg("density"), py::arg("viscosity"))
       .def_property_readonly("gas_on", &DemSystem::gas_on)
+      .def("refresh_gas_forces", &DemSystem::refresh_gas_forces)
       .def("gas_view", [](py::object self, const std::string& what) -> py::array {
              auto& g = self.cast<DemSystem&>().gas();
              if (what == "velocity") return dem_bindings::view3(g.velocity, self);

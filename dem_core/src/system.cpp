@@ -93,6 +93,16 @@ void DemSystem::gas_forces() {
   }
 }
 
+void DemSystem::refresh_gas_forces() {
+  if (!gas_on_) throw std::logic_error("gas forces are off; enable them first");
+  if (!forces_valid_ || !list_valid_) {
+    prepare(!forces_valid_);  // computes everything, the gas forces included
+    return;
+  }
+  p_.force.leftCols(p_.n_owned) -= gas_.force.leftCols(p_.n_owned);
+  gas_forces();
+}
+
 void DemSystem::size_wall_slots() {
   if (!friction_on() || (planes_.empty() && meshes_.empty())) return;
   const Index old = static_cast<Index>(wall_key_.size()), total = p_.size() * kWallSlots;

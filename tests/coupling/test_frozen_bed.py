@@ -53,7 +53,6 @@ def test_pressure_gradient_and_momentum_balance(frozen_bed, u_in):
         gas.step(5e-3)
         ex.to_particles()
         slopes.append(-np.polyfit(y[inside], gas.p.x.array[inside], 1)[0] - RHO * 9.81)
-    ex.drag_coefficients()  # refresh sim.gas_force at the final gas state
     slope = slopes[-1]
     assert abs(slopes[-1] - slopes[-5]) < 1e-3 * slope  # steady
     x = ufl.SpatialCoordinate(gm.mesh)

@@ -74,6 +74,9 @@ class DemSystem {
   };
   void enable_gas(DragLaw law, const GasProperties& gas);
   bool gas_on() const { return gas_on_; }
+  /// After the coupling changed the gas state at the particles: replace the gas part
+  /// of the current forces (contacts are not recomputed, no history advances).
+  void refresh_gas_forces();
   GasCoupling& gas() { return gas_; }
 
   /// Heap bytes held by particles, neighbour lists, histories and wall slots.

@@ -146,6 +146,16 @@ class Simulation:
             raise ValueError(f"drag law {drag!r} is unknown; use one of {sorted(DRAG_LAWS)}")
         self._core.enable_gas(DRAG_LAWS[drag], float(density), float(viscosity))
 
+    @property
+    def gas_enabled(self) -> bool:
+        return bool(self._core.gas_on)
+
+    def refresh_gas_forces(self) -> None:
+        """Recompute the gas forces after writing gas_velocity, gas_fraction,
+        pressure_gradient or drag_scale (contact forces are kept: cheap)."""
+        self._check_step()
+        self._core.refresh_gas_forces()
+
     def _gas(self, what: str) -> np.ndarray:
         if not self._core.gas_on:
             raise RuntimeError("gas forces are off; call enable_gas() first")

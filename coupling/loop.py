@@ -1,0 +1,128 @@
+"""The coupled time loop: DEM sub-cycles inside each gas step (DESIGN.md).
+
+One coupled step of length dt_gas = n_c dt_DEM:
+  1. the DEM advances n_c steps; each step re-evaluates every particle's drag law
+     with its own current velocity and the gas state held from the last exchange
+     (u, eps, grad p at the particle), so the particle side responds to its drag
+     at the DEM's time step, however short its response time;
+  2. the particles are located, and eps, beta = sum K_p N_a / V_a and v_s are
+     deposited at the gas nodes (coupling.exchange);
+  3. the gas advances dt_gas with the drag beta (u - v_s) implicit in u
+     (semi-implicit: unconditionally stable for any beta);
+  4. u, eps, grad p are interpolated at the particles for the next sub-cycle.
+
+Default coupling interval (see coupling_interval_for): dt_gas = 1 ms, rounded to a
+whole number of DEM steps. Why 1 ms for the paper's bed (10.2 mm cells, 2-6 mm
+particles, inflow up to 2 m/s):
+  * particles move < 0.1 cell per gas step (|v| <~ 1 m/s): eps changes smoothly
+    from step to step, so the gas sees no sudden sources;
+  * the gas cell CFL |u| dt_gas / h stays <~ 0.5 at interstitial speeds of 5 m/s;
+  * the held gas velocity lags the particles by dt_gas; the particle response
+    time tau_p = m_p / K_p of a 2 mm particle in a bed is ~10 ms and grows as
+    d^2, so the lag is a small fraction of tau_p (checked at run time: a warning
+    names the particles' shortest tau_p if dt_gas exceeds it).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from mpi4py import MPI
+
+from coupling.exchange import GasParticleExchange
+from dem_core import Simulation
+from fem_gas.solver import GasSolver
+
+#: Gas time step the coupled loop aims for when none is given [s].
+DEFAULT_GAS_DT = 1e-3
+
+
+class CouplingWarning(UserWarning):
+    """The coupling interval is long against the particles' drag response time."""
+
+
+def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
+    """Number of DEM steps per gas step: gas_dt (default DEFAULT_GAS_DT) rounded to a
+    whole number of DEM steps, at least one."""
+    target = DEFAULT_GAS_DT if gas_dt is None else gas_dt
+    if not target > 0:
+        raise ValueError(f"gas_dt must be > 0 (s), got {gas_dt}")
+    return max(1, int(round(target / dem_dt)))
+
+
+class CoupledSimulation:
+    """A DEM simulation and a gas solver advanced together.
+
+    sim: the particles (gas forces are enabled here if they are not yet);
+    gas: an equal-order GasSolver on the gas mesh (which must hold every particle);
+    gas_dt: the gas time step [s], rounded to n_c whole DEM steps (default 1 ms);
+    filter_length: smoothing of the solid fraction (coupling.smoothing), None for the
+        particle-centroid method.
+    Between steps everything is reachable: sim's numpy arrays, gas.u / gas.p /
+    gas.eps / gas.beta as dolfinx Functions, exchange for the operators.
+    """
+
+    def __init__(self, sim: Simulation, gas: GasSolver, *, gas_dt: float | None = None,
+                 filter_length: float | None = None, drag: str = "di_felice") -> None:
+        if gas.mesh.comm.size > 1:
+            raise NotImplementedError(
+                "coupled runs on several MPI ranks need the parallel DEM, which is not "
+                "there yet: run serially (the exchange operators themselves are parallel)")
+        if not sim.gas_enabled:
+            sim.enable_gas(drag, gas.props.density, gas.props.viscosity)
+        sim.step(0)  # fixes the DEM time step (t_c / 20 by default)
+        self.sim, self.gas = sim, gas
+        self.coupling_interval = coupling_interval_for(sim.dt, gas_dt)
+        self.exchange = GasParticleExchange(sim, gas, filter_length)
+        self.steps = 0
+        self._warned = False
+        # the gas starts from the particles' packing and its own initial velocity
+        self.exchange.to_gas()
+        self.exchange.to_particles()
+
+    @property
+    def gas_dt(self) -> float:
+        return self.coupling_interval * self.sim.dt
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def step(self, n: int = 1) -> None:
+        """Advance n coupled steps (n x gas_dt)."""
+        if n < 0:
+            raise ValueError(f"step count must be >= 0, got {n}")
+        for _ in range(n):
+            self.sim.step(self.coupling_interval)
+            self.exchange.to_gas()
+            self._check_response_time()
+            self.gas.step(self.gas_dt)
+            self.exchange.to_particles()
+            self.steps += 1
+
+    def run(self, duration: float, callback=None) -> None:
+        """Advance by `duration` seconds (whole gas steps), calling callback(self)
+        after each step; a callback returning True stops the run."""
+        for _ in range(int(round(duration / self.gas_dt))):
+            self.step()
+            if callback is not None and callback(self) is True:
+                break
+
+    def response_times(self) -> np.ndarray:
+        """Drag response time m_p / K_p of each particle at the last exchange [s]
+        (inf where there is no relative velocity)."""
+        k = self.exchange.drag_coefficient
+        return np.divide(self.sim.masses, k, out=np.full(len(k), np.inf), where=k > 0)
+
+    def _check_response_time(self) -> None:
+        if self._warned:
+            return
+        tau = float(self.response_times().min(initial=np.inf))
+        tau = self.gas.mesh.comm.allreduce(tau, op=MPI.MIN)
+        if tau < self.gas_dt:
+            self._warned = True
+            warnings.warn(f"gas_dt = {self.gas_dt:.3g} s exceeds the shortest particle drag "
+                          f"response time {tau:.3g} s: the gas state the particles see lags "
+                          f"their motion; use gas_dt <= {0.5 * tau:.2g} s", CouplingWarning,
+                          stacklevel=3)

@@ -1,0 +1,64 @@
+"""Smoothed deposition: a Helmholtz filter of length L on the P1 nodes.
+
+The particle-centroid solid fraction jumps by a particle's whole volume as its centre
+crosses a cell face; on cells only a few diameters wide that noise reaches the gas.
+The filter spreads the deposited volume D_a over a length L by solving
+
+    (M_L + L^2 K) phi = D,      M_L the lumped (vertex) mass, K the P1 stiffness,
+
+i.e. phi - L^2 lap(phi) = phi_centroid with zero flux through the boundary. Why
+this form:
+  * conservative: K's rows sum to zero, so sum_a (M_L phi)_a = sum_a D_a: the
+    smoothed field holds exactly the particles' volume (to the solver tolerance);
+  * bounded: M_L + L^2 K is an M-matrix on boxes of hexahedra and on non-obtuse
+    tetrahedra, so 0 <= phi <= max(centroid phi): smoothing never creates a solid
+    fraction above what the centroid method gave;
+  * the kernel is the 3-D screened-Poisson Green's function exp(-r/L)/(4 pi L^2 r),
+    whose rms radius is sqrt(6) L: a Gaussian filter of standard deviation sigma
+    corresponds to L = sigma / sqrt(2) (same second moment per direction).
+"""
+
+from __future__ import annotations
+
+import dolfinx_solver  # noqa: F401  (before dolfinx)
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+
+class HelmholtzFilter:
+    """Solves (M_L + L^2 K) phi = D for the nodal sums D of a P1 space."""
+
+    def __init__(self, P1: fem.FunctionSpace, length: float) -> None:
+        if not length > 0:
+            raise ValueError(f"filter_length must be > 0 (m), got {length}; leave it out "
+                             "for the particle-centroid method")
+        self.length = float(length)
+        u, v = ufl.TrialFunction(P1), ufl.TestFunction(P1)
+        vertex_dx = ufl.dx(domain=P1.mesh, scheme="vertex", degree=1)
+        a = fem.form(u * v * vertex_dx + self.length ** 2 * ufl.inner(ufl.grad(u), ufl.grad(v)) * ufl.dx)
+        self._A = fem_petsc.assemble_matrix(a)
+        self._A.assemble()
+        self._phi = fem.Function(P1)
+        self._b = self._phi.x.petsc_vec.duplicate()
+        self._ksp = PETSc.KSP().create(P1.mesh.comm)
+        self._ksp.setOperators(self._A)
+        self._ksp.setType("cg")
+        self._ksp.getPC().setType("jacobi")
+        # the conservation error is the sum of the residual: keep it at round-off
+        self._ksp.setTolerances(rtol=1e-13, atol=0.0, max_it=1000)
+
+    def apply(self, nodal_sums: np.ndarray) -> np.ndarray:
+        """Smoothed density (owned and ghost dofs) of nodal sums D that are already
+        complete (summed across ranks) on the owned dofs."""
+        n_owned = self._phi.function_space.dofmap.index_map.size_local
+        self._b.array[:] = nodal_sums[:n_owned]
+        self._ksp.solve(self._b, self._phi.x.petsc_vec)
+        reason = self._ksp.getConvergedReason()
+        if reason < 0:
+            raise RuntimeError(f"deposition filter: CG did not converge (reason {reason}, "
+                               f"residual {self._ksp.getResidualNorm():.3g})")
+        self._phi.x.scatter_forward()
+        return self._phi.x.array.copy()

@@ -1,0 +1,53 @@
+"""The coupled loop (coupling.loop) on a small bed of 3 mm spheres falling into a
+box of gas with a weak upflow.
+
+References: (1) the two clocks agree: gas time = DEM time = steps x n_c x dt_DEM
+(1e-12 relative); (2) after every coupled step the gas's drag equals minus the
+particles' drag, each particle's K_p (u(x_p) - v_p) at the solved gas velocity, to
+1e-10 relative (the exchange's exact balance, coupling.exchange, now wired through
+the loop's deposits and solves); (3) the default gas step is 1 ms to within one DEM
+step.
+"""
+
+import dolfinx_solver  # noqa: F401
+import numpy as np
+import pytest
+
+from coupling import CoupledSimulation
+from dem_core import ContactLaw, Simulation
+from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
+
+SIZE = (0.04, 0.08, 0.04)
+
+
+def small_bed():
+    sim = Simulation(ContactLaw(stiffness=1e4, restitution=0.5, friction=0.1))
+    sim.add_box((0, 0, 0), SIZE)
+    g = np.arange(0.003, 0.038, 0.0045)
+    x = np.array([[a, b, c] for a in g for b in np.arange(0.01, 0.05, 0.0045) for c in g])
+    sim.add_particles(x, 0.0015, 1000.0)
+    gas = GasSolver(box_mesh(size=SIZE, cells=(4, 8, 4)), GasProperties(),
+                    {"inlet": Inlet((0, 0.3, 0)), "outlet": "outlet", "walls": Wall(weak=True)})
+    return sim, gas
+
+
+def test_loop_keeps_clocks_and_momentum_balance():
+    sim, gas = small_bed()
+    run = CoupledSimulation(sim, gas)
+    assert abs(run.gas_dt - 1e-3) <= sim.dt
+    for _ in range(20):
+        run.step()
+        on_gas, on_particles = run.exchange.drag_on_gas(), run.exchange.drag_on_particles()
+        scale = np.abs(run.exchange.drag_coefficient[:, None]
+                       * (sim.gas_velocity - sim.velocities)).sum()
+        assert np.abs(on_gas + on_particles).max() <= 1e-10 * scale
+    assert gas.time == pytest.approx(sim.time, rel=1e-12)
+    assert sim.time == pytest.approx(20 * run.coupling_interval * sim.dt, rel=1e-12)
+    assert sim.velocities[:, 1].min() < -0.05  # the particles did fall: real drag
+    assert np.all(np.isfinite(gas.u.x.array))
+
+
+def test_bad_coupling_settings_are_refused():
+    sim, gas = small_bed()
+    with pytest.raises(ValueError, match="gas_dt"):
+        CoupledSimulation(sim, gas, gas_dt=-1e-3)

@@ -1,0 +1,52 @@
+"""Conservation of the particle-gas exchange, serial and on 2 MPI ranks.
+
+References (the issue's targets, both from the partition of unity of the P1 shape
+functions and the vertex-quadrature drag of fem_gas.forms, see coupling.exchange):
+  * deposited solid volume = total particle volume, 1e-12 relative (centroid and
+    Helmholtz-smoothed deposition);
+  * drag on the gas + drag on the particles = 0, 1e-10 relative to the sum of the
+    drag magnitudes, with the particles' drag as the DEM's drag law computes it;
+  * 2 ranks give the serial totals (the same particles, split by owned cells).
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CASE = Path(__file__).with_name("exchange_case.py")
+MPIEXEC = Path(sys.executable).with_name("mpiexec")
+
+
+def run(ranks, *args):
+    cmd = [sys.executable, str(CASE), *args]
+    if ranks > 1:
+        cmd = [str(MPIEXEC), "-n", str(ranks)] + cmd
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600,
+                         cwd=Path(__file__).resolve().parents[2])
+    assert out.returncode == 0, out.stderr[-2000:]
+    line = next(l for l in out.stdout.splitlines() if l.startswith("RESULT "))
+    return json.loads(line[len("RESULT "):])
+
+
+def check_balance(r):
+    assert r["clamped"] == 0
+    assert r["deposited_volume"] == pytest.approx(r["particle_volume"], rel=1e-12)
+    dem, on_p, on_gas = (np.array(r[k]) for k in ("dem_drag", "drag_on_particles", "drag_on_gas"))
+    assert np.abs(on_p - dem).max() <= 1e-10 * r["drag_scale"]
+    assert np.abs(on_gas + dem).max() <= 1e-10 * r["drag_scale"]
+    assert np.abs(dem).max() > 1e-3 * r["drag_scale"]  # a real net force is balanced
+
+
+@pytest.mark.parametrize("mesh", ["hex", "tet"])
+@pytest.mark.parametrize("smoothing", [[], ["0.01"]], ids=["centroid", "smoothed"])
+def test_exchange_conserves_serial_and_two_ranks(mesh, smoothing):
+    serial, parallel = run(1, mesh, *smoothing), run(2, mesh, *smoothing)
+    assert parallel["ranks"] == 2 and parallel["n"] == serial["n"] == 4000
+    for r in (serial, parallel):
+        check_balance(r)
+    for key in ("deposited_volume", "dem_drag", "drag_on_gas"):
+        assert np.allclose(parallel[key], serial[key], rtol=1e-10, atol=0), key

@@ -1,0 +1,38 @@
+"""Two-way falling particle (demos/falling_particle.py): a 2 mm particle held at its
+terminal velocity by an upflow U = v_t in a real gas box, coupled both ways.
+
+References: (1) the particle's slip against the gas interpolated at it settles at
+the terminal velocity with buoyancy, v_t,b (Eq. 30 with g (1 - rho_g / rho_p)):
+within 5e-4 relative (what is left: its own eps < 1 in the Di Felice law, ~1e-4,
+and the unfinished relaxation, e^-3 of the initial 1e-3); (2) the gas it decelerates
+(the deficit U - u(x_p)) is positive and grows as the cells shrink against the
+particle (h = 10 d vs 6 d): the self-interaction of unresolved coupling, which moves
+the far-field terminal velocity U - v_p = v_t,b + deficit (measured: -0.02 % and
++0.06 % against Eq. 30's v_t, buoyancy -0.08 % included).
+"""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+DEMO = Path(__file__).resolve().parents[2] / "demos" / "falling_particle.py"
+
+
+@pytest.fixture(scope="module")
+def demo():
+    spec = importlib.util.spec_from_file_location("falling_particle", DEMO)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_two_way_terminal_velocity_moves_by_the_gas_deficit(demo):
+    coarse, fine = demo.two_way(3), demo.two_way(5)
+    for r in (coarse, fine):
+        print(f"\nh = {r['cell_over_d']:.0f} d: deficit {r['deficit']:.5f} m/s, local slip "
+              f"{r['slip_local']:.5f} (v_t,b {r['v_terminal_buoyant']:.5f}), shift "
+              f"{100 * r['shift']:+.3f} %")
+        assert r["slip_local"] == pytest.approx(r["v_terminal_buoyant"], rel=5e-4)
+        assert r["deficit"] > 0
+    assert fine["deficit"] > 1.5 * coarse["deficit"]
