@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 DEPS_STAMP := $(VENV)/.deps-installed
 BUILD_STAMP := $(VENV)/.gasgrain-installed
 CPP_BUILD := build/cpp
-SOURCES := $(shell find dem_core fem_gas meshes coupling -type f -not -path '*/__pycache__/*' 2>/dev/null) \
+SOURCES := $(shell find dem_core fem_gas meshes coupling gasgrain -type f -not -path '*/__pycache__/*' 2>/dev/null) \
            CMakeLists.txt pyproject.toml
 CPP_SOURCES := $(shell find dem_core tests/cpp -type f \( -name '*.hpp' -o -name '*.cpp' -o -name 'CMakeLists.txt' \) 2>/dev/null) CMakeLists.txt
 

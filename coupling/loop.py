@@ -25,7 +25,9 @@ particles, inflow up to 2 m/s):
 
 from __future__ import annotations
 
+import time
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 from mpi4py import MPI
@@ -36,6 +38,16 @@ from fem_gas.solver import GasSolver
 
 #: Gas time step the coupled loop aims for when none is given [s].
 DEFAULT_GAS_DT = 1e-3
+
+
+@dataclass
+class LoopTiming:
+    """Wall time of the coupled steps so far, by phase [s]."""
+
+    dem_s: float = 0.0
+    exchange_s: float = 0.0
+    gas_s: float = 0.0
+    particle_steps: int = 0
 
 
 class CouplingWarning(UserWarning):
@@ -76,6 +88,7 @@ class CoupledSimulation:
         self.coupling_interval = coupling_interval_for(sim.dt, gas_dt)
         self.exchange = GasParticleExchange(sim, gas, filter_length)
         self.steps = 0
+        self.timing = LoopTiming()
         self._warned = False
         # the gas starts from the particles' packing and its own initial velocity
         self.exchange.to_gas()
@@ -93,13 +106,23 @@ class CoupledSimulation:
         """Advance n coupled steps (n x gas_dt)."""
         if n < 0:
             raise ValueError(f"step count must be >= 0, got {n}")
+        clock, t = self.timing, time.perf_counter
         for _ in range(n):
+            t0 = t()
             self.sim.step(self.coupling_interval)
+            t1 = t()
             self.exchange.to_gas()
             self._check_response_time()
+            t2 = t()
             self.gas.step(self.gas_dt)
+            t3 = t()
             self.exchange.to_particles()
+            t4 = t()
             self.steps += 1
+            clock.dem_s += t1 - t0
+            clock.exchange_s += t2 - t1 + t4 - t3
+            clock.gas_s += t3 - t2
+            clock.particle_steps += self.coupling_interval * self.sim.n_particles
 
     def run(self, duration: float, callback=None) -> None:
         """Advance by `duration` seconds (whole gas steps), calling callback(self)

@@ -1,0 +1,75 @@
+"""gasgrain's command line:
+
+  gasgrain run SCENE.toml [--set section.key=value ...] [-o DIR] [--jobs N]
+  gasgrain schema            (the scene keys, units and defaults, as Markdown)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from gasgrain.scene import SceneError, load, schema_markdown
+
+
+def fresh_folder(path: Path) -> Path:
+    """path itself when it is new or empty, else path-2, path-3, ...: an earlier run's
+    output is never overwritten."""
+    if not path.exists() or not any(path.iterdir()):
+        return path
+    k = 2
+    while (candidate := path.with_name(f"{path.name}-{k}")).exists():
+        k += 1
+    return candidate
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="gasgrain", description="coupled gas-grain simulator")
+    sub = ap.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scene file")
+    run.add_argument("scene", type=Path)
+    run.add_argument("--set", dest="overrides", action="append", default=[],
+                     metavar="KEY=VALUE", help="override a scene value, e.g. study=full "
+                     "or gas.gas_dt=1e-3 (repeatable)")
+    run.add_argument("-o", "--output", type=Path, default=None,
+                     help="output folder (default results/<scene name>)")
+    run.add_argument("--jobs", type=int, default=None,
+                     help="runs in parallel (default: the number of cores)")
+    run.add_argument("--cache", type=Path, default=Path("results/checkpoints"),
+                     help="where settled beds are kept and reused")
+    sub.add_parser("schema", help="print the scene schema (Markdown)")
+    args = ap.parse_args(argv)
+    if args.command == "schema":
+        print(schema_markdown(), end="")
+        return 0
+    try:
+        scene = load(args.scene, args.overrides)
+    except SceneError as e:
+        print(f"gasgrain: {e}", file=sys.stderr)
+        return 2
+    out = fresh_folder(args.output or Path("results") / args.scene.stem)
+    print(f"gasgrain: {args.scene} ({scene['scene']['study']} study) -> {out}", flush=True)
+    from gasgrain.study import run_study
+    summary = run_study(scene, out, args.cache, args.jobs)
+    print_summary(summary)
+    print(f"wrote {out}/summary.json, tables, figures and snapshots")
+    return 0
+
+
+def print_summary(summary: dict) -> None:
+    fmt = lambda v, spec: "-" if v is None else format(v, spec)  # noqa: E731
+    print(f"\n{'case':24s} {'N':>7s} {'eps_b':>6s} {'Ergun err':>9s} {'plateau err':>11s} "
+          f"{'U_lift':>6s} {'Eq.34':>6s} {'Wen-Yu':>6s} {'wall s':>7s}")
+    for r in summary["cases"]:
+        print(f"{r['case']:24s} {r['n']:7d} {r['eps_bulk']:6.3f} "
+              f"{fmt(r['ergun_error_prelift'], '+9.1%')} {fmt(r['plateau_error'], '+11.1%')} "
+              f"{fmt(r['liftoff_measured'], '6.2f')} {r['liftoff_ergun_eq34']:6.2f} "
+              f"{r['liftoff_wen_yu']:6.2f} {r['wall_s']:7.0f}")
+    if summary["table3"]:
+        print("Table 3: " + json.dumps(summary["table3"]))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,39 @@
+"""The paper's Figs. 3-5 and 7-9: bed pressure gradient against inflow velocity, with
+Ergun's curve (Eq. 33, void fraction form) and the lift-off line (Eq. 34)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gasgrain.correlations import ergun_gradient
+
+
+def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    u = np.array(row["inflow"])
+    ax.errorbar(u, row["gradient_mean"], yerr=row["gradient_std"], fmt="o", capsize=3,
+                label="measured (mean, 1 std)")
+    grid = np.linspace(0.0, max(u.max(), row["liftoff_ergun_eq34"]) * 1.05, 200)
+    ax.plot(grid, [ergun_gradient(row["void"], x, row["fine_diameter"], rho_g, eta)
+                   for x in grid], "k--", label="Ergun (Eq. 33)")
+    ax.axhline(row["liftoff_gradient"], color="k", ls=":", label="lift-off (Eq. 34)")
+    if row["liftoff_measured"] is not None:
+        ax.axvline(row["liftoff_measured"], color="C3", lw=0.8,
+                   label=f"measured lift-off {row['liftoff_measured']:.2f} m/s")
+    ax.set_ylim(0, 1.6 * row["liftoff_gradient"])
+    ax.set_xlabel("inflow velocity [m/s]")
+    ax.set_ylabel("-dp/dy - rho_g g [Pa/m]")
+    title = (f"d_f = {row['fine_diameter'] * 1e3:g} mm in d_c = {row['diameter'] * 1e3:g} mm "
+             f"(s = {row['scale']:g})" if row["scale"] > 1 + 1e-12
+             else f"resolved d = {row['diameter'] * 1e3:g} mm")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

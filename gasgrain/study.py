@@ -1,0 +1,137 @@
+"""Runs a fluidised-bed scene: settle once per size, every (case, inflow) run in a pool
+of worker processes (independent serial runs: the cheapest way to use all cores until
+coupled runs go parallel), then tables, figures and summary.json.
+
+Each finished run is written to runs/<case>_U<inflow>.json at once, so a stopped study
+keeps what it finished.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing as mp
+import os
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+from gasgrain.analysis import analyse_case
+from gasgrain.fluidised_bed import Case, RunResult, cases_of, result_json, run_inflow, settled_bed
+from gasgrain.figures import gradient_figure
+from gasgrain.paper import TABLE2, TABLE3
+from gasgrain.progress import Progress
+
+
+def _settle_task(scene, case, cache):
+    return settled_bed(scene, case, cache)["packing"]
+
+
+def _run_task(scene, case, inflow, cache, out, queue):
+    bed = settled_bed(scene, case, cache)
+    return run_inflow(scene, case, bed, inflow, out,
+                      report=lambda dt, steps: queue.put((dt, steps)))
+
+
+def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> dict:
+    jobs = jobs or os.cpu_count() or 1
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "runs").mkdir(exist_ok=True)
+    (out / "scene.json").write_text(json.dumps(scene, indent=1))
+    cases = cases_of(scene)
+    inflows = scene["cases"]["inflow"]
+    t_start = time.perf_counter()
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        # settle each distinct bed once (coarse grains share their coarse particles' bed)
+        beds = {}
+        for case in cases:
+            beds.setdefault((case.diameter, case.coarse and scene["contact"]["scale_contacts"]),
+                            case)
+        print(f"settling {len(beds)} bed(s) ...", flush=True)
+        packing = {}
+        futures = {pool.submit(_settle_task, scene, c, cache): k for k, c in beds.items()}
+        for f in as_completed(futures):
+            packing[futures[f]] = f.result()
+        case_packing = {c.name: packing[(c.diameter, c.coarse and scene["contact"]["scale_contacts"])]
+                        for c in cases}
+        total = len(cases) * len(inflows) * scene["cases"]["duration"]
+        with ctx.Manager() as manager:
+            queue = manager.Queue()
+            bar = Progress(total, f"{len(cases) * len(inflows)} coupled runs")
+            drain = threading.Thread(target=bar.follow, args=(queue,), daemon=True)
+            drain.start()
+            futures = {pool.submit(_run_task, scene, c, u, cache, out, queue): (c, u)
+                       for c in cases for u in inflows}
+            results: dict[str, list[RunResult]] = {c.name: [] for c in cases}
+            for f in as_completed(futures):
+                case, u = futures[f]
+                r = f.result()
+                results[case.name].append(r)
+                (out / "runs" / f"{case.name}_U{u:g}.json").write_text(json.dumps(result_json(r)))
+            queue.put(None)
+            drain.join()
+            bar.close()
+    summary = {"cases": [], "wall_s": time.perf_counter() - t_start, "jobs": jobs}
+    for case in cases:
+        row = analyse_case(case, case_packing[case.name], results[case.name], scene)
+        summary["cases"].append(row)
+        write_case_csv(out / f"{case.name}.csv", results[case.name])
+        gradient_figure(out / f"{case.name}.png", row, scene["gas"]["density"],
+                        scene["gas"]["viscosity"])
+    summary["table2"] = table2(summary["cases"])
+    summary["table3"] = table3(summary["cases"])
+    write_csv(out / "table2.csv", summary["table2"])
+    write_csv(out / "table3.csv", summary["table3"])
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def write_case_csv(path: Path, runs: list[RunResult]) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["inflow_m_s", "gradient_mean_Pa_m", "gradient_std_Pa_m", "expansion_mean",
+                    "samples", "wall_s"])
+        for r in sorted(runs, key=lambda r: r.inflow):
+            exp = sum(r.expansion) / len(r.expansion) if r.expansion else float("nan")
+            w.writerow([r.inflow, r.mean, r.std, exp, len(r.gradients), r.wall_s])
+
+
+def write_csv(path: Path, rows: list[dict]) -> None:
+    if not rows:
+        path.write_text("")
+        return
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def table2(rows: list[dict]) -> list[dict]:
+    """Table 2: per resolved diameter eps (bed), eps_b (bulk) and N, beside the paper."""
+    out = []
+    for r in rows:
+        if r["scale"] > 1.0 + 1e-12:
+            continue
+        ref = TABLE2.get(round(r["diameter"], 6), (None, None, None))
+        out.append({"d_mm": r["diameter"] * 1e3, "eps": r["eps_bed"], "eps_b": r["eps_bulk"],
+                    "N": r["n"], "paper_eps": ref[0], "paper_eps_b": ref[1], "paper_N": ref[2]})
+    return out
+
+
+def table3(rows: list[dict]) -> list[dict]:
+    """Table 3: per coarse grain N^f = s^3 N and T/T^CGM (when the resolved run of d_f
+    is in the same study)."""
+    resolved = {round(r["diameter"], 6): r for r in rows if r["scale"] <= 1.0 + 1e-12}
+    out = []
+    for r in rows:
+        if r["scale"] <= 1.0 + 1e-12:
+            continue
+        fine = resolved.get(round(r["fine_diameter"], 6))
+        ref = TABLE3.get(round(r["fine_diameter"], 6), (None, None))
+        out.append({"d_f_mm": r["fine_diameter"] * 1e3, "d_c_mm": r["diameter"] * 1e3,
+                    "s": r["scale"], "N_f": round(r["scale"] ** 3 * r["n"]),
+                    "T_over_T_cgm": fine["wall_s"] / r["wall_s"] if fine else None,
+                    "paper_N_f": ref[0], "paper_T_over_T_cgm": ref[1]})
+    return out
