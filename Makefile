@@ -27,7 +27,7 @@ $(BUILD_STAMP): $(DEPS_STAMP) $(SOURCES)
 	@touch $@
 
 demo: $(BUILD_STAMP)
-	$(PY) demos/settle_bed.py
+	$(BIN)/gasgrain run demos/scenes/fluidised_bed.toml
 
 test: test-cpp test-py
 

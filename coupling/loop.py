@@ -11,16 +11,20 @@ One coupled step of length dt_gas = n_c dt_DEM:
      (semi-implicit: unconditionally stable for any beta);
   4. u, eps, grad p are interpolated at the particles for the next sub-cycle.
 
-Default coupling interval (see coupling_interval_for): dt_gas = 1 ms, rounded to a
-whole number of DEM steps. Why 1 ms for the paper's bed (10.2 mm cells, 2-6 mm
+Default coupling interval (see coupling_interval_for): dt_gas = 2 ms, rounded to a
+whole number of DEM steps. Why 2 ms for the paper's bed (10.2 mm cells, 2-6 mm
 particles, inflow up to 2 m/s):
-  * particles move < 0.1 cell per gas step (|v| <~ 1 m/s): eps changes smoothly
-    from step to step, so the gas sees no sudden sources;
-  * the gas cell CFL |u| dt_gas / h stays <~ 0.5 at interstitial speeds of 5 m/s;
-  * the held gas velocity lags the particles by dt_gas; the particle response
-    time tau_p = m_p / K_p of a 2 mm particle in a bed is ~10 ms and grows as
-    d^2, so the lag is a small fraction of tau_p (checked at run time: a warning
-    names the particles' shortest tau_p if dt_gas exceeds it).
+  * particles move < 0.2 cell per gas step (|v| <~ 1 m/s in the bubbling bed):
+    eps changes smoothly from step to step, so the gas sees no sudden sources;
+  * the gas cell CFL |u| dt_gas / h is ~1 at interstitial speeds of 5 m/s; the
+    backflow-stabilised, skew-symmetric BDF2 scheme (fem_gas.forms) marched the
+    frozen bed stably at CFL 1.5-10;
+  * the held gas velocity lags the particles by dt_gas; the drag response time
+    tau_p = m_p / K_p of a 2 mm particle near lift-off (eps 0.4, slip 1.4 m/s) is
+    0.41 s (6 mm: 0.87 s), so the lag is ~0.5 % of tau_p (checked at run time: a
+    CouplingWarning names the particles' shortest tau_p if dt_gas exceeds it);
+  * the demo's fluidised-bed runs (0.4-2.0 m/s) at 2 ms stay bounded; halving it
+    doubles the gas cost, which is half the coupled run time here.
 """
 
 from __future__ import annotations
@@ -37,7 +41,7 @@ from dem_core import Simulation
 from fem_gas.solver import GasSolver
 
 #: Gas time step the coupled loop aims for when none is given [s].
-DEFAULT_GAS_DT = 1e-3
+DEFAULT_GAS_DT = 2e-3
 
 
 @dataclass
@@ -68,7 +72,7 @@ class CoupledSimulation:
 
     sim: the particles (gas forces are enabled here if they are not yet);
     gas: an equal-order GasSolver on the gas mesh (which must hold every particle);
-    gas_dt: the gas time step [s], rounded to n_c whole DEM steps (default 1 ms);
+    gas_dt: the gas time step [s], rounded to n_c whole DEM steps (default 2 ms);
     filter_length: smoothing of the solid fraction (coupling.smoothing), None for the
         particle-centroid method.
     Between steps everything is reachable: sim's numpy arrays, gas.u / gas.p /

@@ -20,6 +20,7 @@ import numpy as np
 from dem_core import ContactLaw, Simulation
 from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
+from gasgrain.paper import TABLE2
 
 # Table 1 of the paper
 DENSITY = 1000.0          # kg/m^3
@@ -28,10 +29,7 @@ RESTITUTION = 0.5
 FRICTION = 0.1
 BOX_LO = np.array([0.0, 0.0, 0.0])
 BOX_HI = np.array([0.102, 0.306, 0.102])
-# Table 2: d -> (eps, eps_b, N)
-TABLE2 = {0.002: (0.626, 0.611, 291914), 0.003: (0.624, 0.604, 85585),
-          0.004: (0.623, 0.597, 35640), 0.005: (0.620, 0.591, 18079),
-          0.006: (0.619, 0.587, 10374)}
+
 
 
 def settle(diameter: float, verbose: bool = True) -> tuple[Simulation, dict]:

@@ -1,10 +1,15 @@
 """From the runs of one case to the paper's figures of merit.
 
-Lift-off, one definition throughout: the packed points (mean gradient below 85 % of
-the Eq. 34 line) fix the scale c of the measured packed branch against Ergun's
-curve, c = sum(g_i E_i) / sum(E_i^2); the fluidised points (the rest) give the
-plateau P, their mean gradient; the measured lift-off velocity is where c x Ergun
-reaches P. It needs at least one point on each side, else it is reported as None.
+Two gradients per run (gasgrain.fluidised_bed): the bed's pressure drop per settled
+height G (a global balance: compared with the lift-off line, Eq. 34) and the in-bed
+slope (a local law: compared with Ergun, Eq. 33, in the packed runs).
+
+Lift-off, one definition throughout: a run is fluidised when the particles' mean
+height rose by more than 1 % (a packed bed below lift-off moves < 0.2 %, a lifted
+one > 10 % in the demo); the packed runs fix the scale c of the measured packed
+branch against Ergun's curve, c = sum(g_i E_i) / sum(E_i^2); the fluidised runs give
+the plateau P, their mean G; the measured lift-off velocity is where c x Ergun
+reaches P (c fitted to G of the packed runs, so both sides use one measure). It needs at least one run on each side, else it is None.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ import numpy as np
 from gasgrain.correlations import (ergun_gradient, ergun_liftoff_velocity, liftoff_gradient,
                                    wen_yu_velocity)
 
-PACKED_BELOW = 0.85  # fraction of the lift-off line that separates packed from fluidised
+FLUIDISED_ABOVE = 0.01  # relative rise of the mean particle height
 
 
 def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
@@ -28,10 +33,12 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
     runs = sorted(runs, key=lambda r: r.inflow)
     u = np.array([r.inflow for r in runs])
     mean = np.array([r.mean for r in runs])
+    band = np.array([r.band_mean for r in runs])
     ergun = np.array([ergun_gradient(void, x, d_f, rho_g, eta) for x in u])
     line = liftoff_gradient(void, rho_p, rho_g)
-    packed = mean < PACKED_BELOW * line
-    fluid = ~packed
+    expansion = np.array([np.mean(r.expansion) for r in runs])
+    fluid = expansion > FLUIDISED_ABOVE
+    packed = ~fluid
     measured = None
     if packed.any() and fluid.any():
         c = float(np.sum(mean[packed] * ergun[packed]) / np.sum(ergun[packed] ** 2))
@@ -46,10 +53,14 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
         "scale": case.scale, "n": packing["n"], "eps_bed": packing["bed"],
         "eps_bulk": packing["bulk"], "void": void,
         "inflow": u.tolist(), "gradient_mean": mean.tolist(),
-        "gradient_std": [r.std for r in runs], "ergun": ergun.tolist(),
+        "gradient_std": [r.std for r in runs], "band_gradient_mean": band.tolist(),
+        "band_gradient_std": [r.band_std for r in runs], "ergun": ergun.tolist(),
+        "expansion": expansion.tolist(), "fluidised": fluid.tolist(),
         "liftoff_gradient": line,
-        "ergun_error_prelift": (float(np.mean(mean[packed] / ergun[packed] - 1.0))
+        "ergun_error_prelift": (float(np.mean(band[packed] / ergun[packed] - 1.0))
                                 if packed.any() else None),
+        "ergun_error_prelift_bed_drop": (float(np.mean(mean[packed] / ergun[packed] - 1.0))
+                                         if packed.any() else None),
         "plateau_error": float(mean[fluid].mean() / line - 1.0) if fluid.any() else None,
         "liftoff_measured": measured,
         "liftoff_ergun_eq34": predicted,

@@ -18,7 +18,9 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
     fig, ax = plt.subplots(figsize=(5.5, 4))
     u = np.array(row["inflow"])
     ax.errorbar(u, row["gradient_mean"], yerr=row["gradient_std"], fmt="o", capsize=3,
-                label="measured (mean, 1 std)")
+                label="bed pressure drop / settled height (mean, 1 std)")
+    ax.errorbar(u + 0.02, row["band_gradient_mean"], yerr=row["band_gradient_std"], fmt="s",
+                mfc="none", capsize=3, label="in-bed slope")
     grid = np.linspace(0.0, max(u.max(), row["liftoff_ergun_eq34"]) * 1.05, 200)
     ax.plot(grid, [ergun_gradient(row["void"], x, row["fine_diameter"], rho_g, eta)
                    for x in grid], "k--", label="Ergun (Eq. 33)")
@@ -28,7 +30,7 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
                    label=f"measured lift-off {row['liftoff_measured']:.2f} m/s")
     ax.set_ylim(0, 1.6 * row["liftoff_gradient"])
     ax.set_xlabel("inflow velocity [m/s]")
-    ax.set_ylabel("-dp/dy - rho_g g [Pa/m]")
+    ax.set_ylabel("pressure gradient less rho_g g [Pa/m]")
     title = (f"d_f = {row['fine_diameter'] * 1e3:g} mm in d_c = {row['diameter'] * 1e3:g} mm "
              f"(s = {row['scale']:g})" if row["scale"] > 1 + 1e-12
              else f"resolved d = {row['diameter'] * 1e3:g} mm")

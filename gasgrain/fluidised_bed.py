@@ -5,9 +5,17 @@ d_c = s d_f) the box is rain-filled to the fill height and settled once (cached 
 checkpoint with the contact history); every inflow velocity starts from that state.
 A run couples the DEM with the gas (coupling.CoupledSimulation) for cases.duration
 and samples the bed's pressure gradient every output.sample_every after
-cases.sample_after (the start-up transient): the least-squares slope of the gas
-pressure over the pressure nodes between 15 % and 85 % of the settled bed height,
-minus the gas's own hydrostatic rho_g g, i.e. the part Ergun and Eq. 34 describe.
+cases.sample_after (the start-up transient), as the pressure drop the bed carries
+per unit of its settled height H:
+
+    G = [(p_inlet - p_outlet) - rho_g g Y] / H      (Y the box height),
+
+i.e. without the gas column's own weight. Once fluidised the bed expands and slugs,
+but its time-mean pressure drop still carries its weight: G is what Eq. 34 (the
+lift-off line at settled H) describes. Also sampled: the in-bed slope, the
+least-squares slope of p over the pressure nodes between 15 % and 85 % of H (minus
+rho_g g), the local gradient Ergun's law (Eq. 33) describes; in a packed bed it is
+~8 % above G, whose H includes the loose top layer.
 Walls: the box's six faces hold the particles in (none leave through the top); the
 gas enters uniformly through the base, leaves through the top, and sees no-slip
 (weakly imposed) or slip side walls.
@@ -113,8 +121,9 @@ class RunResult:
     case: str
     inflow: float
     times: list
-    gradients: list
-    expansion: list
+    gradients: list       # bed pressure drop per settled height [Pa/m]
+    band_gradients: list  # in-bed slope [Pa/m]
+    expansion: list       # rise of the particles' mean height, relative
     wall_s: float
     timing: dict          # coupling.loop.LoopTiming and the number of gas steps
     n_particles: int
@@ -126,6 +135,14 @@ class RunResult:
     @property
     def std(self) -> float:
         return float(np.std(self.gradients))
+
+    @property
+    def band_mean(self) -> float:
+        return float(np.mean(self.band_gradients))
+
+    @property
+    def band_std(self) -> float:
+        return float(np.std(self.band_gradients))
 
 
 def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
@@ -158,8 +175,10 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     height = bed["packing"]["height"]
     y = gas.Q.tabulate_dof_coordinates()[:, 1]
     band = (y > 0.15 * height) & (y < 0.85 * height)
+    base, top = np.isclose(y, 0.0), np.isclose(y, size[1])  # uniform grid: nodal = area mean
+    rho_g_g = g_scene["density"] * G
     y_mean0 = float(sim.positions[:, 1].mean())
-    res = RunResult(case.name, inflow, [], [], [], 0.0, {}, sim.n_particles)
+    res = RunResult(case.name, inflow, [], [], [], [], 0.0, {}, sim.n_particles)
     t0 = time.perf_counter()
     next_sample = scene["cases"]["sample_after"]
     steps = int(round(scene["cases"]["duration"] / run.gas_dt))
@@ -169,9 +188,11 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
             report(run.gas_dt, run.coupling_interval * sim.n_particles)
         if run.time >= next_sample - 1e-12:
             next_sample += scene["output"]["sample_every"]
-            slope = -np.polyfit(y[band], gas.p.x.array[band], 1)[0] - g_scene["density"] * G
+            p = gas.p.x.array
             res.times.append(run.time)
-            res.gradients.append(float(slope))
+            res.gradients.append(float((p[base].mean() - p[top].mean() - rho_g_g * size[1])
+                                       / height))
+            res.band_gradients.append(float(-np.polyfit(y[band], p[band], 1)[0] - rho_g_g))
             res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0))
     res.wall_s = time.perf_counter() - t0
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
@@ -184,4 +205,4 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
 
 
 def result_json(r: RunResult) -> dict:
-    return dict(asdict(r), mean=r.mean, std=r.std)
+    return dict(asdict(r), mean=r.mean, std=r.std, band_mean=r.band_mean, band_std=r.band_std)

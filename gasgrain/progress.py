@@ -25,7 +25,8 @@ class Progress:
         self._steps += particle_steps
         rate = self._steps / max(time.perf_counter() - self._t0, 1e-9)
         self._bar.set_postfix_str(f"{rate:.3g} particle-steps/s", refresh=False)
-        self._bar.update(seconds)
+        # whole DEM steps make a run a hair longer than its nominal duration
+        self._bar.update(min(seconds, self._bar.total - self._bar.n))
 
     def follow(self, queue) -> None:
         while (item := queue.get()) is not None:

@@ -91,11 +91,13 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> d
 def write_case_csv(path: Path, runs: list[RunResult]) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["inflow_m_s", "gradient_mean_Pa_m", "gradient_std_Pa_m", "expansion_mean",
+        w.writerow(["inflow_m_s", "gradient_mean_Pa_m", "gradient_std_Pa_m",
+                    "band_gradient_mean_Pa_m", "band_gradient_std_Pa_m", "expansion_mean",
                     "samples", "wall_s"])
         for r in sorted(runs, key=lambda r: r.inflow):
             exp = sum(r.expansion) / len(r.expansion) if r.expansion else float("nan")
-            w.writerow([r.inflow, r.mean, r.std, exp, len(r.gradients), r.wall_s])
+            w.writerow([r.inflow, r.mean, r.std, r.band_mean, r.band_std, exp,
+                        len(r.gradients), r.wall_s])
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:

@@ -5,8 +5,8 @@ References: (1) the two clocks agree: gas time = DEM time = steps x n_c x dt_DEM
 (1e-12 relative); (2) after every coupled step the gas's drag equals minus the
 particles' drag, each particle's K_p (u(x_p) - v_p) at the solved gas velocity, to
 1e-10 relative (the exchange's exact balance, coupling.exchange, now wired through
-the loop's deposits and solves); (3) the default gas step is 1 ms to within one DEM
-step.
+the loop's deposits and solves); (3) the default gas step is DEFAULT_GAS_DT to within one
+DEM step.
 """
 
 import dolfinx_solver  # noqa: F401
@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from coupling import CoupledSimulation
+from coupling.loop import DEFAULT_GAS_DT
 from dem_core import ContactLaw, Simulation
 from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
 
@@ -34,7 +35,7 @@ def small_bed():
 def test_loop_keeps_clocks_and_momentum_balance():
     sim, gas = small_bed()
     run = CoupledSimulation(sim, gas)
-    assert abs(run.gas_dt - 1e-3) <= sim.dt
+    assert abs(run.gas_dt - DEFAULT_GAS_DT) <= sim.dt
     for _ in range(20):
         run.step()
         on_gas, on_particles = run.exchange.drag_on_gas(), run.exchange.drag_on_particles()

@@ -1,0 +1,61 @@
+"""A short version of the demo's coupled runs on the settled 6 mm bed of the paper.
+
+References (what a 0.06 s run can afford): (1) below lift-off (0.6 m/s) the in-bed
+pressure gradient is Ergun's (Eq. 33 with the bulk void fraction of this packing)
+within 10 %, the issue's acceptance band (the gas grid is 1.7 particle diameters
+and the drag law is Di Felice's, not Ergun's; measured: +0.2 % here), and the bed's
+pressure drop per settled height lies below it (the loose top layer: -8 %); the
+bed stays put (mean height within 0.2 %). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
+bed lifts: its mean height rises by more than 1 % within 0.06 s. (3) The run leaves
+ParaView files and a cross-section picture.
+"""
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from gasgrain.correlations import ergun_gradient
+from gasgrain.fluidised_bed import cases_of, run_inflow
+from gasgrain.scene import load
+from dem_core.packing import measure_packing
+
+SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
+
+
+@pytest.fixture(scope="module")
+def bed(settled_6mm_bed):
+    sim, _ = settled_6mm_bed
+    pk = measure_packing(sim.positions, sim.radii, (0, 0, 0), (0.102, 0.306, 0.102))
+    return {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
+            "packing": {"n": pk.n, "bed": pk.bed, "bulk": pk.bulk, "height": pk.height}}
+
+
+def short_scene():
+    return load(SCENE, ["cases.duration=0.06", "cases.sample_after=0.03",
+                        "cases.resolved=[0.006]", "cases.coarse_grain=[]"])
+
+
+def test_packed_bed_follows_ergun(bed, tmp_path):
+    scene = short_scene()
+    (case,) = cases_of(scene)
+    r = run_inflow(scene, case, bed, 0.6, tmp_path)
+    ergun = ergun_gradient(1 - bed["packing"]["bulk"], 0.6, 0.006, 1.2, 1.8e-5)
+    print(f"\n0.6 m/s: in-bed {r.band_mean:.0f}, bed drop {r.mean:.0f} Pa/m, Ergun "
+          f"{ergun:.0f}, expansion {r.expansion[-1]:+.4f}, wall {r.wall_s:.1f} s")
+    assert r.band_mean == pytest.approx(ergun, rel=0.10)
+    assert 0.85 * r.band_mean < r.mean < r.band_mean
+    assert abs(r.expansion[-1]) < 0.002
+    snap = tmp_path / f"{case.name}_U0.6"
+    points = ET.parse(snap / "particles.vtp").getroot().find(".//Piece")
+    assert int(points.get("NumberOfPoints")) == bed["packing"]["n"]
+    assert (snap / "cross_section.png").stat().st_size > 1000
+    assert (snap / "gas" / "u.bp").exists()
+
+
+def test_bed_lifts_well_above_liftoff(bed):
+    scene = short_scene()
+    (case,) = cases_of(scene)
+    r = run_inflow(scene, case, bed, 2.0, None)
+    print(f"\n2.0 m/s: expansion {r.expansion[-1]:+.4f}")
+    assert r.expansion[-1] > 0.01

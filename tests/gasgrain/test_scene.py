@@ -1,0 +1,89 @@
+"""Scene files: defaults, overrides and errors that name the field and the fix."""
+
+from pathlib import Path
+
+import pytest
+
+from gasgrain.cli import fresh_folder, main
+from gasgrain.scene import PRESETS, SceneError, load, parse_override, schema_markdown
+
+ROOT = Path(__file__).resolve().parents[2]
+SHIPPED = ROOT / "demos" / "scenes" / "fluidised_bed.toml"
+
+
+def write(tmp_path, text):
+    p = tmp_path / "scene.toml"
+    p.write_text(text)
+    return p
+
+
+def test_shipped_scene_is_the_paper_bed():
+    s = load(SHIPPED)
+    assert s["vessel"]["size"] == [0.102, 0.306, 0.102] and s["vessel"]["cells"] == [10, 30, 10]
+    assert (s["contact"]["stiffness"], s["contact"]["restitution"], s["contact"]["friction"]) \
+        == (1e4, 0.5, 0.1)
+    assert (s["gas"]["density"], s["gas"]["viscosity"]) == (1.2, 1.8e-5)
+    assert s["cases"]["inflow"] == PRESETS["demo"]["inflow"]
+
+
+def test_overrides_and_presets():
+    s = load(SHIPPED, ["study=full", "gas.gas_dt=1e-3", "cases.inflow=[0.5, 1.0]"])
+    assert s["scene"]["study"] == "full" and s["gas"]["gas_dt"] == 1e-3
+    assert s["cases"]["inflow"] == [0.5, 1.0]
+    assert s["cases"]["resolved"] == PRESETS["full"]["resolved"]
+    assert parse_override("walls=slip") == (["scene", "walls"], "slip")
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[contact]\nstifness = 1e4", ["contact.stifness", "did you mean 'stiffness'"]),
+    ("[contakt]\nfriction = 0.1", ["[contakt]", "did you mean 'contact'"]),
+    ("[contact]\nrestitution = 1.5", ["contact.restitution", "(0, 1]"]),
+    ("[contact]\nfriction = -0.1", ["contact.friction", ">= 0"]),
+    ("[particles]\ndensity = 0", ["particles.density", "> 0", "kg/m^3"]),
+    ("[particles]\ndensity = 'heavy'", ["particles.density", "expected a number"]),
+    ("[vessel]\ncells = [10, 30]", ["vessel.cells", "three whole numbers"]),
+    ("[gas]\ndrag = 'stokes'", ["gas.drag", "di_felice"]),
+    ("[scene]\nstudy = 'huge'", ["scene.study", "'demo', 'full'"]),
+    ("[cases]\ncoarse_grain = [[0.006, 0.004]]", ["cases.coarse_grain", "d_fine <= d_coarse"]),
+    ("[cases]\nduration = 0.1\nsample_after = 0.2", ["cases.sample_after", "below"]),
+    ("[gas]\ngas_dt = -1e-3", ["gas.gas_dt", "> 0"]),
+])
+def test_bad_values_name_the_field_and_the_fix(tmp_path, text, words):
+    with pytest.raises(SceneError) as err:
+        load(write(tmp_path, text))
+    for w in words:
+        assert w in str(err.value)
+
+
+def test_files_that_cannot_be_read(tmp_path):
+    with pytest.raises(SceneError, match="does not exist"):
+        load(tmp_path / "missing.toml")
+    with pytest.raises(SceneError, match="not valid TOML"):
+        load(write(tmp_path, "[gas\n"))
+    with pytest.raises(SceneError, match="key=value"):
+        load(SHIPPED, ["gas.gas_dt"])
+
+
+def test_scene_values_are_data_not_code(tmp_path):
+    """A string that looks like code stays a string and fails validation as one."""
+    with pytest.raises(SceneError, match="expected a number"):
+        load(write(tmp_path, "[particles]\ndensity = '__import__(\"os\").getcwd()'"))
+
+
+def test_cli_reports_scene_errors_without_a_traceback(tmp_path, capsys):
+    assert main(["run", str(write(tmp_path, "[gas]\nviscosty = 1e-5"))]) == 2
+    err = capsys.readouterr().err
+    assert "gas.viscosty" in err and "did you mean 'viscosity'" in err and "Traceback" not in err
+
+
+def test_earlier_output_is_never_overwritten(tmp_path):
+    out = tmp_path / "run"
+    assert fresh_folder(out) == out
+    out.mkdir()
+    (out / "summary.json").write_text("{}")
+    assert fresh_folder(out) == tmp_path / "run-2"
+
+
+def test_schema_doc_is_current():
+    """docs/scene.md is generated from the schema; regenerate it after a change."""
+    assert (ROOT / "docs" / "scene.md").read_text() == schema_markdown()
