@@ -60,6 +60,20 @@ LAGGED_LU = {"ksp_type": "gmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14,
              "ksp_gmres_restart": 50, "ksp_max_it": 200, "pc_type": "lu",
              "pc_factor_mat_solver_type": "mumps", "ksp_error_if_not_converged": True}
 
+#: For large problems (LU fill grows as N^(4/3) and beyond): flexible GMRES with a
+#: multiplicative (block Gauss-Seidel) field split, ILU on the velocity block (mass
+#: and drag dominated at coupling time steps) and GAMG on the pressure block, which
+#: PSPG makes a tau-weighted Laplacian. Measured on the 2x refined paper grid
+#: (120k dofs): 81 iterations, 3.6 s per solve against ~7 s for MUMPS; on the paper
+#: grid (15k dofs) LU stays cheaper (54 iterations, 0.29 s). A Schur-complement split
+#: (selfp) diverged on the bed problem.
+FIELDSPLIT = {"ksp_type": "fgmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14,
+              "ksp_gmres_restart": 100, "ksp_max_it": 1000, "pc_type": "fieldsplit",
+              "pc_fieldsplit_type": "multiplicative",
+              "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "bjacobi",
+              "fieldsplit_p_ksp_type": "preonly", "fieldsplit_p_pc_type": "gamg",
+              "ksp_error_if_not_converged": True}
+
 
 @dataclass(frozen=True)
 class GasProperties:
@@ -238,6 +252,8 @@ class GasSolver:
         self._x = fem_petsc.create_vector(fem.extract_function_spaces(self._L), kind="mpi")
         self.ksp = PETSc.KSP().create(self.mesh.comm)
         self.ksp.setOperators(self._A)
+        if opts.get("pc_type") == "fieldsplit":
+            self._set_fields_of_split()
         prefix = f"{name}_{id(self)}_"
         self.ksp.setOptionsPrefix(prefix)
         store = PETSc.Options()
@@ -246,6 +262,18 @@ class GasSolver:
         self.ksp.setFromOptions()
         for k in opts:
             del store[prefix + k]
+
+    def _set_fields_of_split(self) -> None:
+        """Name the velocity and pressure rows for a field split: the block matrix
+        holds each rank's owned u dofs, then its owned p dofs."""
+        comm = self.mesh.comm
+        n_u = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
+        n_p = self.Q.dofmap.index_map.size_local
+        start = self._A.getOwnershipRange()[0]
+        self.ksp.getPC().setType("fieldsplit")  # before the splits: they belong to the type
+        self.ksp.getPC().setFieldSplitIS(
+            ("u", PETSc.IS().createStride(n_u, start, 1, comm=comm)),
+            ("p", PETSc.IS().createStride(n_p, start + n_u, 1, comm=comm)))
 
     # -- fields -----------------------------------------------------------------------
     def set_fields(self, eps=None, beta=None, solid_velocity=None, body_force=None) -> None:
