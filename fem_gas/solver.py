@@ -25,7 +25,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import dolfinx_solver  # noqa: F401  (must precede dolfinx/petsc4py)
 import numpy as np

@@ -63,6 +63,9 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
                                          if packed.any() else None),
         "plateau_error": float(mean[fluid].mean() / line - 1.0) if fluid.any() else None,
         "liftoff_measured": measured,
+        # definition-free: the inflows between which the bed started to expand
+        "liftoff_bracket": ([float(u[packed].max()), float(u[fluid].min())]
+                            if packed.any() and fluid.any() else None),
         "liftoff_ergun_eq34": predicted,
         "liftoff_wen_yu": wen_yu_velocity(d_f, rho_p, rho_g, eta),
         "liftoff_error": None if measured is None else measured / predicted - 1.0,

@@ -86,33 +86,47 @@ def _dem_dt(scene: dict, sim: Simulation) -> float:
 
 
 # -- settling, once per particle size ---------------------------------------------------
+def settled_path(scene: dict, case: Case, folder: Path) -> Path:
+    """Where the settled bed of `case` is kept: one file per diameter and stiffness."""
+    k = contact_law(scene, case).stiffness
+    return folder / f"settled_{case.diameter * 1e3:g}mm_k{k:g}.npz"
+
+
+def save_settled(path: Path, bed: dict) -> None:
+    """Write atomically (write, then rename): a killed run leaves no half a bed."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    h = bed["history"]
+    np.savez(tmp, x=bed["x"], r=bed["r"], packing=json.dumps(bed["packing"]),
+             **{f"h_{f}": getattr(h, f) for f in ContactHistory.__dataclass_fields__})
+    tmp.rename(path)
+
+
+def load_settled(path: Path) -> dict:
+    data = dict(np.load(path))
+    return {"x": data["x"], "r": data["r"], "packing": json.loads(str(data["packing"])),
+            "history": ContactHistory(**{f: data[f"h_{f}"]
+                                         for f in ContactHistory.__dataclass_fields__})}
+
+
 def settled_bed(scene: dict, case: Case, folder: Path) -> dict:
     """The settled packing of `case` (positions, radii, contact history, packing
-    figures), from folder/settled_<d>.npz when a run made it before."""
-    size = np.asarray(scene["vessel"]["size"], float)
-    key = f"settled_{case.diameter * 1e3:g}mm_k{contact_law(scene, case).stiffness:g}"
-    path = folder / f"{key}.npz"
+    figures), from `folder` when a run made it before."""
+    path = settled_path(scene, case, folder)
     if path.exists():
-        data = dict(np.load(path))
-        return {"x": data["x"], "r": data["r"], "history": ContactHistory(
-            **{f: data[f"h_{f}"] for f in ContactHistory.__dataclass_fields__}),
-            "packing": json.loads(str(data["packing"]))}
+        return load_settled(path)
+    size = np.asarray(scene["vessel"]["size"], float)
     sim = new_simulation(scene, case)
     fill = RainFill(diameter=case.diameter, density=scene["particles"]["density"],
                     target_height=scene["vessel"]["fill_fraction"] * size[1])
     t0 = time.perf_counter()
     fill.run(sim, np.zeros(3), size)
     pk = measure_packing(sim.positions, sim.radii, np.zeros(3), size)
-    packing = dict(n=pk.n, bed=pk.bed, bulk=pk.bulk, height=pk.height,
-                   settle_wall_s=time.perf_counter() - t0, settle_time_s=sim.time)
-    history = sim.contact_history()
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / f"{key}.tmp.npz"
-    np.savez(tmp, x=sim.positions, r=sim.radii, packing=json.dumps(packing),
-             **{f"h_{f}": getattr(history, f) for f in ContactHistory.__dataclass_fields__})
-    tmp.rename(path)  # a killed settle leaves no half-written checkpoint
-    return {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": history,
-            "packing": packing}
+    bed = {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
+           "packing": dict(n=pk.n, bed=pk.bed, bulk=pk.bulk, height=pk.height,
+                           settle_wall_s=time.perf_counter() - t0, settle_time_s=sim.time)}
+    save_settled(path, bed)
+    return bed
 
 
 # -- one inflow velocity --------------------------------------------------------------

@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from gasgrain.analysis import analyse_case
-from gasgrain.fluidised_bed import Case, RunResult, cases_of, result_json, run_inflow, settled_bed
+from gasgrain.fluidised_bed import RunResult, cases_of, result_json, run_inflow, settled_bed
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress

@@ -9,27 +9,12 @@ functions and the vertex-quadrature drag of fem_gas.forms, see coupling.exchange
   * 2 ranks give the serial totals (the same particles, split by owned cells).
 """
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 CASE = Path(__file__).with_name("exchange_case.py")
-MPIEXEC = Path(sys.executable).with_name("mpiexec")
-
-
-def run(ranks, *args):
-    cmd = [sys.executable, str(CASE), *args]
-    if ranks > 1:
-        cmd = [str(MPIEXEC), "-n", str(ranks)] + cmd
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600,
-                         cwd=Path(__file__).resolve().parents[2])
-    assert out.returncode == 0, out.stderr[-2000:]
-    line = next(l for l in out.stdout.splitlines() if l.startswith("RESULT "))
-    return json.loads(line[len("RESULT "):])
 
 
 def check_balance(r):
@@ -43,8 +28,8 @@ def check_balance(r):
 
 @pytest.mark.parametrize("mesh", ["hex", "tet"])
 @pytest.mark.parametrize("smoothing", [[], ["0.01"]], ids=["centroid", "smoothed"])
-def test_exchange_conserves_serial_and_two_ranks(mesh, smoothing):
-    serial, parallel = run(1, mesh, *smoothing), run(2, mesh, *smoothing)
+def test_exchange_conserves_serial_and_two_ranks(run_case, mesh, smoothing):
+    serial, parallel = run_case(CASE, 1, mesh, *smoothing), run_case(CASE, 2, mesh, *smoothing)
     assert parallel["ranks"] == 2 and parallel["n"] == serial["n"] == 4000
     for r in (serial, parallel):
         check_balance(r)

@@ -11,24 +11,11 @@ the far-field terminal velocity U - v_p = v_t,b + deficit (measured: -0.02 % and
 +0.06 % against Eq. 30's v_t, buoyancy -0.08 % included).
 """
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-DEMO = Path(__file__).resolve().parents[2] / "demos" / "falling_particle.py"
 
-
-@pytest.fixture(scope="module")
-def demo():
-    spec = importlib.util.spec_from_file_location("falling_particle", DEMO)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_two_way_terminal_velocity_moves_by_the_gas_deficit(demo):
-    coarse, fine = demo.two_way(3), demo.two_way(5)
+def test_two_way_terminal_velocity_moves_by_the_gas_deficit(falling_demo):
+    coarse, fine = falling_demo.two_way(3), falling_demo.two_way(5)
     for r in (coarse, fine):
         print(f"\nh = {r['cell_over_d']:.0f} d: deficit {r['deficit']:.5f} m/s, local slip "
               f"{r['slip_local']:.5f} (v_t,b {r['v_terminal_buoyant']:.5f}), shift "

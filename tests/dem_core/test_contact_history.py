@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from conftest import DENSITY, RADIUS, make_sim
-from dem_core import TriangleSurface
 from test_triangle_walls import grid_surface
 
 BOX = 0.03

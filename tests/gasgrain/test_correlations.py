@@ -49,6 +49,9 @@ def test_liftoff_definition_on_synthetic_runs():
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if 1.1 * ergun_gradient(void, mid, D, RHO_G, ETA) < 0.95 * line else (lo, mid)
     assert row["liftoff_measured"] == pytest.approx(0.5 * (lo + hi), rel=1e-9)
+    lifted = [r.inflow for r in runs if r.expansion[0] > 0]
+    assert row["liftoff_bracket"] == [max(r.inflow for r in runs if r.inflow not in lifted),
+                                      min(lifted)]
     assert row["ergun_error_prelift"] == pytest.approx(0.1, rel=1e-12)
     assert row["plateau_error"] == pytest.approx(-0.05, rel=1e-12)
     assert math.isclose(row["liftoff_ergun_eq34"], ergun_liftoff_velocity(void, D, RHO_P, RHO_G, ETA))

@@ -7,7 +7,8 @@ and the drag law is Di Felice's, not Ergun's; measured: +0.2 % here), and the be
 pressure drop per settled height lies below it (the loose top layer: -8 %); the
 bed stays put (mean height within 0.2 %). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
 bed lifts: its mean height rises by more than 1 % within 0.06 s. (3) The run leaves
-ParaView files and a cross-section picture.
+ParaView files and a cross-section picture. (4) The study path writes every table,
+figure and run record.
 """
 
 import xml.etree.ElementTree as ET
@@ -15,10 +16,11 @@ from pathlib import Path
 
 import pytest
 
-from gasgrain.correlations import ergun_gradient
-from gasgrain.fluidised_bed import cases_of, run_inflow
-from gasgrain.scene import load
 from dem_core.packing import measure_packing
+from gasgrain.correlations import ergun_gradient
+from gasgrain.fluidised_bed import cases_of, run_inflow, save_settled, settled_path
+from gasgrain.scene import load
+from gasgrain.study import run_study
 
 SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
 
@@ -59,3 +61,20 @@ def test_bed_lifts_well_above_liftoff(bed):
     r = run_inflow(scene, case, bed, 2.0, None)
     print(f"\n2.0 m/s: expansion {r.expansion[-1]:+.4f}")
     assert r.expansion[-1] > 0.01
+
+
+def test_study_writes_every_output(bed, tmp_path):
+    """The whole study path (`gasgrain run`): pool, tables, figures, summary.json."""
+    scene = load(SCENE, ["cases.duration=0.02", "cases.sample_after=0.01",
+                         "cases.inflow=[0.6, 2.0]", "output.snapshot=false"])
+    for case in cases_of(scene):  # the settled 6 mm bed serves both cases
+        save_settled(settled_path(scene, case, tmp_path / "cache"), bed)
+    summary = run_study(scene, tmp_path / "out", tmp_path / "cache", jobs=2)
+    names = [c["case"] for c in summary["cases"]]
+    assert names == ["resolved_6mm", "cg_4mm_in_6mm"]
+    for name in names:
+        assert (tmp_path / "out" / f"{name}.csv").read_text().count("\n") == 3
+        assert (tmp_path / "out" / f"{name}.png").stat().st_size > 1000
+    assert len(list((tmp_path / "out" / "runs").glob("*.json"))) == 4
+    assert summary["table3"][0]["N_f"] == round(1.5 ** 3 * bed["packing"]["n"])
+    assert (tmp_path / "out" / "summary.json").exists()
