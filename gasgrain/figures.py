@@ -28,7 +28,8 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
     if row["liftoff_measured"] is not None:
         ax.axvline(row["liftoff_measured"], color="C3", lw=0.8,
                    label=f"measured lift-off {row['liftoff_measured']:.2f} m/s")
-    ax.set_ylim(0, 1.6 * row["liftoff_gradient"])
+    top = max(np.add(row["gradient_mean"], row["gradient_std"]).max(), row["liftoff_gradient"])
+    ax.set_ylim(0, 1.15 * top)
     ax.set_xlabel("inflow velocity [m/s]")
     ax.set_ylabel("pressure gradient less rho_g g [Pa/m]")
     title = (f"d_f = {row['fine_diameter'] * 1e3:g} mm in d_c = {row['diameter'] * 1e3:g} mm "

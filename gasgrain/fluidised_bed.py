@@ -15,7 +15,9 @@ but its time-mean pressure drop still carries its weight: G is what Eq. 34 (the
 lift-off line at settled H) describes. Also sampled: the in-bed slope, the
 least-squares slope of p over the pressure nodes between 15 % and 85 % of H (minus
 rho_g g), the local gradient Ergun's law (Eq. 33) describes; in a packed bed it is
-~8 % above G, whose H includes the loose top layer.
+~8 % above G, whose H includes the loose top layer. And the load on the lid: where
+the expanded bed presses on the top wall, the gas must carry that too, and G
+exceeds the weight line by it.
 Walls: the box's six faces hold the particles in (none leave through the top); the
 gas enters uniformly through the base, leaves through the top, and sees no-slip
 (weakly imposed) or slip side walls.
@@ -36,6 +38,8 @@ from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
 
 G = 9.81
+#: The top wall among the planes of Simulation.add_box (x lo, x hi, y lo, y hi, ...).
+LID = 3
 
 
 @dataclass(frozen=True)
@@ -138,6 +142,7 @@ class RunResult:
     gradients: list       # bed pressure drop per settled height [Pa/m]
     band_gradients: list  # in-bed slope [Pa/m]
     expansion: list       # rise of the particles' mean height, relative
+    lid_load: list        # upward force of the particles on the top wall / bed weight
     wall_s: float
     timing: dict          # coupling.loop.LoopTiming and the number of gas steps
     n_particles: int
@@ -192,7 +197,8 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     base, top = np.isclose(y, 0.0), np.isclose(y, size[1])  # uniform grid: nodal = area mean
     rho_g_g = g_scene["density"] * G
     y_mean0 = float(sim.positions[:, 1].mean())
-    res = RunResult(case.name, inflow, [], [], [], [], 0.0, {}, sim.n_particles)
+    res = RunResult(case.name, inflow, [], [], [], [], [], 0.0, {}, sim.n_particles)
+    weight = float(sim.masses.sum()) * G
     t0 = time.perf_counter()
     next_sample = scene["cases"]["sample_after"]
     steps = int(round(scene["cases"]["duration"] / run.gas_dt))
@@ -208,6 +214,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
                                        / height))
             res.band_gradients.append(float(-np.polyfit(y[band], p[band], 1)[0] - rho_g_g))
             res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0))
+            res.lid_load.append(float(sim.wall_loads()[LID, 1]) / weight)
     res.wall_s = time.perf_counter() - t0
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
                       gas_assemble_s=gas.timing.assemble_s, gas_solve_s=gas.timing.solve_s,

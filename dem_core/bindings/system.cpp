@@ -103,6 +103,9 @@ void bind_system(py::module_& m) {
       .def_property_readonly("n_contacts", &DemSystem::n_contacts)
       .def_property_readonly("history_size", &DemSystem::history_size)
       .def_property_readonly("memory_bytes", &DemSystem::memory_bytes)
+      .def("wall_loads", [](const DemSystem& s) -> Eigen::MatrixXd {
+             return s.wall_loads().transpose();  // a copy, (walls, 3)
+           })
       .def_property_readonly("friction_on", &DemSystem::friction_on)
       .def("contact_energy", &DemSystem::contact_energy)
       .def("enable_gas", [](DemSystem& s, int law, double rho, double eta) {

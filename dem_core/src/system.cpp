@@ -388,6 +388,7 @@ void DemSystem::wall_forces(double hist_dt) {
   const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
   const double ct_ratio = contact_.tangential_damping_ratio;
   const double two_zeta_sqrt_kn = 2.0 * zeta_ * std::sqrt(kn);
+  wall_load_.setZero(3, static_cast<Index>(planes_.size() + meshes_.size()));
   for (const Index i : wall_near_) {
     const Vec3 xi = p_.x.col(i);
     const double ri = p_.radius[i];
@@ -443,6 +444,7 @@ void DemSystem::wall_forces(double hist_dt) {
         }
       }
       fi += fw;
+      wall_load_.col(c.key >> 32) -= fw;
     }
     p_.force.col(i) += fi;
     if constexpr (Friction) {

@@ -79,6 +79,10 @@ class DemSystem {
   void refresh_gas_forces();
   GasCoupling& gas() { return gas_; }
 
+  /// Force the particles exert on each wall in the last force evaluation (planes in
+  /// the order added, then triangle surfaces), one column per wall.
+  const Mat3X& wall_loads() const { return wall_load_; }
+
   /// Heap bytes held by particles, neighbour lists, histories and wall slots.
   std::size_t memory_bytes() const;
   /// Tangential springs held (per listed pair and per wall slot); 0 without friction.
@@ -114,6 +118,7 @@ class DemSystem {
   std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
   Mat3X wall_shear_, wall_normal_;
   std::vector<WallContact> scratch_;
+  Mat3X wall_load_;
   std::vector<Index> wall_near_;  // rows within reach of some wall at the last build
   bool gas_on_ = false;
   DragLaw drag_law_ = DragLaw::di_felice;

@@ -146,6 +146,12 @@ class Simulation:
             raise ValueError(f"drag law {drag!r} is unknown; use one of {sorted(DRAG_LAWS)}")
         self._core.enable_gas(DRAG_LAWS[drag], float(density), float(viscosity))
 
+    def wall_loads(self) -> np.ndarray:
+        """Force the particles exert on each wall at the last force evaluation [N],
+        (walls, 3): planes in the order added (add_box: x lo, x hi, y lo, y hi, z lo,
+        z hi), then triangle surfaces."""
+        return np.asarray(self._core.wall_loads()).reshape(-1, 3)
+
     @property
     def gas_enabled(self) -> bool:
         return bool(self._core.gas_on)
