@@ -34,7 +34,7 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
     u = np.array([r.inflow for r in runs])
     mean = np.array([r.mean for r in runs])
     band = np.array([r.band_mean for r in runs])
-    lid = np.array([np.mean(r.lid_load) for r in runs])  # fraction of the bed weight
+    walls = np.array([np.mean(r.wall_load) for r in runs])  # fraction of the bed weight
     ergun = np.array([ergun_gradient(void, x, d_f, rho_g, eta) for x in u])
     line = liftoff_gradient(void, rho_p, rho_g)
     expansion = np.array([np.mean(r.expansion) for r in runs])
@@ -63,10 +63,12 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
         "ergun_error_prelift_bed_drop": (float(np.mean(mean[packed] / ergun[packed] - 1.0))
                                          if packed.any() else None),
         "plateau_error": float(mean[fluid].mean() / line - 1.0) if fluid.any() else None,
-        # the same with the lid's share of the drop taken out: Delta p A = W + F_lid
-        "lid_load": lid.tolist(),
-        "plateau_error_lid_removed": (float(np.mean(mean[fluid] / line - lid[fluid]) - 1.0)
-                                      if fluid.any() else None),
+        # the walls' share of the bed weight (+: the lid holds the bed down, -: floor
+        # and side walls carry part of it) and the momentum balance it closes,
+        # Delta p A = W + wall loads (residual: bed acceleration, sampling)
+        "wall_load": walls.tolist(),
+        "wall_load_fluidised": float(walls[fluid].mean()) if fluid.any() else None,
+        "momentum_balance_error": (mean / line - walls - 1.0).tolist(),
         "liftoff_measured": measured,
         # definition-free: the inflows between which the bed started to expand
         "liftoff_bracket": ([float(u[packed].max()), float(u[fluid].min())]

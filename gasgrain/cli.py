@@ -49,6 +49,13 @@ def main(argv: list[str] | None = None) -> int:
     except SceneError as e:
         print(f"gasgrain: {e}", file=sys.stderr)
         return 2
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size > 1:
+        print("gasgrain: coupled runs on several MPI ranks need the parallel DEM, which is "
+              "not there yet; run without mpiexec (a study runs its cases side by side, "
+              "--jobs N)", file=sys.stderr)
+        return 2
     out = fresh_folder(args.output or Path("results") / args.scene.stem)
     print(f"gasgrain: {args.scene} ({scene['scene']['study']} study) -> {out}", flush=True)
     from gasgrain.study import run_study
@@ -61,12 +68,12 @@ def main(argv: list[str] | None = None) -> int:
 def print_summary(summary: dict) -> None:
     fmt = lambda v, spec: "-" if v is None else format(v, spec)  # noqa: E731
     print(f"\n{'case':24s} {'N':>7s} {'eps_b':>6s} {'Ergun err':>9s} {'plateau err':>11s} "
-          f"{'less lid':>8s} "
+          f"{'walls':>7s} "
           f"{'U_lift':>6s} {'between':>9s} {'Eq.34':>6s} {'Wen-Yu':>6s} {'wall s':>7s}")
     for r in summary["cases"]:
         print(f"{r['case']:24s} {r['n']:7d} {r['eps_bulk']:6.3f} "
               f"{fmt(r['ergun_error_prelift'], '+9.1%')} {fmt(r['plateau_error'], '+11.1%')} "
-              f"{fmt(r['plateau_error_lid_removed'], '+8.1%')} "
+              f"{fmt(r['wall_load_fluidised'], '+7.1%')} "
               f"{fmt(r['liftoff_measured'], '6.2f')} "
               f"{'-' if r['liftoff_bracket'] is None else '%.1f-%.1f' % tuple(r['liftoff_bracket']):>9s} "
               f"{r['liftoff_ergun_eq34']:6.2f} "

@@ -15,9 +15,12 @@ but its time-mean pressure drop still carries its weight: G is what Eq. 34 (the
 lift-off line at settled H) describes. Also sampled: the in-bed slope, the
 least-squares slope of p over the pressure nodes between 15 % and 85 % of H (minus
 rho_g g), the local gradient Ergun's law (Eq. 33) describes; in a packed bed it is
-~8 % above G, whose H includes the loose top layer. And the load on the lid: where
-the expanded bed presses on the top wall, the gas must carry that too, and G
-exceeds the weight line by it.
+~8 % above G, whose H includes the loose top layer. And the walls' share: the
+vertical load of the particles on all six walls, averaged over every gas step of a
+sample interval, as a fraction of the bed weight. The bed's momentum balance reads
+Delta p A = W + sum of wall loads (time-averaged): positive where the expanded bed
+presses on the lid, negative where side-wall friction or the floor carries part of
+the weight; Eq. 34 assumes zero.
 Walls: the box's six faces hold the particles in (none leave through the top); the
 gas enters uniformly through the base, leaves through the top, and sees no-slip
 (weakly imposed) or slip side walls.
@@ -38,8 +41,6 @@ from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
 
 G = 9.81
-#: The top wall among the planes of Simulation.add_box (x lo, x hi, y lo, y hi, ...).
-LID = 3
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ class RunResult:
     gradients: list       # bed pressure drop per settled height [Pa/m]
     band_gradients: list  # in-bed slope [Pa/m]
     expansion: list       # rise of the particles' mean height, relative
-    lid_load: list        # upward force of the particles on the top wall / bed weight
+    wall_load: list       # vertical load of the particles on all walls / bed weight
     wall_s: float
     timing: dict          # coupling.loop.LoopTiming and the number of gas steps
     n_particles: int
@@ -202,19 +203,25 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     t0 = time.perf_counter()
     next_sample = scene["cases"]["sample_after"]
     steps = int(round(scene["cases"]["duration"] / run.gas_dt))
+    every = scene["output"]["sample_every"]
+    walls_sum, walls_n = 0.0, 0  # vertical wall loads since the last sample
     for _ in range(steps):
         run.step()
         if report is not None:
             report(run.gas_dt, run.coupling_interval * sim.n_particles)
+        if run.time > next_sample - every:
+            walls_sum += float(sim.wall_loads()[:, 1].sum())
+            walls_n += 1
         if run.time >= next_sample - 1e-12:
-            next_sample += scene["output"]["sample_every"]
+            next_sample += every
             p = gas.p.x.array
             res.times.append(run.time)
             res.gradients.append(float((p[base].mean() - p[top].mean() - rho_g_g * size[1])
                                        / height))
             res.band_gradients.append(float(-np.polyfit(y[band], p[band], 1)[0] - rho_g_g))
             res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0))
-            res.lid_load.append(float(sim.wall_loads()[LID, 1]) / weight)
+            res.wall_load.append(walls_sum / walls_n / weight)
+            walls_sum, walls_n = 0.0, 0
     res.wall_s = time.perf_counter() - t0
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
                       gas_assemble_s=gas.timing.assemble_s, gas_solve_s=gas.timing.solve_s,

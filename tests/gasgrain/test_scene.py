@@ -1,5 +1,7 @@
 """Scene files: defaults, overrides and errors that name the field and the fix."""
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -87,3 +89,11 @@ def test_earlier_output_is_never_overwritten(tmp_path):
 def test_schema_doc_is_current():
     """docs/scene.md is generated from the schema; regenerate it after a change."""
     assert (ROOT / "docs" / "scene.md").read_text() == schema_markdown()
+
+
+def test_mpiexec_is_refused_until_the_dem_is_parallel():
+    bin_dir = Path(sys.executable).parent
+    out = subprocess.run([str(bin_dir / "mpiexec"), "-n", "2", str(bin_dir / "gasgrain"), "run",
+                          str(SHIPPED)], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2
+    assert "parallel DEM" in out.stderr and "Traceback" not in out.stderr
