@@ -7,7 +7,7 @@ and the drag law is Di Felice's, not Ergun's; measured: +0.2 % here), and the be
 pressure drop per settled height lies below it (the loose top layer: -8 %); the
 bed stays put (mean height within 0.2 %), and its momentum balance closes: the gas
 drop per height plus the walls' share (the floor's, mostly) equals the bed weight
-within 1 % (measured 0.05 % at 0.4 m/s). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
+within 1 % (measured: 0.05 % at 0.4 m/s in the demo). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
 bed lifts: its mean height rises by more than 1 % within 0.06 s. (3) The run leaves
 ParaView files and a cross-section picture. (4) The study path writes every table,
 figure and run record.
@@ -54,7 +54,9 @@ def test_packed_bed_follows_ergun(bed, tmp_path):
     # the bed's momentum balance: gas drop + floor and walls carry the weight (the
     # residual is the buoyancy, rho_g / rho_p = 0.12 %, and the sampling)
     line = liftoff_gradient(1 - bed["packing"]["bulk"], 1000.0, 1.2)
-    assert r.mean / line - np.mean(r.wall_load) == pytest.approx(1.0, abs=0.01)
+    balance = r.mean / line - np.mean(r.wall_load)
+    print(f"   gas {r.mean / line:.4f} + walls {-np.mean(r.wall_load):.4f} of the weight")
+    assert balance == pytest.approx(1.0, abs=0.01)
     snap = tmp_path / f"{case.name}_U0.6"
     points = ET.parse(snap / "particles.vtp").getroot().find(".//Piece")
     assert int(points.get("NumberOfPoints")) == bed["packing"]["n"]
