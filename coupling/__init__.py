@@ -3,6 +3,6 @@ deposition and interpolation operators, and the exchange of one coupling step.""
 
 from coupling.exchange import GasParticleExchange
 from coupling.locate import ParticleLocator
-from coupling.loop import CoupledSimulation, CouplingWarning
+from coupling.loop import CoupledSimulation, CouplingError, CouplingWarning
 
-__all__ = ["CoupledSimulation", "CouplingWarning", "GasParticleExchange", "ParticleLocator"]
+__all__ = ["CoupledSimulation", "CouplingError", "CouplingWarning", "GasParticleExchange", "ParticleLocator"]

@@ -53,9 +53,20 @@ class GasParticleExchange:
                           for i in range(3)]
 
     def _check_inside(self) -> None:
-        outside = int(np.sum(self.cells < 0))
-        if outside:
-            raise ValueError(f"{outside} particles lie outside the gas mesh")
+        outside = np.flatnonzero(self.cells < 0)
+        if len(outside):
+            first = outside[0]
+            raise ValueError(
+                f"{len(outside)} particles lie outside the gas mesh, e.g. id "
+                f"{int(self.sim.ids[first])} at {np.round(self.sim.positions[first], 6).tolist()}; "
+                f"particles must start inside it (and leave only through an outlet that "
+                f"removes them)")
+
+    def forget(self, rows: np.ndarray) -> None:
+        """Drop the per-particle data of particles about to be removed (bool mask)."""
+        keep = ~np.asarray(rows, dtype=bool)
+        self.cells = self.cells[keep]
+        self.drag_coefficient = self.drag_coefficient[keep]
 
     def to_gas(self) -> None:
         """Locate the particles, read the gas state at their new positions, and

@@ -32,12 +32,14 @@ from __future__ import annotations
 import time
 import warnings
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from mpi4py import MPI
 
 from coupling.exchange import GasParticleExchange
 from dem_core import Simulation
+from dem_core import state as dem_state
 from fem_gas.solver import GasSolver
 
 #: Gas time step the coupled loop aims for when none is given [s].
@@ -58,6 +60,11 @@ class CouplingWarning(UserWarning):
     """The coupling interval is long against the particles' drag response time."""
 
 
+class CouplingError(RuntimeError):
+    """A coupled step produced a state that must not be passed on (NaN/inf, lost
+    particles); the message names the step, the quantity and the likely cause."""
+
+
 def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
     """Number of DEM steps per gas step: gas_dt (default DEFAULT_GAS_DT) rounded to a
     whole number of DEM steps, at least one."""
@@ -75,28 +82,58 @@ class CoupledSimulation:
     gas_dt: the gas time step [s], rounded to n_c whole DEM steps (default 2 ms);
     filter_length: smoothing of the solid fraction (coupling.smoothing), None for the
         particle-centroid method.
+    exits: optional test positions (n, 3) -> bool mask of the particles that have
+        left through an outlet; they are removed after each DEM sub-cycle and counted
+        in `left` (inserted = present + left is checked every step). Without it, a
+        particle outside the gas mesh stops the run.
+    restart: a state from capture_state(); `sim` then holds the scene's walls only
+        (no particles) and the run continues bit for bit where that state was taken.
     Between steps everything is reachable: sim's numpy arrays, gas.u / gas.p /
     gas.eps / gas.beta as dolfinx Functions, exchange for the operators.
     """
 
     def __init__(self, sim: Simulation, gas: GasSolver, *, gas_dt: float | None = None,
-                 filter_length: float | None = None, drag: str = "di_felice") -> None:
+                 filter_length: float | None = None, drag: str = "di_felice",
+                 exits: Callable[[np.ndarray], np.ndarray] | None = None,
+                 restart: dict | None = None) -> None:
         if gas.mesh.comm.size > 1:
             raise NotImplementedError(
                 "coupled runs on several MPI ranks need the parallel DEM, which is not "
                 "there yet: run serially (the exchange operators themselves are parallel)")
         if not sim.gas_enabled:
             sim.enable_gas(drag, gas.props.density, gas.props.viscosity)
+        if restart is not None:
+            dem_state.restore(sim, restart)
         sim.step(0)  # fixes the DEM time step (t_c / 20 by default)
         self.sim, self.gas = sim, gas
         self.coupling_interval = coupling_interval_for(sim.dt, gas_dt)
-        self.exchange = GasParticleExchange(sim, gas, filter_length)
+        self.exits = exits
         self.steps = 0
+        self.inserted, self.left = sim.n_particles, 0
         self.timing = LoopTiming()
         self._warned = False
+        self.exchange = GasParticleExchange(sim, gas, filter_length)
+        if restart is not None:
+            gas.restore_state(restart)
+            self.exchange.cells[:] = restart["coupling_cells"]
+            self.exchange.drag_coefficient = restart["coupling_drag"].copy()
+            self.steps, self.inserted, self.left = (int(v) for v in restart["coupling_counts"])
+            return
         # the gas starts from the particles' packing and its own initial velocity
         self.exchange.to_gas()
         self.exchange.to_particles()
+
+    def capture_state(self) -> dict[str, np.ndarray]:
+        """Everything the run needs to continue bit for bit (particles with contact
+        history and forces, gas fields, counters); see dem_core.state. Taking it makes
+        this run rebuild its neighbour list and LU at the next step, as a run restarted
+        from it will."""
+        state = dem_state.capture(self.sim)
+        state.update(self.gas.capture_state())
+        state.update(coupling_cells=self.exchange.cells.copy(),
+                     coupling_drag=self.exchange.drag_coefficient.copy(),
+                     coupling_counts=np.array([self.steps, self.inserted, self.left]))
+        return state
 
     @property
     def gas_dt(self) -> float:
@@ -114,11 +151,15 @@ class CoupledSimulation:
         for _ in range(n):
             t0 = t()
             self.sim.step(self.coupling_interval)
+            self._check_finite("particle", self.sim.positions, self.sim.velocities)
+            self._remove_exits()
             t1 = t()
             self.exchange.to_gas()
+            self._check_finite("deposited", self.gas.eps.x.array, self.gas.beta.x.array)
             self._check_response_time()
             t2 = t()
             self.gas.step(self.gas_dt)
+            self._check_finite("gas", self.gas.u.x.array, self.gas.p.x.array)
             t3 = t()
             self.exchange.to_particles()
             t4 = t()
@@ -127,6 +168,33 @@ class CoupledSimulation:
             clock.exchange_s += t2 - t1 + t4 - t3
             clock.gas_s += t3 - t2
             clock.particle_steps += self.coupling_interval * self.sim.n_particles
+
+    def _remove_exits(self) -> None:
+        sim = self.sim
+        if self.exits is not None:
+            gone = np.asarray(self.exits(sim.positions), dtype=bool)
+            if gone.any():
+                self.exchange.forget(gone)
+                self.left += sim.remove_particles(gone)
+        if self.inserted != sim.n_particles + self.left:
+            raise CouplingError(f"step {self.steps + 1}: {self.inserted} particles inserted, "
+                                f"{sim.n_particles} present and {self.left} left: "
+                                f"{self.inserted - sim.n_particles - self.left} lost")
+
+    def _check_finite(self, what: str, *arrays: np.ndarray) -> None:
+        if all(np.isfinite(a).all() for a in arrays):
+            return
+        causes = {"particle": "a DEM time step too long for the contacts or the drag "
+                              "(raise contact.dt_fraction, or lower gas_dt)",
+                  "deposited": "particles packed beyond the drag law's range or a "
+                               "particle state that went NaN",
+                  "gas": "a gas step too long for the flow (gas CFL) or a solid "
+                         "fraction near 1 in a cell"}
+        bad = [i for i, a in enumerate(arrays) if not np.isfinite(a).all()]
+        count = sum(int((~np.isfinite(arrays[i])).sum()) for i in bad)
+        raise CouplingError(f"coupled step {self.steps + 1} (t = {self.time:.6g} s): "
+                            f"{count} NaN/inf values in the {what} state; stopped before "
+                            f"passing them on. Likely cause: {causes[what]}")
 
     def run(self, duration: float, callback=None) -> None:
         """Advance by `duration` seconds (whole gas steps), calling callback(self)

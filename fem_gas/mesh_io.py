@@ -9,7 +9,8 @@ from pathlib import Path
 import dolfinx_solver  # noqa: F401  (must precede dolfinx/petsc4py)
 import gmsh
 from dolfinx.io import gmsh as dolfinx_gmsh
-from dolfinx.mesh import Mesh, MeshTags
+import numpy as np
+from dolfinx.mesh import Mesh, MeshTags, entities_to_geometry
 from mpi4py import MPI
 
 
@@ -20,6 +21,17 @@ class GasMesh:
     mesh: Mesh
     facet_tags: MeshTags
     boundaries: dict[str, int]  # physical name -> facet tag
+
+    def smallest_edge(self) -> float:
+        """Length of the shortest cell edge over all ranks [m]."""
+        mesh = self.mesh
+        mesh.topology.create_entities(1)
+        mesh.topology.create_connectivity(1, mesh.topology.dim)
+        n = mesh.topology.index_map(1).size_local
+        nodes = entities_to_geometry(mesh, 1, np.arange(n, dtype=np.int32))
+        x = mesh.geometry.x
+        local = np.linalg.norm(x[nodes[:, 0]] - x[nodes[:, 1]], axis=1).min(initial=np.inf)
+        return float(mesh.comm.allreduce(local, op=MPI.MIN))
 
     def tag(self, name: str) -> int:
         if name not in self.boundaries:
@@ -61,8 +73,13 @@ def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD) -> GasMesh:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"mesh file not found: {path}")
+    # (dolfinx's read_from_msh initialises and finalises gmsh itself, which would end
+    # a session the caller holds)
     with gmsh_session():
-        return _from_meshdata(dolfinx_gmsh.read_from_msh(str(path), comm, 0, gdim=3))
+        if comm.rank == 0:
+            gmsh.model.add(path.stem)
+            gmsh.merge(str(path))
+        return mesh_from_gmsh_model(comm, 0)
 
 
 def box_mesh(size=(0.102, 0.306, 0.102), cells=(10, 30, 10), hexahedra: bool = True,

@@ -33,6 +33,7 @@ from basix.ufl import element
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from dolfinx.io import VTXWriter
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary, vector_values
@@ -55,8 +56,13 @@ DIRECT = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "
 #: or after a solve that needed more than `refactor_above` iterations (a fluidising
 #: bed changes its matrix fast: 22-42 iterations per step with a fixed 10-step lag).
 #: rtol 1e-8: far below the discretisation error, two iterations fewer than 1e-10.
+#: Modified Gram-Schmidt: the classical variant's multi-dot kernel sums in an order
+#: that depends on the vectors' memory alignment, so two processes running the same
+#: case differed in the last bits (3 runs in 10); MGS makes runs, and restarts from a
+#: checkpoint, reproducible bit for bit (10 of 10) at the cost of a few more dots.
 LAGGED_LU = {"ksp_type": "gmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14,
-             "ksp_gmres_restart": 50, "ksp_max_it": 200, "pc_type": "lu",
+             "ksp_gmres_restart": 50, "ksp_gmres_modifiedgramschmidt": True,
+             "ksp_max_it": 200, "pc_type": "lu",
              "pc_factor_mat_solver_type": "mumps", "ksp_error_if_not_converged": True}
 
 #: For large problems (LU fill grows as N^(4/3) and beyond): flexible GMRES with a
@@ -87,6 +93,11 @@ class GasProperties:
             raise ValueError(f"gas viscosity must be > 0 (Pa s), got {self.viscosity}")
         if len(self.gravity) != 3:
             raise ValueError(f"gravity must have three components, got {self.gravity}")
+
+
+class GasSolveError(RuntimeError):
+    """A gas solve that did not converge: the message holds the step, the Krylov
+    reason and residuals, and the likely cause. Its result is never used."""
 
 
 @dataclass
@@ -159,6 +170,7 @@ class GasSolver:
         self.body_force = fem.Function(self.S, name="body_force")
         self.time = 0.0
         self.steps = 0
+        self._dt = 0.0
         self.timing = StepTiming()
         self._c = [fem.Constant(mesh, PETSc.ScalarType(0.0)) for _ in range(3)]  # BDF
         self._conv = fem.Constant(mesh, PETSc.ScalarType(1.0 if convection else 0.0))
@@ -251,6 +263,7 @@ class GasSolver:
         self._x = fem_petsc.create_vector(fem.extract_function_spaces(self._L), kind="mpi")
         self.ksp = PETSc.KSP().create(self.mesh.comm)
         self.ksp.setOperators(self._A)
+        self.ksp.setConvergenceHistory()  # residuals of the last solve, for failure reports
         if opts.get("pc_type") == "fieldsplit":
             self._set_fields_of_split()
         prefix = f"{name}_{id(self)}_"
@@ -302,6 +315,10 @@ class GasSolver:
             # the run starts from this state: no spurious d(eps)/dt at the first step
             self._eps_n.x.array[:] = self.eps.x.array
             self._eps_nm1.x.array[:] = self.eps.x.array
+        for f in (self.eps, self.beta, self.solid_velocity, self.body_force):
+            if not np.isfinite(f.x.array).all():
+                raise ValueError(f"{f.name}: {int((~np.isfinite(f.x.array)).sum())} values "
+                                 f"are NaN or inf")
         e = self.eps.x.array
         if e.size and (e.min() <= 0.0 or e.max() > 1.0 + 1e-12):
             raise ValueError(f"gas fraction eps must lie in (0, 1]; got [{e.min():.3g}, "
@@ -316,12 +333,42 @@ class GasSolver:
         self.u.interpolate(value)
         self._u_n.x.array[:] = self._u_nm1.x.array[:] = self.u.x.array
 
+    # -- checkpoints ------------------------------------------------------------------
+    #: The fields a run continues from (this rank's dof values; restore on the same
+    #: mesh partition).
+    _STATE_FIELDS = ("u", "p", "_u_n", "_u_nm1", "eps", "_eps_n", "_eps_nm1", "beta",
+                     "solid_velocity", "body_force")
+
+    def capture_state(self) -> dict[str, np.ndarray]:
+        """Copies of the fields and the clock. The kept preconditioner (LAGGED_LU) is
+        rebuilt at the next solve, here as in a run restarted from this state, so that
+        both continue with the same factorisation."""
+        state = {f"gas{name}" if name.startswith("_") else f"gas_{name}":
+                 getattr(self, name).x.array.copy() for name in self._STATE_FIELDS}
+        state["gas_clock"] = np.array([self.time, self.steps], dtype=float)
+        self._since_factor = 0
+        return state
+
+    def restore_state(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from capture_state() of a solver on the same mesh and partition."""
+        for name in self._STATE_FIELDS:
+            key = f"gas{name}" if name.startswith("_") else f"gas_{name}"
+            target = getattr(self, name).x.array
+            if state[key].shape != target.shape:
+                raise ValueError(f"checkpoint field {key} has {state[key].shape[0]} values, "
+                                 f"this mesh {target.shape[0]}: not the same gas mesh")
+            target[:] = state[key]
+        self.time, steps = state["gas_clock"]
+        self.steps = int(steps)
+        self._since_factor = 0
+
     # -- stepping ---------------------------------------------------------------------
     def step(self, dt: float) -> None:
         """Advance by dt: BDF1 on the first step, BDF2 after."""
         if not dt > 0:
             raise ValueError(f"gas time step must be > 0 (s), got {dt}")
         bdf2 = self.steps > 0
+        self._dt = dt
         c = (1.5 / dt, -2.0 / dt, 0.5 / dt) if bdf2 else (1.0 / dt, -1.0 / dt, 0.0)
         for const, val in zip(self._c, c):
             const.value = val
@@ -364,17 +411,50 @@ class GasSolver:
                     or self.ksp.getIterationNumber() > self.refactor_above)
         self._since_factor = 1 if refactor else self._since_factor + 1
         self.ksp.getPC().setReusePreconditioner(not refactor)
-        self.ksp.solve(self._b, self._x)
-        reason = self.ksp.getConvergedReason()
-        if reason <= 0:
-            raise RuntimeError(f"gas solve failed at step {self.steps + 1} (t = {self.time:.4g} s): "
-                               f"KSP reason {reason}, residual {self.ksp.getResidualNorm():.3g}")
+        try:
+            self.ksp.solve(self._b, self._x)
+        except PETSc.Error:
+            raise GasSolveError(self._failure_report()) from None
+        if self.ksp.getConvergedReason() <= 0:
+            raise GasSolveError(self._failure_report())
         self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         fem_petsc.assign(self._x, [self.u, self.p])
         self.timing.assemble_s += t1 - t0
         self.timing.solve_s += time.perf_counter() - t1
         self.timing.steps += 1
         self.timing.iterations += self.ksp.getIterationNumber()
+
+    def _failure_report(self) -> str:
+        ksp = self.ksp
+        reason = ksp.getConvergedReason()
+        names = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items() if isinstance(v, int)}
+        history = ksp.getConvergenceHistory()
+        residuals = (f"residual {history[0]:.3g} -> {history[-1]:.3g}" if len(history)
+                     else f"residual {ksp.getResidualNorm():.3g}")
+        rtol, _, _, max_it = ksp.getTolerances()
+        h = self.mesh.h(self.mesh.topology.dim, np.arange(
+            self.mesh.topology.index_map(self.mesh.topology.dim).size_local, dtype=np.int32))
+        speed = np.linalg.norm(self._u_n.x.array.reshape(-1, 3), axis=1)
+        dt = self._dt if self._c[0].value else 0.0  # 0: a steady solve
+        cfl = self.mesh.comm.allreduce(float(speed.max(initial=0.0)), op=MPI.MAX) * dt / \
+            self.mesh.comm.allreduce(float(h.min(initial=np.inf)), op=MPI.MIN)
+        eps_min = self.mesh.comm.allreduce(float(self.eps.x.array.min(initial=1.0)), op=MPI.MIN)
+        finite = all(np.isfinite(a).all() for a in (self._b.array, self.eps.x.array,
+                                                    self.beta.x.array, self._u_n.x.array))
+        if not finite:
+            cause = "NaN or inf in the inputs (fields, previous velocity)"
+        elif cfl > 5.0:
+            cause = f"a gas step too long for the flow (cell CFL {cfl:.2g}): lower gas_dt"
+        elif reason == PETSc.KSP.ConvergedReason.DIVERGED_MAX_IT:
+            cause = (f"too few iterations for this preconditioner (max {max_it}): a kept LU "
+                     f"that no longer fits (lower refactor_every or use solver 'lu') or an "
+                     f"iterative option too weak for the problem")
+        else:
+            cause = f"an ill-conditioned system (smallest gas fraction {eps_min:.3g})"
+        return (f"gas solve did not converge at step {self.steps + 1} (t = {self.time:.6g} s): "
+                f"KSP {names.get(reason, reason)} after {ksp.getIterationNumber()} iterations, "
+                f"{residuals} (rtol {rtol:g}); cell CFL {cfl:.2g}, smallest eps {eps_min:.3g}. "
+                f"Likely cause: {cause}")
 
     def _assemble(self) -> None:
         A, b = self._A, self._b

@@ -1,6 +1,7 @@
 """gasgrain's command line:
 
   gasgrain run SCENE.toml [--set section.key=value ...] [-o DIR] [--jobs N]
+  gasgrain run --resume DIR  (carry on a stopped or killed run in its folder)
   gasgrain schema            (the scene keys, units and defaults, as Markdown)
 """
 
@@ -29,7 +30,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="gasgrain", description="coupled gas-grain simulator")
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a scene file")
-    run.add_argument("scene", type=Path)
+    run.add_argument("scene", type=Path, nargs="?", help="the scene file")
+    run.add_argument("--resume", type=Path, default=None, metavar="DIR",
+                     help="carry on the run in DIR (a folder `gasgrain run` wrote) from its "
+                     "finished runs and checkpoints")
     run.add_argument("--set", dest="overrides", action="append", default=[],
                      metavar="KEY=VALUE", help="override a scene value, e.g. study=full "
                      "or gas.gas_dt=1e-3 (repeatable)")
@@ -44,11 +48,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "schema":
         print(schema_markdown(), end="")
         return 0
-    try:
-        scene = load(args.scene, args.overrides)
-    except SceneError as e:
-        print(f"gasgrain: {e}", file=sys.stderr)
+    if (args.scene is None) == (args.resume is None):
+        print("gasgrain run: give a scene file, or --resume DIR (not both)", file=sys.stderr)
         return 2
+    if args.resume is not None and (args.overrides or args.output):
+        print("gasgrain run --resume: the folder's own scene is used; --set and -o do "
+              "not apply", file=sys.stderr)
+        return 2
+    if args.scene is not None:
+        try:
+            scene = load(args.scene, args.overrides)
+        except SceneError as e:
+            print(f"gasgrain: {e}", file=sys.stderr)
+            return 2
     from mpi4py import MPI
 
     if MPI.COMM_WORLD.size > 1:
@@ -56,10 +68,19 @@ def main(argv: list[str] | None = None) -> int:
               "not there yet; run without mpiexec (a study runs its cases side by side, "
               "--jobs N)", file=sys.stderr)
         return 2
-    out = fresh_folder(args.output or Path("results") / args.scene.stem)
-    print(f"gasgrain: {args.scene} ({scene['scene']['study']} study) -> {out}", flush=True)
-    from gasgrain.study import run_study
-    summary = run_study(scene, out, args.cache, args.jobs)
+    from gasgrain.study import NotAStudyFolder, resume_study, run_study
+    if args.resume is not None:
+        out = args.resume
+        print(f"gasgrain: resuming {out}", flush=True)
+        try:
+            summary = resume_study(out, args.cache, args.jobs)
+        except NotAStudyFolder as e:
+            print(f"gasgrain: {e}", file=sys.stderr)
+            return 2
+    else:
+        out = fresh_folder(args.output or Path("results") / args.scene.stem)
+        print(f"gasgrain: {args.scene} ({scene['scene']['study']} study) -> {out}", flush=True)
+        summary = run_study(scene, out, args.cache, args.jobs)
     print_summary(summary)
     print(f"wrote {out}/summary.json, tables, figures and snapshots")
     return 0

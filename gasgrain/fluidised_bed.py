@@ -21,13 +21,14 @@ sample interval, as a fraction of the bed weight. The bed's momentum balance rea
 Delta p A = W + sum of wall loads (time-averaged): positive where the expanded bed
 presses on the lid, negative where side-wall friction or the floor carries part of
 the weight; Eq. 34 assumes zero.
-Walls: the box's six faces hold the particles in (none leave through the top); the
-gas enters uniformly through the base, leaves through the top, and sees no-slip
+Walls: the box's six faces hold the particles in (vessel.top = "lid"), or five with
+an open top, through which particles leave and are counted ("open"); the gas enters uniformly through the base, leaves through the top, and sees no-slip
 (weakly imposed) or slip side walls.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from dataclasses import asdict, dataclass
@@ -39,6 +40,7 @@ from dem_core import ContactLaw, Simulation
 from dem_core.contact_history import ContactHistory
 from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
+from gasgrain import checkpoint
 
 G = 9.81
 
@@ -81,8 +83,16 @@ def contact_law(scene: dict, case: Case) -> ContactLaw:
 
 
 def new_simulation(scene: dict, case: Case) -> Simulation:
-    sim = Simulation(contact_law(scene, case))
-    sim.add_box((0.0, 0.0, 0.0), scene["vessel"]["size"])
+    """The box's walls: six planes, or five with vessel.top = "open" (particles that
+    rise out of the box are then removed and counted)."""
+    sim = Simulation(contact_law(scene, case),
+                     overlap_limit=scene["contact"]["overlap_limit"])
+    size = np.asarray(scene["vessel"]["size"], float)
+    for axis in range(3):
+        e = np.eye(3)[axis]
+        sim.add_plane(np.zeros(3), e)
+        if axis != 1 or scene["vessel"]["top"] == "lid":
+            sim.add_plane(size, -e)
     return sim
 
 
@@ -92,24 +102,27 @@ def _dem_dt(scene: dict, sim: Simulation) -> float:
 
 # -- settling, once per particle size ---------------------------------------------------
 def settled_path(scene: dict, case: Case, folder: Path) -> Path:
-    """Where the settled bed of `case` is kept: one file per diameter and stiffness."""
-    k = contact_law(scene, case).stiffness
-    return folder / f"settled_{case.diameter * 1e3:g}mm_k{k:g}.npz"
+    """Where the settled bed of `case` is kept: one file per diameter and everything
+    else the settling depends on (box, fill, density, contact law; it runs at the
+    default DEM step, t_c/20)."""
+    law = contact_law(scene, case)
+    inputs = [scene["vessel"]["size"], scene["vessel"]["fill_fraction"],
+              scene["vessel"]["top"], scene["particles"]["density"], law.stiffness,
+              law.restitution, law.friction]
+    key = hashlib.sha1(json.dumps(inputs).encode()).hexdigest()[:10]
+    return folder / f"settled_{case.diameter * 1e3:g}mm_{key}.npz"
 
 
 def save_settled(path: Path, bed: dict) -> None:
-    """Write atomically (write, then rename): a killed run leaves no half a bed."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp.npz")
+    """Written atomically (gasgrain.checkpoint): a killed run leaves no half a bed."""
     h = bed["history"]
-    np.savez(tmp, x=bed["x"], r=bed["r"], packing=json.dumps(bed["packing"]),
-             **{f"h_{f}": getattr(h, f) for f in ContactHistory.__dataclass_fields__})
-    tmp.rename(path)
+    checkpoint.write(path, dict(x=bed["x"], r=bed["r"], **{
+        f"h_{f}": getattr(h, f) for f in ContactHistory.__dataclass_fields__}), bed["packing"])
 
 
 def load_settled(path: Path) -> dict:
-    data = dict(np.load(path))
-    return {"x": data["x"], "r": data["r"], "packing": json.loads(str(data["packing"])),
+    data, packing = checkpoint.read(path)
+    return {"x": data["x"], "r": data["r"], "packing": packing,
             "history": ContactHistory(**{f: data[f"h_{f}"]
                                          for f in ContactHistory.__dataclass_fields__})}
 
@@ -135,6 +148,10 @@ def settled_bed(scene: dict, case: Case, folder: Path) -> dict:
 
 
 # -- one inflow velocity --------------------------------------------------------------
+def run_name(case: Case, inflow: float) -> str:
+    return f"{case.name}_U{inflow:g}"
+
+
 @dataclass
 class RunResult:
     case: str
@@ -144,6 +161,7 @@ class RunResult:
     band_gradients: list  # in-bed slope [Pa/m]
     expansion: list       # rise of the particles' mean height, relative
     wall_load: list       # vertical load of the particles on all walls / bed weight
+    left: list            # particles that have left through the top (open top)
     wall_s: float
     timing: dict          # coupling.loop.LoopTiming and the number of gas steps
     n_particles: int
@@ -165,47 +183,119 @@ class RunResult:
         return float(np.std(self.band_gradients))
 
 
-def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
-               report=None) -> RunResult:
-    """Couple the settled bed with gas entering at `inflow` (superficial, m/s).
-    report(simulated_seconds, particle_steps) is called after each gas step."""
-    import dolfinx_solver  # noqa: F401  (before dolfinx)
+#: The sampled time series, one row per sample, as written to <run>.series.csv.
+SERIES = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left")
 
-    from coupling import CoupledSimulation
+
+class SeriesFile:
+    """The samples of one run as CSV, appended and flushed as they are taken, so a
+    killed run keeps every sample up to its last one."""
+
+    def __init__(self, path: Path, result: RunResult) -> None:
+        # (re)started from a checkpoint: the file holds exactly the checkpoint's samples
+        self._fh = path.open("w")
+        self._fh.write(",".join(SERIES) + "\n")
+        for k in range(len(result.times)):
+            self.append(result, k)
+
+    def append(self, result: RunResult, k: int = -1) -> None:
+        self._fh.write(",".join(repr(getattr(result, name)[k]) for name in SERIES) + "\n")
+        self._fh.flush()
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def _gas_solver(scene: dict, inflow: float):
     from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
+    from fem_gas.mesh_io import read_msh
     from fem_gas.solver import DIRECT, LAGGED_LU
 
-    g_scene, size = scene["gas"], scene["vessel"]["size"]
-    sim = new_simulation(scene, case)
-    sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
-    sim.set_contact_history(bed["history"])
-    sim.dt = _dem_dt(scene, sim)
-    sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"])
-    sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
-    gm = box_mesh(size=tuple(size), cells=tuple(scene["vessel"]["cells"]))
+    g_scene, v = scene["gas"], scene["vessel"]
+    gm = read_msh(v["mesh"]) if v["mesh"] else box_mesh(size=tuple(v["size"]),
+                                                       cells=tuple(v["cells"]))
     lagged = g_scene["solver"] == "lagged_lu"
     options = dict(LAGGED_LU if lagged else DIRECT, **g_scene["petsc_options"])
     walls = Wall(weak=True) if g_scene["walls"] == "wall" else "slip"
-    gas = GasSolver(gm, GasProperties(g_scene["density"], g_scene["viscosity"], (0.0, -G, 0.0)),
-                    {"inlet": Inlet((0.0, inflow, 0.0)), "outlet": "outlet", "walls": walls},
-                    petsc_options=options, refactor_every=g_scene["refactor_every"] if lagged else 1)
-    filter_length = g_scene["filter_length"] or None
-    run = CoupledSimulation(sim, gas, gas_dt=g_scene["gas_dt"], filter_length=filter_length)
+    return GasSolver(gm, GasProperties(g_scene["density"], g_scene["viscosity"], (0.0, -G, 0.0)),
+                     {"inlet": Inlet((0.0, inflow, 0.0)), "outlet": "outlet", "walls": walls},
+                     petsc_options=options,
+                     refactor_every=g_scene["refactor_every"] if lagged else 1)
+
+
+def face_mean(gas, name: str):
+    """p averaged over the boundary group `name` (area-weighted), as a callable."""
+    import ufl
+    from dolfinx import fem
+
+    gm = gas.gas_mesh
+    ds = ufl.Measure("ds", domain=gas.mesh, subdomain_data=gm.facet_tags)(gm.tag(name))
+    area = fem.assemble_scalar(fem.form(fem.Constant(gas.mesh, 1.0) * ds))
+    form = fem.form(gas.p * ds)
+    return lambda: fem.assemble_scalar(form) / area
+
+
+def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
+               report=None, run_dir: Path | None = None) -> RunResult:
+    """Couple the settled bed with gas entering at `inflow` (superficial, m/s).
+    report(simulated_seconds, particle_steps) is called after each gas step.
+    run_dir: where the run keeps <run>.ckpt.npz (a checkpoint every
+    output.checkpoint_every and at the end) and <run>.series.csv (the samples, flushed
+    as taken); a checkpoint found there is resumed, and the result is then the same,
+    bit for bit, as that of the run it was taken from."""
+    import dolfinx_solver  # noqa: F401  (before dolfinx)
+
+    from coupling import CoupledSimulation
+
+    g_scene, size = scene["gas"], scene["vessel"]["size"]
+    name = run_name(case, inflow)
+    ckpt = run_dir / f"{name}.ckpt.npz" if run_dir is not None else None
+    restart, record = checkpoint.read(ckpt) if ckpt is not None and ckpt.exists() else (None, {})
+    sim = new_simulation(scene, case)
+    sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"])
+    if restart is None:
+        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
+        sim.set_contact_history(bed["history"])
+        sim.dt = _dem_dt(scene, sim)
+        sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
+    gas = _gas_solver(scene, inflow)
+    open_top = scene["vessel"]["top"] == "open"
+    run = CoupledSimulation(sim, gas, gas_dt=g_scene["gas_dt"],
+                            filter_length=g_scene["filter_length"] or None, restart=restart,
+                            exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
 
     height = bed["packing"]["height"]
     y = gas.Q.tabulate_dof_coordinates()[:, 1]
     band = (y > 0.15 * height) & (y < 0.85 * height)
-    base, top = np.isclose(y, 0.0), np.isclose(y, size[1])  # uniform grid: nodal = area mean
+    p_inlet, p_outlet = face_mean(gas, "inlet"), face_mean(gas, "outlet")
     rho_g_g = g_scene["density"] * G
-    y_mean0 = float(sim.positions[:, 1].mean())
-    res = RunResult(case.name, inflow, [], [], [], [], [], 0.0, {}, sim.n_particles)
-    weight = float(sim.masses.sum()) * G
-    t0 = time.perf_counter()
-    next_sample = scene["cases"]["sample_after"]
-    steps = int(round(scene["cases"]["duration"] / run.gas_dt))
     every = scene["output"]["sample_every"]
-    walls_sum, walls_n = 0.0, 0  # vertical wall loads since the last sample
-    for _ in range(steps):
+    if restart is None:
+        record = {"result": asdict(RunResult(name, inflow, [], [], [], [], [], [], 0.0, {},
+                                             sim.n_particles)),
+                  "next_sample": scene["cases"]["sample_after"], "walls_sum": 0.0,
+                  "walls_n": 0, "y_mean0": float(sim.positions[:, 1].mean())}
+    else:
+        for k, v in record["loop_timing"].items():
+            setattr(run.timing, k, v)
+        for k, v in record["gas_timing"].items():
+            setattr(gas.timing, k, v)
+    res = RunResult(**record["result"])
+    next_sample, y_mean0 = record["next_sample"], record["y_mean0"]
+    walls_sum, walls_n = record["walls_sum"], record["walls_n"]  # since the last sample
+    series = SeriesFile(run_dir / f"{name}.series.csv", res) if run_dir is not None else None
+    ckpt_steps = max(1, int(round(scene["output"]["checkpoint_every"] / run.gas_dt)))
+    steps = int(round(scene["cases"]["duration"] / run.gas_dt))
+    t0 = time.perf_counter() - res.wall_s
+
+    def save_checkpoint():
+        res.wall_s = time.perf_counter() - t0
+        checkpoint.write(ckpt, run.capture_state(), {
+            "result": asdict(res), "next_sample": next_sample, "walls_sum": walls_sum,
+            "walls_n": walls_n, "y_mean0": y_mean0, "loop_timing": asdict(run.timing),
+            "gas_timing": asdict(gas.timing)})
+
+    while run.steps < steps:
         run.step()
         if report is not None:
             report(run.gas_dt, run.coupling_interval * sim.n_particles)
@@ -216,21 +306,31 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
             next_sample += every
             p = gas.p.x.array
             res.times.append(run.time)
-            res.gradients.append(float((p[base].mean() - p[top].mean() - rho_g_g * size[1])
-                                       / height))
+            res.gradients.append(float((p_inlet() - p_outlet() - rho_g_g * size[1]) / height))
             res.band_gradients.append(float(-np.polyfit(y[band], p[band], 1)[0] - rho_g_g))
             res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0))
-            res.wall_load.append(walls_sum / walls_n / weight)
+            res.wall_load.append(walls_sum / walls_n / (float(sim.masses.sum()) * G))
+            res.left.append(run.left)
             walls_sum, walls_n = 0.0, 0
+            if series is not None:
+                series.append(res)
+        if ckpt is not None and (run.steps % ckpt_steps == 0 or run.steps == steps):
+            save_checkpoint()
+    if series is not None:
+        series.close()
     res.wall_s = time.perf_counter() - t0
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
                       gas_assemble_s=gas.timing.assemble_s, gas_solve_s=gas.timing.solve_s,
                       krylov_iterations=gas.timing.iterations)
     if out is not None and scene["output"]["snapshot"]:
         from gasgrain.snapshots import write_snapshot
-        write_snapshot(out / f"{case.name}_U{inflow:g}", sim, gas, size)
+        write_snapshot(out / name, sim, gas, size)
     return res
 
 
 def result_json(r: RunResult) -> dict:
     return dict(asdict(r), mean=r.mean, std=r.std, band_mean=r.band_mean, band_std=r.band_std)
+
+
+def result_from_json(data: dict) -> RunResult:
+    return RunResult(**{k: data[k] for k in RunResult.__dataclass_fields__})

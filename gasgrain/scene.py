@@ -59,6 +59,20 @@ def three_whole(v):
     return None if ok else "must be three whole numbers > 0"
 
 
+#: The largest stable DEM step measured on the settling bed (benchmarks/dt_stability.py:
+#: t_c/3 settles, t_c/2.5 never comes to rest, t_c/2 and above blow up).
+DT_FRACTION_MIN = 3.0
+#: Verlet skin / largest diameter (dem_core's default): the contact cut-off is
+#: (1 + this) x the largest diameter.
+SKIN_FRACTION = 0.1
+
+
+def stable_dt_fraction(v):
+    return None if v >= DT_FRACTION_MIN else (
+        f"dt = t_c/{v:g} is beyond the largest stable DEM step, t_c/{DT_FRACTION_MIN:g} "
+        f"(measured: benchmarks/dt_stability.py); use >= 10, 20 is the default")
+
+
 def coarse_pairs(v):
     for pair in v:
         if not (isinstance(pair, list) and len(pair) == 2 and all(_is_number(x) for x in pair)
@@ -80,6 +94,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "cells": Key(list, [10, 30, 10], "", "gas cells along x, y, z", three_whole),
         "fill_fraction": Key(float, 2.0 / 3.0, "", "rain fill until this fraction of the "
                              "height", fraction),
+        "mesh": Key(str, "", "", "a gmsh .msh of the box for the gas, with boundary groups "
+                    "'inlet', 'outlet', 'walls' (relative to the scene file); '' meshes the "
+                    "box with hexahedra of vessel.cells"),
+        "top": Key(str, "lid", "", "the box's top for the particles: 'lid' keeps them in, "
+                   "'open' removes and counts those that rise out", choices=("lid", "open")),
     },
     "particles": {
         "density": Key(float, 1000.0, "kg/m^3", "particle density rho_p", positive),
@@ -90,7 +109,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "friction": Key(float, 0.1, "", "Coulomb friction mu (Eq. 7)", non_negative),
         "scale_contacts": Key(bool, False, "", "coarse grain: scale k (and so the damping) "
                               "by kappa = s^3 (Eq. 16, 20); the paper kept them unchanged"),
-        "dt_fraction": Key(float, 20.0, "", "DEM time step = t_c / dt_fraction", positive),
+        "dt_fraction": Key(float, 20.0, "", "DEM time step = t_c / dt_fraction",
+                           stable_dt_fraction),
+        "overlap_limit": Key(float, 0.25, "", "stability monitor: stop a run whose largest "
+                             "overlap exceeds this fraction of a diameter", fraction),
     },
     "gas": {
         "density": Key(float, 1.2, "kg/m^3", "gas density rho_g", positive),
@@ -124,6 +146,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "sample_every": Key(float, 0.01, "s", "pressure-gradient sampling interval", positive),
         "snapshot": Key(bool, True, "", "ParaView files and the cross-section picture at "
                         "the end of each run"),
+        "checkpoint_every": Key(float, 0.1, "s", "simulated time between checkpoints of a "
+                                "run (one is also written at its end)", positive),
     },
 }
 
@@ -207,7 +231,56 @@ def validate(raw: dict) -> dict:
     if out["cases"]["sample_after"] >= out["cases"]["duration"]:
         raise SceneError(f"cases.sample_after = {out['cases']['sample_after']} must be below "
                          f"cases.duration = {out['cases']['duration']} (s)")
+    if not out["vessel"]["mesh"]:
+        size, cells = out["vessel"]["size"], out["vessel"]["cells"]
+        check_cell_size(min(s / n for s, n in zip(size, cells)), out, "vessel.cells")
     return out
+
+
+def largest_diameter(scene: dict) -> float:
+    c = scene["cases"]
+    return max(list(c["resolved"]) + [pair[1] for pair in c["coarse_grain"]])
+
+
+def check_cell_size(h_min: float, scene: dict, where: str) -> None:
+    """Gas cells no smaller than the contact cut-off: centroid deposition puts a whole
+    particle into one cell, and the parallel DEM's ghost layer is one cell deep."""
+    cutoff = (1.0 + SKIN_FRACTION) * largest_diameter(scene)
+    if h_min < cutoff:
+        raise SceneError(f"{where}: the smallest gas cell, {h_min * 1e3:.3g} mm, is below the "
+                         f"contact cut-off {cutoff * 1e3:.3g} mm (largest diameter "
+                         f"{largest_diameter(scene) * 1e3:.3g} mm + skin); use fewer, larger "
+                         f"cells or smaller particles")
+
+
+def check_mesh(scene: dict, base: Path) -> None:
+    """vessel.mesh: readable, with the boundary groups the bed needs, filling the box,
+    and cells no smaller than the contact cut-off. Resolves the path against `base`."""
+    from meshes.box import BOUNDARY_NAMES
+
+    path = Path(scene["vessel"]["mesh"])
+    path = path if path.is_absolute() else base / path
+    scene["vessel"]["mesh"] = str(path)
+    if not path.is_file():
+        raise SceneError(f"vessel.mesh = {str(path)!r}: no such file; give a gmsh .msh "
+                         f"(e.g. from meshes.box.box_bed(..., path=...)) or '' for the box grid")
+    from fem_gas.mesh_io import read_msh
+    try:
+        gm = read_msh(path)
+    except Exception as e:  # gmsh and dolfinx raise many kinds on a bad file
+        raise SceneError(f"vessel.mesh = {str(path)!r} cannot be read as a gmsh mesh "
+                         f"({type(e).__name__}: {e})") from None
+    missing = sorted(set(BOUNDARY_NAMES) - set(gm.boundaries))
+    if missing:
+        raise SceneError(f"vessel.mesh = {str(path)!r} has no boundary group {missing}; it has "
+                         f"{sorted(gm.boundaries)}; the bed needs {list(BOUNDARY_NAMES)}")
+    x = gm.mesh.geometry.x
+    size = scene["vessel"]["size"]
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    if max(abs(lo).max(), abs(hi - size).max()) > 1e-9 * max(size):
+        raise SceneError(f"vessel.mesh = {str(path)!r} spans {lo.tolist()} to {hi.tolist()}, "
+                         f"not the box [0, 0, 0] to vessel.size = {size} (m)")
+    check_cell_size(gm.smallest_edge(), scene, "vessel.mesh")
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> dict:
@@ -230,7 +303,10 @@ def load(path: str | Path, overrides: list[str] = ()) -> dict:
         if not isinstance(table, dict):
             raise SceneError(f"--set {text!r}: [{keys[0]}] is not a table")
         table[keys[1]] = value
-    return validate(raw)
+    scene = validate(raw)
+    if scene["vessel"]["mesh"]:
+        check_mesh(scene, path.parent)
+    return scene
 
 
 def schema_markdown() -> str:

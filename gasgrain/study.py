@@ -2,8 +2,11 @@
 of worker processes (independent serial runs: the cheapest way to use all cores until
 coupled runs go parallel), then tables, figures and summary.json.
 
-Each finished run is written to runs/<case>_U<inflow>.json at once, so a stopped study
-keeps what it finished.
+Each run keeps its samples in runs/<run>.series.csv (flushed as taken) and a checkpoint
+in runs/<run>.ckpt.npz (every output.checkpoint_every and at its end); a finished run
+is written to runs/<run>.json at once. resume_study() carries on a stopped or killed
+study in its folder: finished runs are read back, checkpointed ones continue bit for
+bit, the others start.
 """
 
 from __future__ import annotations
@@ -18,7 +21,8 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from gasgrain.analysis import analyse_case
-from gasgrain.fluidised_bed import RunResult, cases_of, result_json, run_inflow, settled_bed
+from gasgrain.fluidised_bed import (RunResult, cases_of, result_from_json, result_json,
+                                    run_inflow, run_name, settled_bed)
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress
@@ -31,7 +35,21 @@ def _settle_task(scene, case, cache):
 def _run_task(scene, case, inflow, cache, out, queue):
     bed = settled_bed(scene, case, cache)
     return run_inflow(scene, case, bed, inflow, out,
-                      report=lambda dt, steps: queue.put((dt, steps)))
+                      report=lambda dt, steps: queue.put((dt, steps)), run_dir=out / "runs")
+
+
+class NotAStudyFolder(ValueError):
+    """--resume named a folder that holds no study."""
+
+
+def resume_study(out: Path, cache: Path, jobs: int | None = None) -> dict:
+    """Carry on the study in `out` (its scene.json) where it stopped."""
+    try:
+        scene = json.loads((out / "scene.json").read_text())
+    except (OSError, ValueError):
+        raise NotAStudyFolder(f"{out} holds no study to resume (no readable scene.json); "
+                              f"give the folder a `gasgrain run` wrote") from None
+    return run_study(scene, out, cache, jobs)
 
 
 def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> dict:
@@ -56,20 +74,28 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> d
             packing[futures[f]] = f.result()
         case_packing = {c.name: packing[(c.diameter, c.coarse and scene["contact"]["scale_contacts"])]
                         for c in cases}
-        total = len(cases) * len(inflows) * scene["cases"]["duration"]
+        results: dict[str, list[RunResult]] = {c.name: [] for c in cases}
+        todo = []
+        for c in cases:
+            for u in inflows:
+                done = out / "runs" / f"{run_name(c, u)}.json"
+                if done.exists():  # a resumed study: this run finished before
+                    results[c.name].append(result_from_json(json.loads(done.read_text())))
+                else:
+                    todo.append((c, u))
+        total = len(todo) * scene["cases"]["duration"]
         with ctx.Manager() as manager:
             queue = manager.Queue()
-            bar = Progress(total, f"{len(cases) * len(inflows)} coupled runs")
+            bar = Progress(total, f"{len(todo)} coupled runs")
             drain = threading.Thread(target=bar.follow, args=(queue,), daemon=True)
             drain.start()
             futures = {pool.submit(_run_task, scene, c, u, cache, out, queue): (c, u)
-                       for c in cases for u in inflows}
-            results: dict[str, list[RunResult]] = {c.name: [] for c in cases}
+                       for c, u in todo}
             for f in as_completed(futures):
                 case, u = futures[f]
                 r = f.result()
                 results[case.name].append(r)
-                (out / "runs" / f"{case.name}_U{u:g}.json").write_text(json.dumps(result_json(r)))
+                (out / "runs" / f"{run_name(case, u)}.json").write_text(json.dumps(result_json(r)))
             queue.put(None)
             drain.join()
             bar.close()

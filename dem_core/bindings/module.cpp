@@ -1,4 +1,6 @@
 // pybind11 module dem_core._core: thin bindings only, no physics here.
+#include "dem_core/particles.hpp"
+
 #include <pybind11/pybind11.h>
 
 namespace py = pybind11;
@@ -11,6 +13,7 @@ void bind_system(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "Compiled DEM core of gasgrain (private: use the dem_core package)";
+  py::register_exception<dem::Unstable>(m, "UnstableError", PyExc_RuntimeError);
   bind_cell_locator(m);
   bind_particles(m);
   bind_contact_params(m);

@@ -92,6 +92,15 @@ void bind_system(py::module_& m) {
       .def("add_mesh", &DemSystem::add_mesh, py::arg("mesh"))
       .def("invalidate", &DemSystem::invalidate)
       .def("set_forces_current", &DemSystem::set_forces_current)
+      .def("invalidate_list", &DemSystem::invalidate_list)
+      .def("remove_particles", &DemSystem::remove_particles, py::arg("rows"))
+      .def("set_clock", &DemSystem::set_clock, py::arg("time"), py::arg("steps"))
+      .def_property("overlap_limit", &DemSystem::overlap_limit, &DemSystem::set_overlap_limit)
+      .def_property_readonly("overlap_exceeded", &DemSystem::overlap_exceeded)
+      .def("largest_overlap", [](DemSystem& s) {
+             s.ensure_forces();
+             return py::make_tuple(s.largest_overlap(), s.largest_overlap_row());
+           })
       .def("step", &DemSystem::step, py::arg("n"), py::call_guard<py::gil_scoped_release>())
       .def_property("dt", &DemSystem::dt, &DemSystem::set_dt)
       .def_property("skin", &DemSystem::skin, &DemSystem::set_skin)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace dem {
 
@@ -28,6 +29,9 @@ void NeighborList::build(const Particles& p) {
   double rmax = 0.0;
   Vec3 lo = p.x.col(0), hi = lo;
   for (Index i = 0; i < n; ++i) {  // plain loops: GCC 12 warns inside Eigen's AVX-512 min/max
+    if (!p.x.col(i).allFinite())  // would make the grid's extent NaN
+      throw Unstable("neighbour list: particle id " + std::to_string(p.id[i]) +
+                              " has a NaN or inf position; the run went unstable");
     rmax = std::max(rmax, p.radius[i]);
     lo = lo.cwiseMin(p.x.col(i));
     hi = hi.cwiseMax(p.x.col(i));

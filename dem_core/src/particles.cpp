@@ -33,4 +33,22 @@ Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const 
   return first;
 }
 
+void Particles::compact(const std::vector<char>& keep) {
+  Index out = 0, owned = 0;
+  for (Index i = 0; i < size(); ++i) {
+    if (!keep[static_cast<std::size_t>(i)]) continue;
+    for (Mat3X* a : {&x, &v, &omega, &force, &torque}) a->col(out) = a->col(i);
+    for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
+      (*a)[out] = (*a)[i];
+    id[static_cast<std::size_t>(out)] = id[static_cast<std::size_t>(i)];
+    owned += i < n_owned;
+    ++out;
+  }
+  for (Mat3X* a : {&x, &v, &omega, &force, &torque}) a->conservativeResize(3, out);
+  for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
+    a->conservativeResize(out);
+  id.resize(static_cast<std::size_t>(out));
+  n_owned = owned;
+}
+
 }  // namespace dem

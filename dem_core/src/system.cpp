@@ -266,6 +266,7 @@ void DemSystem::prepare(bool with_forces) {
 void DemSystem::step(Index n) {
   if (!forces_valid_ || !list_valid_) prepare(!forces_valid_);
   const double h = 0.5 * dt_;
+  overlap_exceeded_ = false;
   for (Index s = 0; s < n; ++s) {
     kick(h);
     if (drift(dt_)) refresh_list();
@@ -273,7 +274,82 @@ void DemSystem::step(Index n) {
     kick(h);
     time_ += dt_;
     ++steps_;
+    if (overlap_limit_ > 0.0 && worst_overlap_ > overlap_limit_) {
+      overlap_exceeded_ = true;
+      break;
+    }
   }
+}
+
+void DemSystem::set_overlap_limit(double limit) {
+  if (!(limit >= 0.0 && std::isfinite(limit)))
+    throw std::invalid_argument("overlap limit must be >= 0 (fraction of a diameter; 0: off)");
+  overlap_limit_ = limit;
+}
+
+void DemSystem::set_clock(double time, std::int64_t steps) {
+  if (!std::isfinite(time) || steps < 0)
+    throw std::invalid_argument("clock: time must be finite and steps >= 0");
+  time_ = time;
+  steps_ = steps;
+}
+
+Index DemSystem::remove_particles(std::vector<Index> rows) {
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  if (rows.empty()) return 0;
+  if (rows.front() < 0 || rows.back() >= p_.n_owned)
+    throw std::invalid_argument("remove_particles: rows must be owned rows [0, n_owned)");
+  // springs leave the row layout first (keyed by ids), then come back without the
+  // removed particles' contacts
+  std::vector<PairSpring> pairs;
+  std::vector<WallSpring> walls;
+  if (friction_on()) {
+    pairs = pair_springs();
+    walls = wall_springs();
+  }
+  std::vector<char> keep(static_cast<std::size_t>(p_.size()), 1);
+  std::vector<std::int64_t> gone;
+  for (const Index r : rows) {
+    keep[static_cast<std::size_t>(r)] = 0;
+    gone.push_back(p_.id[r]);
+  }
+  std::sort(gone.begin(), gone.end());
+  const auto removed = [&](std::int64_t id) {
+    return std::binary_search(gone.begin(), gone.end(), id);
+  };
+  if (gas_on_) {
+    Index out = 0;
+    for (Index i = 0; i < p_.size(); ++i) {
+      if (!keep[static_cast<std::size_t>(i)]) continue;
+      for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
+        a->col(out) = a->col(i);
+      for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) (*a)[out] = (*a)[i];
+      ++out;
+    }
+    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
+      a->conservativeResize(3, out);
+    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) a->conservativeResize(out);
+  }
+  p_.compact(keep);
+  if (!wall_key_.empty()) {
+    const Index slots = p_.size() * kWallSlots;
+    wall_key_.assign(static_cast<std::size_t>(slots), -1);
+    wall_shear_.setZero(3, slots);
+    wall_normal_.setZero(3, slots);
+  }
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(), [&](const PairSpring& s) {
+                return removed(s.id_a) || removed(s.id_b);
+              }), pairs.end());
+  walls.erase(std::remove_if(walls.begin(), walls.end(),
+                             [&](const WallSpring& w) { return removed(w.id); }),
+              walls.end());
+  shear_.resize(3, 0);
+  nl_.release();
+  set_pair_springs(std::move(pairs));
+  set_wall_springs(walls);
+  invalidate();
+  return static_cast<Index>(rows.size());
 }
 
 void DemSystem::kick(double h) {
@@ -304,6 +380,8 @@ void DemSystem::compute_forces(bool advance_history) {
     p_.force.setZero();
   }
   n_contacts_ = 0;
+  worst_overlap_ = 0.0;
+  worst_row_ = -1;
   const double hist_dt = advance_history ? dt_ : 0.0;
   if (friction_on()) {
     p_.torque.setZero();
@@ -348,6 +426,7 @@ void DemSystem::pair_forces(double hist_dt) {
       const double cn = nl_.damping(k);
       const double fn = normal_force(rsum - r, vn, kn, cn);
       touching += fn > 0.0;
+      note_overlap(rsum - r, 2.0 * std::min(ri, p_.radius[j]), i);
       Vec3 fij = fn * nrm;
       if constexpr (Friction) {
         const double rj = p_.radius[j];
@@ -419,6 +498,7 @@ void DemSystem::wall_forces(double hist_dt) {
       const double vn = vi.dot(c.normal);
       const double fn = normal_force(c.overlap, vn, kn, cn);
       n_contacts_ += fn > 0.0;
+      note_overlap(c.overlap, 2.0 * ri, i);
       Vec3 fw = fn * c.normal;
       if constexpr (Friction) {
         const Vec3 vc = vi - (ri * p_.omega.col(i)).cross(c.normal);

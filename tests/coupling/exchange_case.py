@@ -27,7 +27,7 @@ velocities = rng.normal(0.0, 0.3, (n, 3))
 cells = ParticleLocator(gm).initial_cells(x)
 mine = (cells >= 0) & (cells < gm.mesh.topology.index_map(3).size_local)
 
-sim = Simulation(ContactLaw(friction=0.0), gravity=(0, 0, 0))
+sim = Simulation(ContactLaw(friction=0.0), gravity=(0, 0, 0), overlap_limit=0.0)  # random cloud
 sim.add_particles(x[mine], radii[mine], 1000.0, velocities=velocities[mine],
                   ids=np.flatnonzero(mine))
 sim.enable_gas("di_felice", density=1.2, viscosity=1.8e-5)

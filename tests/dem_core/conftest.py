@@ -20,6 +20,7 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
-def make_sim(restitution=0.5, friction=0.0, gravity=(0.0, 0.0, 0.0), dt=None, **kw):
+def make_sim(restitution=0.5, friction=0.0, gravity=(0.0, 0.0, 0.0), dt=None,
+             overlap_limit=0.25, **kw):
     return Simulation(ContactLaw(stiffness=1.0e4, restitution=restitution, friction=friction, **kw),
-                      gravity=gravity, dt=dt)
+                      gravity=gravity, dt=dt, overlap_limit=overlap_limit)

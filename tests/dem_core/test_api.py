@@ -75,7 +75,7 @@ def test_friction_off_stores_no_history():
     rng = np.random.default_rng(0)
     x = rng.uniform(0, 0.02, (50, 3))
     for mu, stored in ((0.0, False), (0.3, True)):
-        sim = make_sim(friction=mu)
+        sim = make_sim(friction=mu, overlap_limit=0.0)  # random centres overlap
         sim.add_box((-0.01, -0.01, -0.01), (0.03, 0.03, 0.03))
         sim.add_particles(x, RADIUS, DENSITY)
         sim.step(5)

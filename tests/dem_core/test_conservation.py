@@ -66,7 +66,7 @@ def test_momentum_conserved_in_collisions():
     """Pair forces are equal and opposite, so total momentum is conserved to round-off
     (no walls, no gravity), with damping and friction on."""
     rng = np.random.default_rng(5)
-    sim = make_sim(restitution=0.5, friction=0.5)
+    sim = make_sim(restitution=0.5, friction=0.5, overlap_limit=0.0)  # random, overlapping
     x = rng.uniform(0, 0.03, (60, 3))
     sim.add_particles(x, RADIUS, DENSITY, rng.normal(0, 0.3, x.shape))
     p0 = sim.masses @ sim.velocities

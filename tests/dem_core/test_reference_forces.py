@@ -24,7 +24,8 @@ def scene():
     r = rng.choice([0.002, 0.0025, 0.003], n)
     rho = rng.choice([1000.0, 2500.0], n)
     sim = Simulation(ContactLaw(stiffness=1.0e4, restitution=0.6, friction=0.4,
-                                tangential_stiffness=5e3), gravity=(0, -9.81, 0), dt=2e-6)
+                                tangential_stiffness=5e3), gravity=(0, -9.81, 0), dt=2e-6,
+                     overlap_limit=0.0)  # random centres: deep overlaps on purpose
     sim.add_plane((0, 0, 0), (0, 1, 0))
     sim.add_surface(TriangleSurface([[-0.01, -0.01, 0.0], [0.03, -0.01, 0.0], [0.03, 0.03, 0.0],
                                      [-0.01, 0.03, 0.0]], [[0, 1, 2], [0, 2, 3]]))

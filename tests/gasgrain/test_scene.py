@@ -49,6 +49,15 @@ def test_overrides_and_presets():
     ("[cases]\ncoarse_grain = [[0.006, 0.004]]", ["cases.coarse_grain", "d_fine <= d_coarse"]),
     ("[cases]\nduration = 0.1\nsample_after = 0.2", ["cases.sample_after", "below"]),
     ("[gas]\ngas_dt = -1e-3", ["gas.gas_dt", "> 0"]),
+    ("[cases]\nresolved = [0.006, 0]", ["cases.resolved", "> 0"]),
+    ("[cases]\nresolved = [-0.002]", ["cases.resolved", "> 0"]),
+    ("[contact]\nrestitution = 0", ["contact.restitution", "(0, 1]"]),
+    ("[contact]\ndt_fraction = 2", ["contact.dt_fraction", "largest stable DEM step, t_c/3"]),
+    ("[contact]\noverlap_limit = 1.5", ["contact.overlap_limit", "(0, 1)"]),
+    ("[vessel]\ntop = 'roof'", ["vessel.top", "'lid', 'open'"]),
+    ("[vessel]\ncells = [20, 60, 20]", ["vessel.cells", "5.1 mm", "cut-off 6.6 mm"]),
+    ("[output]\ncheckpoint_every = 0", ["output.checkpoint_every", "> 0"]),
+    ("[gas]\npetsc_options = 3", ["gas.petsc_options", "expected dict"]),
 ])
 def test_bad_values_name_the_field_and_the_fix(tmp_path, text, words):
     with pytest.raises(SceneError) as err:
@@ -67,9 +76,15 @@ def test_files_that_cannot_be_read(tmp_path):
 
 
 def test_scene_values_are_data_not_code(tmp_path):
-    """A string that looks like code stays a string and fails validation as one."""
+    """A string that looks like code stays a string and fails validation as one, in a
+    file and on the command line; nothing is evaluated (the marker file never appears)."""
+    marker = tmp_path / "evaluated"
+    code = f"__import__('pathlib').Path('{marker}').touch()"
     with pytest.raises(SceneError, match="expected a number"):
-        load(write(tmp_path, "[particles]\ndensity = '__import__(\"os\").getcwd()'"))
+        load(write(tmp_path, f'[particles]\ndensity = "{code}"'))
+    with pytest.raises(SceneError, match="expected a number"):
+        load(SHIPPED, [f"particles.density={code}"])
+    assert not marker.exists()
 
 
 def test_cli_reports_scene_errors_without_a_traceback(tmp_path, capsys):

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 namespace dem {
@@ -11,6 +12,11 @@ namespace dem {
 using Vec3 = Eigen::Vector3d;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 using Index = Eigen::Index;
+
+/// The particle state went non-finite (NaN or inf): the run is unstable.
+struct Unstable : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 /// Rows [0, n_owned) are particles this rank integrates; rows [n_owned, size()) are
 /// ghosts, read-only copies of neighbours owned elsewhere (none in a serial run).
@@ -31,6 +37,9 @@ struct Particles {
             const Eigen::Ref<const Eigen::VectorXd>& rad,
             const Eigen::Ref<const Eigen::VectorXd>& rho,
             const std::vector<std::int64_t>* ids = nullptr);
+
+  /// Keep the rows with keep[i] != 0, in order (owned rows stay before ghosts).
+  void compact(const std::vector<char>& keep);
 };
 
 }  // namespace dem

@@ -31,6 +31,29 @@ class DemSystem {
   /// Call after changing particle state from outside (positions, radii, velocities):
   /// forces, neighbour list and wall bins are rebuilt before the next step.
   void invalidate() { forces_valid_ = false; list_valid_ = false; }
+  /// Rebuild the neighbour list before the next step, keeping the forces. A checkpoint
+  /// does this so that the run it is taken from and the run restarted from it build
+  /// their lists at the same step, from the same positions, in the same order.
+  void invalidate_list() { list_valid_ = false; }
+  /// Remove owned particles by row (e.g. those that left through an outlet): their
+  /// contacts end, everyone else keeps their springs. Returns the number removed.
+  Index remove_particles(std::vector<Index> rows);
+  /// Time and step count of a restarted run.
+  void set_clock(double time, std::int64_t steps);
+
+  /// Stability monitor: a step whose largest overlap exceeds `limit` x the smaller
+  /// diameter of its contact stops step() after that step (0: off). Explicit
+  /// integration past its stability limit grows overlaps exponentially, so this fires
+  /// long before positions become NaN or inf.
+  void set_overlap_limit(double limit);
+  double overlap_limit() const { return overlap_limit_; }
+  bool overlap_exceeded() const { return overlap_exceeded_; }
+  /// Largest overlap / smaller diameter at the last force evaluation, and the row of
+  /// (one of) the particles that has it (-1 without contacts).
+  double largest_overlap() const { return worst_overlap_; }
+  Index largest_overlap_row() const { return worst_row_; }
+  /// Forces at the current state if none are held (e.g. to check a new packing).
+  void ensure_forces() { if (!forces_valid_ || !list_valid_) prepare(!forces_valid_); }
   /// The force and torque arrays hold the last step's values (restored from a
   /// checkpoint or a hand-over): use them for the next half kick instead of
   /// recomputing. Verlet evaluates damping at half-step velocities, so recomputing
@@ -101,6 +124,12 @@ class DemSystem {
   template <bool Friction> void wall_forces(double hist_dt);
   void gas_forces();
   void size_gas_arrays();
+  void note_overlap(double overlap, double diameter, Index row) {
+    if (overlap > worst_overlap_ * diameter) {
+      worst_overlap_ = overlap / diameter;
+      worst_row_ = row;
+    }
+  }
   void kick(double h);
   /// Moves particles; true once one has left its neighbour-list skin.
   bool drift(double h);
@@ -127,6 +156,9 @@ class DemSystem {
   double time_ = 0.0;
   std::int64_t steps_ = 0, builds_ = 0;
   Index n_contacts_ = 0;
+  double overlap_limit_ = 0.0, worst_overlap_ = 0.0;
+  Index worst_row_ = -1;
+  bool overlap_exceeded_ = false;
   bool forces_valid_ = false, list_valid_ = false;
 };
 

@@ -21,11 +21,19 @@ class TimeStepWarning(UserWarning):
     """The time step is too large for the stiffest contact to be resolved."""
 
 
+class InstabilityError(RuntimeError):
+    """The stability monitor stopped a run that was going unstable (before any NaN)."""
+
+
 #: Default time step as a fraction of the contact time, and the warning threshold.
 DT_FRACTION_DEFAULT = 20.0
 DT_FRACTION_WARN = 10.0
 #: Default Verlet skin as a fraction of the largest diameter.
 SKIN_FRACTION_DEFAULT = 0.1
+#: Default stability monitor: stop when an overlap exceeds this fraction of the
+#: smaller diameter. Stable runs of the paper's beds stay below ~3 % (k = 10^4 N/m,
+#: impacts at 2 m/s); the contact law means nothing long before 25 %.
+OVERLAP_LIMIT_DEFAULT = 0.25
 
 
 class Simulation:
@@ -39,11 +47,14 @@ class Simulation:
     dt: time step [s]; None picks t_c / 20 for the lightest particle pair when the
         first step runs. A dt above t_c / 10 warns (TimeStepWarning).
     skin: Verlet skin [m]; None picks 0.1 x the largest diameter.
+    overlap_limit: the stability monitor stops a step whose largest overlap exceeds
+        this fraction of the smaller diameter (InstabilityError; 0 turns it off).
     """
 
     def __init__(self, contact: ContactLaw | None = None,
                  gravity=(0.0, -9.81, 0.0), dt: float | None = None,
-                 skin: float | None = None) -> None:
+                 skin: float | None = None,
+                 overlap_limit: float = OVERLAP_LIMIT_DEFAULT) -> None:
         self.contact = contact or ContactLaw()
         g = np.asarray(gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
@@ -53,6 +64,11 @@ class Simulation:
         self._core = _core.DemSystem(self.contact.to_core(), g,
                                      1.0 if dt is None else float(dt),
                                      0.0 if skin is None else float(skin))
+        if not 0.0 <= overlap_limit < 1.0:
+            raise ValueError(f"overlap_limit must lie in [0, 1) (fraction of a diameter; "
+                             f"0: off), got {overlap_limit}")
+        self._core.overlap_limit = float(overlap_limit)
+        self._planes: list[tuple[np.ndarray, np.ndarray]] = []  # (point, unit normal)
         self._checked_n = -1
 
     # -- building the scene -------------------------------------------------------
@@ -87,9 +103,27 @@ class Simulation:
                                          np.ascontiguousarray(rho), list(given))
         return self.ids[first:].copy()
 
+    def remove_particles(self, rows) -> int:
+        """Remove particles by row index or boolean mask (e.g. those that left through an
+        outlet); their contacts end, the others keep theirs. Returns how many went."""
+        rows = np.asarray(rows)
+        if rows.dtype == bool:
+            if rows.shape != (self.n_particles,):
+                raise ValueError(f"mask must have one entry per particle ({self.n_particles})")
+            rows = np.flatnonzero(rows)
+        return self._core.remove_particles([int(i) for i in rows])
+
+    def largest_overlap(self) -> tuple[float, int]:
+        """Largest overlap / smaller diameter over all contacts at the current state,
+        and the id of a particle that has it (-1 without contacts)."""
+        ratio, row = self._core.largest_overlap()
+        return float(ratio), int(self.ids[row]) if row >= 0 else -1
+
     def add_plane(self, point, normal) -> None:
         """An infinite plane wall; `normal` points to the side the particles are on."""
-        self._core.add_plane(np.asarray(point, float), np.asarray(normal, float))
+        point, normal = np.asarray(point, float), np.asarray(normal, float)
+        self._core.add_plane(point, normal)
+        self._planes.append((point, normal / np.linalg.norm(normal)))
 
     def add_box(self, lo, hi) -> None:
         """Six planes enclosing the box [lo, hi]."""
@@ -130,7 +164,8 @@ class Simulation:
         f, t = np.asarray(forces, float), np.asarray(torques, float)
         if f.shape != self.forces.shape or t.shape != self.torques.shape:
             raise ValueError(f"forces and torques must have shape {self.forces.shape}")
-        self._check_step()  # settle dt and skin first: changing the skin drops forces
+        # settle dt and skin first (changing the skin drops forces); no force evaluation
+        self._check_step(initial_overlaps=False)
         self.forces[:] = f
         self.torques[:] = t
         self._core.set_forces_current()
@@ -194,10 +229,9 @@ class Simulation:
             raise ValueError("contact_time needs particles")
         return self.contact.contact_time(0.5 * float(self.masses.min()))
 
-    def _check_step(self) -> None:
+    def _check_step(self, initial_overlaps: bool = True) -> None:
         if self.n_particles == self._checked_n or self.n_particles == 0:
             return
-        self._checked_n = self.n_particles
         tc = self.contact_time()
         if self._dt_auto:
             self._core.dt = tc / DT_FRACTION_DEFAULT
@@ -208,6 +242,24 @@ class Simulation:
                           TimeStepWarning, stacklevel=3)
         if self._skin_auto:
             self._core.skin = SKIN_FRACTION_DEFAULT * 2.0 * float(self.radii.max())
+        for k, (point, normal) in enumerate(self._planes):
+            behind = (self.positions - point) @ normal < 0.0
+            if behind.any():
+                i = int(np.argmax(behind))
+                raise ValueError(
+                    f"{int(behind.sum())} particles lie outside the domain, behind plane wall "
+                    f"{k} (point {point.tolist()}, normal {normal.tolist()}), e.g. id "
+                    f"{int(self.ids[i])} at {np.round(self.positions[i], 6).tolist()}; place "
+                    f"every centre on the side the normal points to")
+        if initial_overlaps and self.overlap_limit > 0:
+            ratio, pid = self.largest_overlap()
+            if ratio > self.overlap_limit:
+                raise ValueError(
+                    f"before step {self.steps + 1}: particle id {pid} overlaps another "
+                    f"particle or a wall by {100 * ratio:.0f} % of a diameter (overlap_limit "
+                    f"{100 * self.overlap_limit:.0f} %): the packing is not a valid start; "
+                    f"separate the particles (or set overlap_limit=0 to let them push apart)")
+        self._checked_n = self.n_particles  # checked: not again until particles change
 
     # -- running ------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -215,7 +267,36 @@ class Simulation:
         if n < 0:
             raise ValueError(f"step count must be >= 0, got {n}")
         self._check_step()
-        self._core.step(int(n))
+        self._advance(int(n))
+
+    def _advance(self, n: int) -> None:
+        try:
+            self._core.step(n)
+        except _core.UnstableError as e:
+            raise InstabilityError(f"at step {self.steps + 1} (t = {self.time:.6g} s): {e}; a "
+                                   f"force that was NaN (given gas state, edited arrays) or a "
+                                   f"time step beyond the stability limit") from None
+        self._check_stable()
+
+    def _check_stable(self) -> None:
+        if not (np.isfinite(self.positions).all() and np.isfinite(self.velocities).all()):
+            bad = ~(np.isfinite(self.positions).all(axis=1) & np.isfinite(self.velocities).all(axis=1))
+            raise InstabilityError(
+                f"at step {self.steps} (t = {self.time:.6g} s) {int(bad.sum())} particles "
+                f"(e.g. id {int(self.ids[np.argmax(bad)])}) have NaN or inf positions or "
+                f"velocities: a force that was NaN (given gas state, added arrays) or a "
+                f"time step beyond the stability limit")
+        if not self._core.overlap_exceeded:
+            return
+        ratio, row = self._core.largest_overlap()
+        tc = self.contact_time()
+        raise InstabilityError(
+            f"stopped at step {self.steps} (t = {self.time:.6g} s): particle id "
+            f"{int(self.ids[row])} at {np.round(self.positions[row], 6).tolist()} overlaps "
+            f"{100 * ratio:.0f} % of a diameter (limit {100 * self._core.overlap_limit:.0f} %): "
+            f"the run is going unstable. dt = {self.dt:.3g} s = t_c/{tc / self.dt:.3g} "
+            f"(t_c = {tc:.3g} s); use dt <= t_c/{DT_FRACTION_DEFAULT:g}, or check the "
+            f"stiffness and the forces applied")
 
     def run(self, duration: float, callback: Callable[["Simulation"], object] | None = None,
             every: int = 1000) -> None:
@@ -225,12 +306,25 @@ class Simulation:
         remaining = int(round(duration / self.dt))
         while remaining > 0:
             chunk = min(every, remaining)
-            self._core.step(chunk)
+            self._advance(chunk)
             remaining -= chunk
             if callback is not None and callback(self) is True:
                 break
 
     # -- state ------------------------------------------------------------------------------
+    def invalidate_list(self) -> None:
+        """Rebuild the neighbour list before the next step, keeping the forces (a
+        checkpoint does this so that a restart builds its list at the same step)."""
+        self._core.invalidate_list()
+
+    def set_clock(self, time: float, steps: int) -> None:
+        """Time and step count (of a restarted run)."""
+        self._core.set_clock(float(time), int(steps))
+
+    @property
+    def overlap_limit(self) -> float:
+        return self._core.overlap_limit
+
     @property
     def dt(self) -> float:
         return self._core.dt

@@ -1,0 +1,33 @@
+"""Checkpoint files: named arrays plus a JSON record in one .npz, written atomically
+(write a temporary file, flush it to disk, then rename it over the old one), so a run
+killed at any moment leaves either the previous checkpoint or the new one, whole."""
+
+from __future__ import annotations
+
+import json
+import os
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+
+def write(path: Path, arrays: dict[str, np.ndarray], record: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("wb") as fh:
+        np.savez(fh, record=np.array(json.dumps(record)), **arrays)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def read(path: Path) -> tuple[dict[str, np.ndarray], dict]:
+    try:
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files}
+        record = json.loads(str(arrays.pop("record")))
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as e:
+        raise ValueError(f"checkpoint {path} cannot be read ({e}); delete it to start that "
+                         f"run afresh") from None
+    return arrays, record

@@ -1,0 +1,90 @@
+"""Stress cases of the coupling: strongly coupled fine particles and a dense bed.
+
+References: (1) fine particles whose drag response time is below the gas step: a
+coarse grain of d_f = 50 um in 3 mm particles (s = 60; tau_p = 0.76 ms at lift-off
+against the 2 ms gas step) at 3x its Ergun/Eq. 34 lift-off velocity. The
+semi-implicit drag must keep it bounded, and the fluidised bed's time-mean pressure
+drop must carry its weight: the plateau within 5 % of W / (A H) (the bed does not
+reach the lid; the walls' share is what remains). (2) A dense frozen bed at gas
+fraction 0.30 (an FCC lattice commensurate with the 10 mm cells, so the interior
+nodes all see eps = 0.30 exactly): the gas marches to a steady state whose interior
+gradient is the uniform-bed value of the drag law, -dp/dy = n F_d(eps, U/eps) / eps
+(model A, n the number density; Di Felice at eps = 0.3), within 2 %.
+"""
+
+import warnings
+from pathlib import Path
+
+import dolfinx_solver  # noqa: F401
+import numpy as np
+import pytest
+
+from coupling import CouplingWarning, GasParticleExchange
+from dem_core import Simulation, _core
+from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
+from gasgrain.correlations import ergun_liftoff_velocity
+from gasgrain.fluidised_bed import cases_of, run_inflow, settled_bed
+from gasgrain.scene import load
+
+SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
+ETA, RHO = 1.8e-5, 1.2
+
+
+def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
+    u_lift = ergun_liftoff_velocity(0.42, 5e-5, 1000.0, RHO, ETA)
+    scene = load(SCENE, ["vessel.size=[0.03,0.09,0.03]", "vessel.cells=[3,9,3]",
+                         "cases.resolved=[]", "cases.coarse_grain=[[5e-5,0.003]]",
+                         "cases.duration=0.3", "cases.sample_after=0.15",
+                         "output.snapshot=false"])
+    (case,) = cases_of(scene)
+    bed = settled_bed(scene, case, tmp_path)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", CouplingWarning)
+        r = run_inflow(scene, case, bed, 3.0 * u_lift, None)
+    assert any(issubclass(w.category, CouplingWarning) for w in seen)  # tau_p < gas_dt
+    weight = bed["packing"]["n"] * 1000.0 * np.pi / 6 * 0.003 ** 3 * 9.81
+    per_height = weight / (0.03 * 0.03 * bed["packing"]["height"])
+    print(f"\nU = {3 * u_lift:.4f} m/s: plateau {r.mean:.0f} +- {r.std:.0f} Pa/m, weight "
+          f"{per_height:.0f} Pa/m, expansion {np.mean(r.expansion):+.3f}")
+    assert np.all(np.isfinite(r.gradients))
+    assert r.mean == pytest.approx(per_height, rel=0.05)
+    assert 0.0 < np.mean(r.expansion) < 0.5  # fluidised, below the lid
+
+
+def fcc_lattice(size, a, ymax):
+    basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]]) + 0.25
+    n = [int(size[0] / a), int(ymax / a), int(size[2] / a)]
+    cells = np.array([[i, j, k] for i in range(n[0]) for j in range(n[1]) for k in range(n[2])])
+    return ((cells[:, None, :] + basis[None]) * a).reshape(-1, 3)
+
+
+def test_dense_frozen_bed_at_gas_fraction_0_3():
+    size, a, u_in = (0.04, 0.06, 0.04), 0.005, 0.3
+    d = a * (0.7 * 6 / (4 * np.pi)) ** (1 / 3)  # FCC of solid fraction 0.70
+    x = fcc_lattice(size, a, 0.04)
+    sim = Simulation(overlap_limit=0.0)
+    sim.add_particles(x, 0.5 * d, 1000.0)
+    sim.enable_gas("di_felice", density=RHO, viscosity=ETA)
+    gas = GasSolver(box_mesh(size=size, cells=(4, 6, 4)), GasProperties(RHO, ETA),
+                    {"inlet": Inlet((0, u_in, 0)), "outlet": "outlet", "walls": "slip"})
+    ex = GasParticleExchange(sim, gas)
+    coords = gas.Q.tabulate_dof_coordinates()
+    interior = ((coords[:, 1] > 0.005) & (coords[:, 1] < 0.035)
+                & (coords[:, 0] > 0.005) & (coords[:, 0] < 0.035)
+                & (coords[:, 2] > 0.005) & (coords[:, 2] < 0.035))
+    slopes = []
+    for _ in range(30):
+        ex.to_gas()
+        gas.step(5e-3)
+        ex.to_particles()
+        y = coords[interior, 1]
+        slopes.append(-np.polyfit(y, gas.p.x.array[interior], 1)[0] - RHO * 9.81)
+    eps = gas.eps.x.array[interior]
+    assert eps == pytest.approx(0.30, abs=1e-9)
+    assert abs(slopes[-1] - slopes[-5]) < 1e-4 * slopes[-1]  # steady, bounded
+    n = 4 / a ** 3
+    f_d = np.linalg.norm(_core.DemSystem.fine_drag(0, np.array([0, u_in / 0.3, 0]), 0.3, d,
+                                                   RHO, ETA))
+    expected = n * f_d / 0.3
+    print(f"\neps 0.30: -dp/dy = {slopes[-1]:.0f} Pa/m, uniform-bed drag law {expected:.0f}")
+    assert slopes[-1] == pytest.approx(expected, rel=0.02)
