@@ -25,6 +25,17 @@ particles, inflow up to 2 m/s):
     CouplingWarning names the particles' shortest tau_p if dt_gas exceeds it);
   * the demo's fluidised-bed runs (0.4-2.0 m/s) at 2 ms stay bounded; halving it
     doubles the gas cost, which is half the coupled run time here.
+
+Stability limit: gas_dt below ~tau_p. The particles relax, within a sub-cycle, to
+the gas velocity held from the last gas step, but the incompressible gas answers a
+rise of the particles with a drop of its own velocity (eps u + (1 - eps) v = U in a
+column): a particle phase that fully relaxes each step feeds back with gain
+(1 - eps)/eps > 1 in a bed (1.4 at eps = 0.42), damped by 1 - exp(-gas_dt/tau_p)
+when it cannot relax fully. Stable while gas_dt < -tau_p ln(1 - eps/(1 - eps))
+(1.27 tau_p at eps = 0.42, 0.77 tau_p at 0.35). Measured on a coarse grain of
+d_f = 50 um in 3 mm (tau_p = 0.76 ms at lift-off) at 3x lift-off: 0.5 ms steps
+stable (plateau -0.2 % from the bed weight), 2 ms steps blew up within 8 steps.
+stable_gas_dt() therefore caps the step at half the response time.
 """
 
 from __future__ import annotations
@@ -40,6 +51,7 @@ from mpi4py import MPI
 from coupling.exchange import GasParticleExchange
 from dem_core import Simulation
 from dem_core import state as dem_state
+from dem_core.simulation import fine_drag
 from fem_gas.solver import GasSolver
 
 #: Gas time step the coupled loop aims for when none is given [s].
@@ -63,6 +75,27 @@ class CouplingWarning(UserWarning):
 class CouplingError(RuntimeError):
     """A coupled step produced a state that must not be passed on (NaN/inf, lost
     particles); the message names the step, the quantity and the likely cause."""
+
+
+#: gas_dt <= this x the particles' drag response time (see the module docstring).
+TAU_FRACTION = 0.5
+
+
+def response_time(drag: str, diameter: float, fine_diameter: float, density: float,
+                  gas_fraction: float, slip: float, gas_density: float,
+                  viscosity: float) -> float:
+    """m_p |u_r| / |F_drag| of a particle of `diameter` whose drag is s^3 x that of
+    one of `fine_diameter` (s = diameter / fine_diameter; Eq. 25, 28: the coarse grain
+    keeps the fine particles' response time), at slip `slip` [s]."""
+    s = diameter / fine_diameter
+    force = s ** 3 * np.linalg.norm(fine_drag(drag, (0.0, slip, 0.0), gas_fraction, fine_diameter,
+                                         gas_density, viscosity))
+    return density * np.pi / 6.0 * diameter ** 3 * slip / force
+
+
+def stable_gas_dt(gas_dt: float, tau: float) -> float:
+    """gas_dt, capped at TAU_FRACTION x the drag response time tau."""
+    return min(gas_dt, TAU_FRACTION * tau)
 
 
 def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
@@ -218,6 +251,6 @@ class CoupledSimulation:
         if tau < self.gas_dt:
             self._warned = True
             warnings.warn(f"gas_dt = {self.gas_dt:.3g} s exceeds the shortest particle drag "
-                          f"response time {tau:.3g} s: the gas state the particles see lags "
-                          f"their motion; use gas_dt <= {0.5 * tau:.2g} s", CouplingWarning,
-                          stacklevel=3)
+                          f"response time {tau:.3g} s: the coupling is unstable in a bed "
+                          f"beyond ~1.3 tau_p (module docstring); use gas_dt <= "
+                          f"{TAU_FRACTION * tau:.2g} s", CouplingWarning, stacklevel=3)

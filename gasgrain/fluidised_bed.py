@@ -41,6 +41,7 @@ from dem_core.contact_history import ContactHistory
 from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
 from gasgrain import checkpoint
+from gasgrain.correlations import ergun_liftoff_velocity
 
 G = 9.81
 
@@ -223,6 +224,21 @@ def _gas_solver(scene: dict, inflow: float):
                      refactor_every=g_scene["refactor_every"] if lagged else 1)
 
 
+def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
+    """gas.gas_dt, capped at half the drag response time of the bed's particles at
+    their Ergun/Eq. 34 lift-off (coupling.loop: the coupling's stability limit)."""
+    from coupling.loop import response_time, stable_gas_dt
+
+    g = scene["gas"]
+    void = 1.0 - bed["packing"]["bulk"]
+    u_lift = ergun_liftoff_velocity(void, case.fine_diameter, scene["particles"]["density"],
+                                    g["density"], g["viscosity"])
+    tau = response_time(g["drag"], case.diameter, case.fine_diameter,
+                        scene["particles"]["density"], void, u_lift / void, g["density"],
+                        g["viscosity"])
+    return stable_gas_dt(g["gas_dt"], tau)
+
+
 def face_mean(gas, name: str):
     """p averaged over the boundary group `name` (area-weighted), as a callable."""
     import ufl
@@ -260,7 +276,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
     gas = _gas_solver(scene, inflow)
     open_top = scene["vessel"]["top"] == "open"
-    run = CoupledSimulation(sim, gas, gas_dt=g_scene["gas_dt"],
+    run = CoupledSimulation(sim, gas, gas_dt=gas_dt_for(scene, case, bed),
                             filter_length=g_scene["filter_length"] or None, restart=restart,
                             exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
 

@@ -50,6 +50,10 @@ def positive_list(v):
     return None if len(v) > 0 and all(x > 0 for x in v) else "must be a non-empty list of numbers > 0"
 
 
+def positive_numbers(v):
+    return None if all(x > 0 for x in v) else "must be a list of numbers > 0 (may be empty)"
+
+
 def three_positive(v):
     return None if len(v) == 3 and all(x > 0 for x in v) else "must be three numbers > 0"
 
@@ -132,7 +136,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "cases": {
         "resolved": Key(list, None, "m", "diameters of resolved runs (default: the preset)",
-                        positive_list),
+                        positive_numbers),
         "coarse_grain": Key(list, None, "m", "[d_fine, d_coarse] pairs of coarse-grain runs "
                             "(default: the preset)", coarse_pairs),
         "inflow": Key(list, None, "m/s", "superficial inflow velocities (default: the preset)",
@@ -231,6 +235,9 @@ def validate(raw: dict) -> dict:
     if out["cases"]["sample_after"] >= out["cases"]["duration"]:
         raise SceneError(f"cases.sample_after = {out['cases']['sample_after']} must be below "
                          f"cases.duration = {out['cases']['duration']} (s)")
+    if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
+        raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
+                         "least one case")
     if not out["vessel"]["mesh"]:
         size, cells = out["vessel"]["size"], out["vessel"]["cells"]
         check_cell_size(min(s / n for s, n in zip(size, cells)), out, "vessel.cells")

@@ -1,15 +1,25 @@
 """Stress cases of the coupling: strongly coupled fine particles and a dense bed.
 
-References: (1) fine particles whose drag response time is below the gas step: a
-coarse grain of d_f = 50 um in 3 mm particles (s = 60; tau_p = 0.76 ms at lift-off
-against the 2 ms gas step) at 3x its Ergun/Eq. 34 lift-off velocity. The
-semi-implicit drag must keep it bounded, and the fluidised bed's time-mean pressure
-drop must carry its weight: the plateau within 5 % of W / (A H) (the bed does not
-reach the lid; the walls' share is what remains). (2) A dense frozen bed at gas
-fraction 0.30 (an FCC lattice commensurate with the 10 mm cells, so the interior
-nodes all see eps = 0.30 exactly): the gas marches to a steady state whose interior
-gradient is the uniform-bed value of the drag law, -dp/dy = n F_d(eps, U/eps) / eps
-(model A, n the number density; Di Felice at eps = 0.3), within 2 %.
+References: (1) fine particles whose drag response time is below the scene's gas
+step: a coarse grain of d_f = 50 um in 3 mm particles (s = 60; tau_p = 0.76 ms at
+lift-off against the 2 ms gas step) at 3x its Ergun/Eq. 34 lift-off velocity. At
+2 ms the coupling is unstable (it blew up within 8 steps: coupling.loop explains
+why), so the run caps the gas step at tau_p / 2; it must then stay bounded and its
+fluidised bed's time-mean pressure drop carry its weight: the plateau within 5 % of
+W / (A H) (measured +3.7 % over 0.1 s; the bed does not reach the lid).
+(2) A dense frozen bed at gas fraction 0.30 filling the column (an FCC lattice
+commensurate with the 10 mm cells, so every node but the box's 8 corners sees
+eps = 0.30): the gas marches to a steady state whose gradient is the uniform-bed
+value of the drag law, -dp/dy = n F_d(eps, U/eps) / eps (model A, n the number
+density; Di Felice at eps = 0.3), to 1e-4 (the uniform solution lies in the discrete
+space; the corners' eps, 0.30 +- 0.011, move the fit by 5e-5), and the particles
+carry the pressure drop less the gas's weight to 1e-5 (the drag balances to
+round-off; the particles' -V grad p(x_p) matches the gas's integral of
+(1 - eps) grad p up to the deposit's quadrature: 1e-6).
+Not covered here, and measured instead (README, "Known limits"): where such a bed ends
+inside the column, the gas fraction jumps 0.3 -> 1 within one cell and the velocity
+near that top is off by up to 35 % on 10 mm cells (equal order; Taylor-Hood
+oscillates there too).
 """
 
 import warnings
@@ -18,12 +28,14 @@ from pathlib import Path
 import dolfinx_solver  # noqa: F401
 import numpy as np
 import pytest
+import ufl
+from dolfinx import fem
 
 from coupling import CouplingWarning, GasParticleExchange
 from dem_core import Simulation, _core
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
 from gasgrain.correlations import ergun_liftoff_velocity
-from gasgrain.fluidised_bed import cases_of, run_inflow, settled_bed
+from gasgrain.fluidised_bed import cases_of, gas_dt_for, run_inflow, settled_bed
 from gasgrain.scene import load
 
 SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
@@ -34,14 +46,15 @@ def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
     u_lift = ergun_liftoff_velocity(0.42, 5e-5, 1000.0, RHO, ETA)
     scene = load(SCENE, ["vessel.size=[0.03,0.09,0.03]", "vessel.cells=[3,9,3]",
                          "cases.resolved=[]", "cases.coarse_grain=[[5e-5,0.003]]",
-                         "cases.duration=0.3", "cases.sample_after=0.15",
+                         "cases.duration=0.2", "cases.sample_after=0.1",
                          "output.snapshot=false"])
     (case,) = cases_of(scene)
     bed = settled_bed(scene, case, tmp_path)
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always", CouplingWarning)
+    dt = gas_dt_for(scene, case, bed)
+    assert dt < 0.5 * scene["gas"]["gas_dt"]  # tau_p < gas_dt: capped
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CouplingWarning)  # the capped step stays below tau_p
         r = run_inflow(scene, case, bed, 3.0 * u_lift, None)
-    assert any(issubclass(w.category, CouplingWarning) for w in seen)  # tau_p < gas_dt
     weight = bed["packing"]["n"] * 1000.0 * np.pi / 6 * 0.003 ** 3 * 9.81
     per_height = weight / (0.03 * 0.03 * bed["packing"]["height"])
     print(f"\nU = {3 * u_lift:.4f} m/s: plateau {r.mean:.0f} +- {r.std:.0f} Pa/m, weight "
@@ -53,7 +66,7 @@ def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
 
 def fcc_lattice(size, a, ymax):
     basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]]) + 0.25
-    n = [int(size[0] / a), int(ymax / a), int(size[2] / a)]
+    n = [round(size[0] / a), round(ymax / a), round(size[2] / a)]
     cells = np.array([[i, j, k] for i in range(n[0]) for j in range(n[1]) for k in range(n[2])])
     return ((cells[:, None, :] + basis[None]) * a).reshape(-1, 3)
 
@@ -61,7 +74,7 @@ def fcc_lattice(size, a, ymax):
 def test_dense_frozen_bed_at_gas_fraction_0_3():
     size, a, u_in = (0.04, 0.06, 0.04), 0.005, 0.3
     d = a * (0.7 * 6 / (4 * np.pi)) ** (1 / 3)  # FCC of solid fraction 0.70
-    x = fcc_lattice(size, a, 0.04)
+    x = fcc_lattice(size, a, size[1])
     sim = Simulation(overlap_limit=0.0)
     sim.add_particles(x, 0.5 * d, 1000.0)
     sim.enable_gas("di_felice", density=RHO, viscosity=ETA)
@@ -69,22 +82,27 @@ def test_dense_frozen_bed_at_gas_fraction_0_3():
                     {"inlet": Inlet((0, u_in, 0)), "outlet": "outlet", "walls": "slip"})
     ex = GasParticleExchange(sim, gas)
     coords = gas.Q.tabulate_dof_coordinates()
-    interior = ((coords[:, 1] > 0.005) & (coords[:, 1] < 0.035)
-                & (coords[:, 0] > 0.005) & (coords[:, 0] < 0.035)
-                & (coords[:, 2] > 0.005) & (coords[:, 2] < 0.035))
+    y = coords[:, 1]
+    corner = np.all(np.isclose(coords, 0) | np.isclose(coords, size), axis=1)
+    inner = ~np.any(np.isclose(coords[:, [0, 2]], 0) | np.isclose(coords[:, [0, 2]], 0.04), axis=1)
     slopes = []
     for _ in range(30):
         ex.to_gas()
         gas.step(5e-3)
         ex.to_particles()
-        y = coords[interior, 1]
-        slopes.append(-np.polyfit(y, gas.p.x.array[interior], 1)[0] - RHO * 9.81)
-    eps = gas.eps.x.array[interior]
-    assert eps == pytest.approx(0.30, abs=1e-9)
-    assert abs(slopes[-1] - slopes[-5]) < 1e-4 * slopes[-1]  # steady, bounded
+        slopes.append(-np.polyfit(y[inner], gas.p.x.array[inner], 1)[0] - RHO * 9.81)
+    # every node but the box's 8 corners (where the FCC basis is not symmetric: 0.30 +-
+    # 0.011) sees eps = 0.30
+    assert gas.eps.x.array[~corner] == pytest.approx(0.30, abs=1e-9)
+    assert abs(slopes[-1] - slopes[-5]) < 1e-6 * slopes[-1]  # steady, bounded
+    gm = gas.gas_mesh
+    ds = ufl.Measure("ds", domain=gm.mesh, subdomain_data=gm.facet_tags)
+    drop = fem.assemble_scalar(fem.form(gas.p * ds(gm.tag("inlet")) - gas.p * ds(gm.tag("outlet"))))
+    gas_weight = RHO * 9.81 * fem.assemble_scalar(fem.form(gas.eps * ufl.dx))
+    assert sim.gas_force[:, 1].sum() == pytest.approx(drop - gas_weight, rel=1e-5)
     n = 4 / a ** 3
     f_d = np.linalg.norm(_core.DemSystem.fine_drag(0, np.array([0, u_in / 0.3, 0]), 0.3, d,
                                                    RHO, ETA))
     expected = n * f_d / 0.3
     print(f"\neps 0.30: -dp/dy = {slopes[-1]:.0f} Pa/m, uniform-bed drag law {expected:.0f}")
-    assert slopes[-1] == pytest.approx(expected, rel=0.02)
+    assert slopes[-1] == pytest.approx(expected, rel=1e-4)

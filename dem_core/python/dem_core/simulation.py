@@ -17,6 +17,16 @@ from dem_core.surfaces import TriangleSurface
 DRAG_LAWS = {"di_felice": 0, "gidaspow": 1, "beetstra": 2}
 
 
+def fine_drag(law: str, slip, gas_fraction: float, diameter: float, density: float,
+              viscosity: float) -> np.ndarray:
+    """The drag law's force on one particle of `diameter` [N] at gas-minus-particle
+    velocity `slip` (3,) and local gas fraction (the core's own function)."""
+    if law not in DRAG_LAWS:
+        raise ValueError(f"drag law {law!r} is unknown; use one of {sorted(DRAG_LAWS)}")
+    return np.asarray(_core.DemSystem.fine_drag(DRAG_LAWS[law], np.asarray(slip, float),
+                                                gas_fraction, diameter, density, viscosity))
+
+
 class TimeStepWarning(UserWarning):
     """The time step is too large for the stiffest contact to be resolved."""
 
