@@ -47,6 +47,7 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.dem_throughput --peer liggghts
 	$(PY) -m benchmarks.gas_step
 	$(PY) -m benchmarks.locate
+	$(PY) -m benchmarks.dt_stability
 
 validate: $(BUILD_STAMP)
 	$(PY) -m pytest -q tests --runslow

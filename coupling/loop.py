@@ -244,11 +244,14 @@ class CoupledSimulation:
         return np.divide(self.sim.masses, k, out=np.full(len(k), np.inf), where=k > 0)
 
     def _check_response_time(self) -> None:
-        if self._warned:
-            return
         tau = float(self.response_times().min(initial=np.inf))
         tau = self.gas.mesh.comm.allreduce(tau, op=MPI.MIN)
-        if tau < self.gas_dt:
+        if tau < self.sim.dt:  # each DEM step applies the drag explicitly
+            raise CouplingError(f"coupled step {self.steps + 1}: the DEM step {self.sim.dt:.3g} s "
+                                f"exceeds the shortest drag response time {tau:.3g} s, so the "
+                                f"particles' drag is unstable; use a DEM step below it "
+                                f"(a larger contact.dt_fraction)")
+        if not self._warned and tau < self.gas_dt:
             self._warned = True
             warnings.warn(f"gas_dt = {self.gas_dt:.3g} s exceeds the shortest particle drag "
                           f"response time {tau:.3g} s: the coupling is unstable in a bed "

@@ -93,6 +93,7 @@ void bind_system(py::module_& m) {
       .def("invalidate", &DemSystem::invalidate)
       .def("set_forces_current", &DemSystem::set_forces_current)
       .def("invalidate_list", &DemSystem::invalidate_list)
+      .def("ensure_forces", &DemSystem::ensure_forces)
       .def("remove_particles", &DemSystem::remove_particles, py::arg("rows"))
       .def("set_clock", &DemSystem::set_clock, py::arg("time"), py::arg("steps"))
       .def_property("overlap_limit", &DemSystem::overlap_limit, &DemSystem::set_overlap_limit)

@@ -566,6 +566,16 @@ double DemSystem::contact_energy() const {
       const double gap = w.normal.dot(p_.x.col(i) - w.point) - p_.radius[i];
       if (gap < 0.0) e += 0.5 * contact_.kn * gap * gap;
     }
+  std::vector<WallContact> found;
+  for (std::size_t m = 0; m < meshes_.size(); ++m)
+    for (Index i = 0; i < p_.n_owned; ++i) {
+      found.clear();
+      meshes_[m].contacts(p_.x.col(i), p_.radius[i], 0, found);
+      for (const WallContact& c : found) e += 0.5 * contact_.kn * c.overlap * c.overlap;
+    }
+  for (std::size_t s = 0; s < wall_key_.size(); ++s)
+    if (wall_key_[s] != -1)
+      e += 0.5 * contact_.kt * wall_shear_.col(static_cast<Index>(s)).squaredNorm();
   return e;
 }
 

@@ -60,6 +60,20 @@ def test_unstable_step_is_stopped_before_nan():
     assert np.isfinite(sim.positions).all() and np.isfinite(sim.velocities).all()
 
 
+def test_energy_monitor_stops_an_unstable_run_the_overlap_limit_lets_through():
+    """The second monitor: with the overlap limit off, run() still stops the
+    t_c/1.2 run on its energy gain (fixed walls, dissipating contacts), and leaves the
+    t_c/20 run alone."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        sim = dropped_lattice(1.2, 0.0)
+        with pytest.raises(InstabilityError, match="mechanical energy rose"):
+            sim.run(2000 * sim.dt, every=100)
+    assert np.isfinite(sim.positions).all()
+    calm = dropped_lattice(20.0, 0.0)
+    calm.run(20000 * calm.dt, every=100)
+
+
 def test_overlap_limit_is_checked():
     with pytest.raises(ValueError, match="overlap_limit"):
         Simulation(overlap_limit=1.5)

@@ -311,15 +311,50 @@ class Simulation:
     def run(self, duration: float, callback: Callable[["Simulation"], object] | None = None,
             every: int = 1000) -> None:
         """Advance by `duration` seconds (rounded to whole steps), calling
-        `callback(self)` every `every` steps; a callback returning True stops the run."""
+        `callback(self)` every `every` steps; a callback returning True stops the run.
+        Without gas forces the run also watches its energy (see _check_energy)."""
         self._check_step()
         remaining = int(round(duration / self.dt))
+        energy = self._mechanical_energy()
         while remaining > 0:
             chunk = min(every, remaining)
+            n_before = self.n_particles
             self._advance(chunk)
             remaining -= chunk
+            energy = self._check_energy(energy, n_before)
             if callback is not None and callback(self) is True:
                 break
+
+    #: A DEM-only run may gain no more mechanical energy between two checks than this
+    #: fraction of its kinetic plus contact energy (Verlet's own energy error at
+    #: t_c/20 is ~0.3 % of the contact energy, and it does not accumulate).
+    ENERGY_GROWTH_LIMIT = 0.05
+
+    def _mechanical_energy(self) -> tuple[float, float] | None:
+        """(kinetic + potential + spring energy, kinetic + spring energy), or None where
+        energy may come in from outside (gas forces)."""
+        if self.gas_enabled or self.n_particles == 0:
+            return None
+        self._core.ensure_forces()  # the spring energy needs the current neighbour list
+        ke, ec = self.kinetic_energy(), self.contact_energy()
+        return ke + self.potential_energy() + ec, ke + ec
+
+    def _check_energy(self, before, n_before: int):
+        """Kinetic-energy growth monitor: walls are fixed and contacts dissipate, so a
+        rise of the total mechanical energy means the integration is unstable."""
+        now = self._mechanical_energy()
+        if before is None or now is None or self.n_particles != n_before:
+            return now
+        gain = now[0] - before[0]
+        if gain > self.ENERGY_GROWTH_LIMIT * max(before[1], now[1]) + 1e-300:
+            tc = self.contact_time()
+            raise InstabilityError(
+                f"stopped at step {self.steps} (t = {self.time:.6g} s): the mechanical "
+                f"energy rose by {gain:.3g} J ({100 * gain / max(before[1], now[1]):.0f} % of the "
+                f"kinetic and spring energy) with fixed walls and dissipating contacts: "
+                f"the run is going unstable. dt = {self.dt:.3g} s = t_c/{tc / self.dt:.3g}; "
+                f"use dt <= t_c/{DT_FRACTION_DEFAULT:g}")
+        return now
 
     # -- state ------------------------------------------------------------------------------
     def invalidate_list(self) -> None:
