@@ -163,6 +163,7 @@ class RunResult:
     expansion: list       # rise of the particles' mean height, relative
     wall_load: list       # vertical load of the particles on all walls / bed weight
     left: list            # particles that have left through the top (open top)
+    kinetic_energy: list  # of the particles [J]
     wall_s: float
     timing: dict          # coupling.loop.LoopTiming and the number of gas steps
     n_particles: int
@@ -185,7 +186,8 @@ class RunResult:
 
 
 #: The sampled time series, one row per sample, as written to <run>.series.csv.
-SERIES = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left")
+SERIES = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left",
+          "kinetic_energy")
 
 
 class SeriesFile:
@@ -287,8 +289,8 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     rho_g_g = g_scene["density"] * G
     every = scene["output"]["sample_every"]
     if restart is None:
-        record = {"result": asdict(RunResult(name, inflow, [], [], [], [], [], [], 0.0, {},
-                                             sim.n_particles)),
+        record = {"result": asdict(RunResult(name, inflow, [], [], [], [], [], [], [], 0.0,
+                                             {}, sim.n_particles)),
                   "next_sample": scene["cases"]["sample_after"], "walls_sum": 0.0,
                   "walls_n": 0, "y_mean0": float(sim.positions[:, 1].mean())}
     else:
@@ -327,6 +329,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
             res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0))
             res.wall_load.append(walls_sum / walls_n / (float(sim.masses.sum()) * G))
             res.left.append(run.left)
+            res.kinetic_energy.append(sim.kinetic_energy())
             walls_sum, walls_n = 0.0, 0
             if series is not None:
                 series.append(res)

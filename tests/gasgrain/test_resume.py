@@ -27,7 +27,7 @@ SCENE = ["run", str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
          "--set", "cases.sample_after=0.05", "--set", "output.checkpoint_every=0.05",
          "--set", "output.snapshot=false", "--jobs", "1"]
 PHYSICS = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left",
-           "n_particles")
+           "kinetic_energy", "n_particles")
 
 
 def records(folder: Path) -> dict:
