@@ -107,6 +107,22 @@ def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
     return max(1, int(round(target / dem_dt)))
 
 
+def check_cells_hold_contacts(sim: Simulation, gas: GasSolver) -> None:
+    """Gas cells no smaller than the contact cut-off (largest diameter + skin): the
+    particle-centroid deposit puts a whole particle into one cell, and the parallel
+    DEM's ghost layer is one cell deep (DESIGN.md)."""
+    if sim.n_particles == 0:
+        return
+    cutoff = 2.0 * float(sim.radii.max()) + sim.skin
+    cutoff = gas.mesh.comm.allreduce(cutoff, op=MPI.MAX)
+    h = gas.gas_mesh.smallest_edge()
+    if h < cutoff:
+        raise ValueError(f"the smallest gas cell edge, {h * 1e3:.3g} mm, is below the contact "
+                         f"cut-off {cutoff * 1e3:.3g} mm (largest diameter "
+                         f"{2e3 * float(sim.radii.max()):.3g} mm + skin): coarsen the gas mesh "
+                         f"there or use smaller particles")
+
+
 class CoupledSimulation:
     """A DEM simulation and a gas solver advanced together.
 
@@ -138,6 +154,7 @@ class CoupledSimulation:
         if restart is not None:
             dem_state.restore(sim, restart)
         sim.step(0)  # fixes the DEM time step (t_c / 20 by default)
+        check_cells_hold_contacts(sim, gas)
         self.sim, self.gas = sim, gas
         self.coupling_interval = coupling_interval_for(sim.dt, gas_dt)
         self.exits = exits
@@ -187,8 +204,7 @@ class CoupledSimulation:
             self._check_finite("particle", self.sim.positions, self.sim.velocities)
             self._remove_exits()
             t1 = t()
-            self.exchange.to_gas()
-            self._check_finite("deposited", self.gas.eps.x.array, self.gas.beta.x.array)
+            self.exchange.to_gas()  # GasSolver.set_fields refuses NaN/inf fields itself
             self._check_response_time()
             t2 = t()
             self.gas.step(self.gas_dt)
@@ -219,8 +235,6 @@ class CoupledSimulation:
             return
         causes = {"particle": "a DEM time step too long for the contacts or the drag "
                               "(raise contact.dt_fraction, or lower gas_dt)",
-                  "deposited": "particles packed beyond the drag law's range or a "
-                               "particle state that went NaN",
                   "gas": "a gas step too long for the flow (gas CFL) or a solid "
                          "fraction near 1 in a cell"}
         bad = [i for i, a in enumerate(arrays) if not np.isfinite(a).all()]

@@ -2,12 +2,15 @@
 
   gasgrain run SCENE.toml [--set section.key=value ...] [-o DIR] [--jobs N]
   gasgrain run --resume DIR  (carry on a stopped or killed run in its folder)
+  gasgrain mesh KIND [--param value ...] -o FILE.msh   (KIND: box, cylinder, spouted,
+                             silo; `gasgrain mesh KIND --help` lists its parameters)
   gasgrain schema            (the scene keys, units and defaults, as Markdown)
 """
 
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import sys
 from pathlib import Path
@@ -44,10 +47,13 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--cache", type=Path, default=Path("results/checkpoints"),
                      help="where settled beds are kept and reused")
     sub.add_parser("schema", help="print the scene schema (Markdown)")
+    add_mesh_commands(sub)
     args = ap.parse_args(argv)
     if args.command == "schema":
         print(schema_markdown(), end="")
         return 0
+    if args.command == "mesh":
+        return write_mesh(args)
     if (args.scene is None) == (args.resume is None):
         print("gasgrain run: give a scene file, or --resume DIR (not both)", file=sys.stderr)
         return 2
@@ -83,6 +89,51 @@ def main(argv: list[str] | None = None) -> int:
         summary = run_study(scene, out, args.cache, args.jobs)
     print_summary(summary)
     print(f"wrote {out}/summary.json, tables, figures and snapshots")
+    return 0
+
+
+def add_mesh_commands(sub) -> None:
+    """`gasgrain mesh KIND`: one sub-command per vessel generator, its keyword
+    arguments as options (lengths in m; tuples as several numbers)."""
+    from meshes import VESSELS
+
+    mesh = sub.add_parser("mesh", help="write a vessel mesh (gmsh .msh, named boundaries)")
+    kinds = mesh.add_subparsers(dest="kind", required=True)
+    for kind, make in VESSELS.items():
+        p = kinds.add_parser(kind, help=(make.__doc__ or "").splitlines()[0])
+        for name, par in inspect.signature(make).parameters.items():
+            if name == "path":
+                continue
+            default = par.default
+            if isinstance(default, bool):
+                p.add_argument(f"--{name}", type=lambda s: s.lower() in ("1", "true", "yes"),
+                               default=default, help=f"(default {default})")
+            elif isinstance(default, tuple):
+                p.add_argument(f"--{name}", type=type(default[0]), nargs=len(default),
+                               default=default, help=f"(default {' '.join(map(str, default))})")
+            else:
+                p.add_argument(f"--{name}", type=type(default), default=default,
+                               help=f"(default {default})")
+        p.add_argument("-o", "--output", type=Path, required=True, help="the .msh to write")
+
+
+def write_mesh(args) -> int:
+    from fem_gas.mesh_io import gmsh_session
+    from meshes import VESSELS
+
+    make = VESSELS[args.kind]
+    kwargs = {k: getattr(args, k) for k in inspect.signature(make).parameters if k != "path"}
+    if args.output.suffix != ".msh":
+        print(f"gasgrain mesh: -o {args.output}: write a gmsh .msh file", file=sys.stderr)
+        return 2
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with gmsh_session():
+            make(path=args.output, **kwargs)
+    except ValueError as e:
+        print(f"gasgrain mesh {args.kind}: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.output}")
     return 0
 
 

@@ -67,3 +67,24 @@ def test_particles_leaving_through_an_open_top_are_counted():
         assert run.inserted == n0 == sim.n_particles + run.left
         assert np.all(sim.positions[:, 1] <= SIZE[1])
     assert run.left == int((x[:, 1] > 0.07).sum())  # the top layer left, the rest fell
+
+
+def test_dem_step_longer_than_the_drag_response_time_is_refused():
+    """20 um spheres (Stokes response time 1.2 ms) with a 5 ms DEM step: the explicit
+    particle drag would be unstable, so the first coupled step says so."""
+    import warnings
+
+    from dem_core import ContactLaw, Simulation, TimeStepWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        sim = Simulation(ContactLaw(), dt=5e-3)
+        sim.add_box((0, 0, 0), SIZE)
+        g = np.arange(0.005, 0.036, 0.01)
+        sim.add_particles([[a, b, c] for a in g for b in (0.03, 0.05) for c in g], 1e-5, 1000.0)
+        gas = GasSolver(box_mesh(size=SIZE, cells=(4, 8, 4)), GasProperties(),
+                        {"inlet": Inlet((0, 0.3, 0)), "outlet": "outlet", "walls": Wall(weak=True)})
+        run = CoupledSimulation(sim, gas, gas_dt=5e-3)
+        with pytest.raises(CouplingError, match="DEM step 0.005 s exceeds the shortest drag "
+                                                "response time"):
+            run.step(2)

@@ -101,3 +101,18 @@ def test_particles_outside_the_gas_mesh():
     with pytest.raises(ValueError, match=r"1 particles lie outside the gas mesh, e.g. id 1 "
                                          r"at \[0.05, 0.09, 0.05\]"):
         CoupledSimulation(sim, gas)
+
+
+def test_gas_cells_below_the_contact_cutoff():
+    import dolfinx_solver  # noqa: F401
+
+    from coupling import CoupledSimulation
+    from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
+    sim = Simulation(ContactLaw())
+    sim.add_box((0, 0, 0), (0.04, 0.04, 0.04))
+    sim.add_particles([[0.02, 0.02, 0.02]], 0.004, 1000.0)
+    gas = GasSolver(box_mesh(size=(0.04, 0.04, 0.04), cells=(5, 5, 5)), GasProperties(),
+                    {"inlet": Inlet((0, 0.1, 0)), "outlet": "outlet", "walls": "wall"})
+    with pytest.raises(ValueError, match=r"smallest gas cell edge, 8 mm, is below the contact "
+                                         r"cut-off 8.8 mm \(largest diameter 8 mm \+ skin\)"):
+        CoupledSimulation(sim, gas)

@@ -335,7 +335,6 @@ class Simulation:
         energy may come in from outside (gas forces)."""
         if self.gas_enabled or self.n_particles == 0:
             return None
-        self._core.ensure_forces()  # the spring energy needs the current neighbour list
         ke, ec = self.kinetic_energy(), self.contact_energy()
         return ke + self.potential_energy() + ec, ke + ec
 
@@ -465,4 +464,6 @@ class Simulation:
 
     def contact_energy(self) -> float:
         """Elastic energy in the contact springs [J]."""
+        self._check_step()
+        self._core.ensure_forces()  # needs the current neighbour list and wall bins
         return self._core.contact_energy()

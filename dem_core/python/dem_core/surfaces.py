@@ -25,16 +25,35 @@ class TriangleSurface:
         self._core = _core.TriangleMesh(v, t)
 
     @classmethod
-    def from_file(cls, path: str | Path, scale: float = 1.0) -> "TriangleSurface":
-        """Read the triangles of a mesh file (gmsh .msh, .stl, .vtk, ...) with meshio."""
+    def from_file(cls, path: str | Path, scale: float = 1.0,
+                  groups: list[str] | None = None) -> "TriangleSurface":
+        """Read the triangles of a mesh file (gmsh .msh, .stl, .vtk, ...) with meshio;
+        `groups`: only those of these gmsh physical groups (e.g. ["walls"] of a vessel
+        mesh, whose inlet and outlet are no particle walls)."""
         import meshio
 
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"surface mesh file not found: {path}")
         mesh = meshio.read(path)
-        tris = [c.data for c in mesh.cells if c.type == "triangle"]
-        if not tris:
-            raise ValueError(f"{path} holds no triangles (cell types: "
-                             f"{sorted({c.type for c in mesh.cells})})")
+        keep = None
+        if groups is not None:
+            named = {name: tag for name, (tag, dim) in mesh.field_data.items() if dim == 2}
+            missing = sorted(set(groups) - set(named))
+            if missing:
+                raise ValueError(f"{path} has no surface group {missing}; it has "
+                                 f"{sorted(named)}")
+            keep = {named[g] for g in groups}
+        tris = []
+        for k, block in enumerate(mesh.cells):
+            if block.type != "triangle":
+                continue
+            if keep is not None:
+                tags = mesh.cell_data["gmsh:physical"][k]
+                tris.append(block.data[np.isin(tags, list(keep))])
+            else:
+                tris.append(block.data)
+        if not tris or not sum(len(t) for t in tris):
+            raise ValueError(f"{path} holds no triangles{' in ' + str(groups) if groups else ''} "
+                             f"(cell types: {sorted({c.type for c in mesh.cells})})")
         return cls(mesh.points[:, :3] * scale, np.concatenate(tris))
