@@ -18,8 +18,8 @@ nothing it does not use.
    k between 1.4 and 2.9 (the empirical range; Nedderman 1992). The measured W is the
    slope of discharged mass against time between 20 % and 60 % of the fill gone.
 
-Run: `python demos/silo_discharge.py` (~2 min), `--quick` for the short version the
-tests run.
+Run: `python demos/silo_discharge.py` (~8 min here), `--quick` for the short version
+the tests run (~30 s).
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def lattice_fill(radius: float, d: float, fill_height: float, seed: int = 0) -> 
 
 
 def run(radius=0.04, height=0.15, orifice_radius=0.012, d=0.004, fill_height=0.10,
-        settle_s=0.4, discharge_s=3.0, verbose=True) -> dict:
+        settle_s=0.4, discharge_s=2.2, verbose=True) -> dict:
     law = ContactLaw(stiffness=1e4, restitution=0.5, friction=0.1)  # Table 1
     walls = silo_walls(radius, height, orifice_radius, h=min(0.008, orifice_radius / 2))
     t0 = time.perf_counter()

@@ -326,8 +326,11 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
             res.times.append(run.time)
             res.gradients.append(float((p_inlet() - p_outlet() - rho_g_g * size[1]) / height))
             res.band_gradients.append(float(-np.polyfit(y[band], p[band], 1)[0] - rho_g_g))
-            res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0))
-            res.wall_load.append(walls_sum / walls_n / (float(sim.masses.sum()) * G))
+            present = sim.n_particles > 0  # an open top may have let every one go
+            res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0)
+                                 if present else float("nan"))
+            res.wall_load.append(walls_sum / walls_n / (float(sim.masses.sum()) * G)
+                                 if present else float("nan"))
             res.left.append(run.left)
             res.kinetic_energy.append(sim.kinetic_energy())
             walls_sum, walls_n = 0.0, 0

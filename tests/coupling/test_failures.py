@@ -88,3 +88,23 @@ def test_dem_step_longer_than_the_drag_response_time_is_refused():
         with pytest.raises(CouplingError, match="DEM step 0.005 s exceeds the shortest drag "
                                                 "response time"):
             run.step(2)
+
+
+def test_high_inflow_carries_particles_out_through_an_open_top(tmp_path):
+    """Light 6 mm spheres (50 kg/m^3, terminal velocity ~2.7 m/s) under 4 m/s inflow in
+    a box without a lid: most are carried out within 0.2 s; the loop checks
+    inserted = present + left after every step, and the run records the count."""
+    from pathlib import Path
+
+    from gasgrain.fluidised_bed import cases_of, run_inflow, settled_bed
+    from gasgrain.scene import load
+
+    scene = load(Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml",
+                 ["vessel.size=[0.03,0.09,0.03]", "vessel.cells=[3,9,3]", "vessel.top=open",
+                  "particles.density=50.0", "cases.resolved=[0.006]", "cases.coarse_grain=[]",
+                  "cases.duration=0.2", "cases.sample_after=0.01", "output.snapshot=false"])
+    (case,) = cases_of(scene)
+    bed = settled_bed(scene, case, tmp_path)
+    r = run_inflow(scene, case, bed, 4.0, None)
+    assert r.left == sorted(r.left)  # counted as they go, never lost
+    assert r.left[-1] > 0.5 * r.n_particles

@@ -77,3 +77,17 @@ def test_energy_monitor_stops_an_unstable_run_the_overlap_limit_lets_through():
 def test_overlap_limit_is_checked():
     with pytest.raises(ValueError, match="overlap_limit"):
         Simulation(overlap_limit=1.5)
+
+
+def test_largest_stable_step_of_the_settling_bed():
+    """The sweep of benchmarks/dt_stability.py at its edge: the rain-filled 6 mm bed
+    settles at t_c/3 and is stopped by the monitor, with finite positions, at t_c/2.
+    This is the limit scenes enforce (gasgrain.scene.DT_FRACTION_MIN)."""
+    from benchmarks.dt_stability import settle
+    from gasgrain.scene import DT_FRACTION_MIN
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        edge, beyond = settle(DT_FRACTION_MIN), settle(2.0)
+    assert edge["stable"] and edge["largest_overlap"] < 0.05
+    assert beyond["outcome"].startswith("stopped") and beyond["positions_finite"]
