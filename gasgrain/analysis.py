@@ -9,7 +9,13 @@ height rose by more than 1 % (a packed bed below lift-off moves < 0.2 %, a lifte
 one > 10 % in the demo); the packed runs fix the scale c of the measured packed
 branch against Ergun's curve, c = sum(g_i E_i) / sum(E_i^2); the fluidised runs give
 the plateau P, their mean G; the measured lift-off velocity is where c x Ergun
-reaches P (c fitted to G of the packed runs, so both sides use one measure). It needs at least one run on each side, else it is None.
+reaches P (c fitted to G of the packed runs, so both sides use one measure). It needs
+at least one run on each side, else it is None.
+
+Eq. 34 assumes the walls carry none of the fluidised bed's weight. In the paper's box
+an expanded bed presses on the lid and the gas then carries that too, so each case
+also reports the plateau and lift-off from its wall-free fluidised runs alone (walls'
+share within WALL_FREE of the bed weight), beside the figures from all of them.
 """
 
 from __future__ import annotations
@@ -22,6 +28,16 @@ from gasgrain.correlations import (ergun_gradient, ergun_liftoff_velocity, lifto
                                    wen_yu_velocity)
 
 FLUIDISED_ABOVE = 0.01  # relative rise of the mean particle height
+WALL_FREE = 0.05  # |walls' share of the bed weight| of a wall-free fluidised run
+
+
+def liftoff_velocity(c: float, plateau: float, void: float, d: float, rho_g: float,
+                     eta: float) -> float:
+    """Inflow at which c x Ergun (Eq. 33) reaches `plateau` [m/s]."""
+    solid = 1.0 - void
+    a = c * 150.0 * eta * solid ** 2 / (void ** 3 * d ** 2)
+    b = c * 1.75 * rho_g * solid / (void ** 3 * d)
+    return (-a + math.sqrt(a * a + 4.0 * b * plateau)) / (2.0 * b)
 
 
 def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
@@ -40,14 +56,13 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
     expansion = np.array([np.mean(r.expansion) for r in runs])
     fluid = expansion > FLUIDISED_ABOVE
     packed = ~fluid
-    measured = None
+    free = fluid & (np.abs(walls) < WALL_FREE)
+    measured = measured_free = None
     if packed.any() and fluid.any():
         c = float(np.sum(mean[packed] * ergun[packed]) / np.sum(ergun[packed] ** 2))
-        plateau = float(mean[fluid].mean())
-        solid = 1.0 - void
-        a = c * 150.0 * eta * solid ** 2 / (void ** 3 * d_f ** 2)
-        b = c * 1.75 * rho_g * solid / (void ** 3 * d_f)
-        measured = (-a + math.sqrt(a * a + 4.0 * b * plateau)) / (2.0 * b)
+        measured = liftoff_velocity(c, float(mean[fluid].mean()), void, d_f, rho_g, eta)
+        if free.any():
+            measured_free = liftoff_velocity(c, float(mean[free].mean()), void, d_f, rho_g, eta)
     predicted = ergun_liftoff_velocity(void, d_f, rho_p, rho_g, eta)
     return {
         "case": case.name, "diameter": case.diameter, "fine_diameter": d_f,
@@ -63,6 +78,8 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
         "ergun_error_prelift_bed_drop": (float(np.mean(mean[packed] / ergun[packed] - 1.0))
                                          if packed.any() else None),
         "plateau_error": float(mean[fluid].mean() / line - 1.0) if fluid.any() else None,
+        "plateau_error_wall_free": float(mean[free].mean() / line - 1.0) if free.any() else None,
+        "wall_free_inflows": u[free].tolist(),
         # the walls' share of the bed weight (+: the lid holds the bed down, -: floor
         # and side walls carry part of it) and the momentum balance it closes,
         # Delta p A = W + wall loads (residual: bed acceleration, sampling)
@@ -76,6 +93,9 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
         "liftoff_ergun_eq34": predicted,
         "liftoff_wen_yu": wen_yu_velocity(d_f, rho_p, rho_g, eta),
         "liftoff_error": None if measured is None else measured / predicted - 1.0,
+        "liftoff_measured_wall_free": measured_free,
+        "liftoff_error_wall_free": (None if measured_free is None
+                                    else measured_free / predicted - 1.0),
         "wall_s": float(sum(r.wall_s for r in runs)),
         "particle_steps": int(sum(r.timing["particle_steps"] for r in runs)),
     }
