@@ -382,19 +382,20 @@ void DemSystem::compute_forces(bool advance_history) {
   n_contacts_ = 0;
   worst_overlap_ = 0.0;
   worst_row_ = -1;
+  const bool monitor = overlap_limit_ > 0.0;  // pair overlaps tracked only when watched
   const double hist_dt = advance_history ? dt_ : 0.0;
   if (friction_on()) {
     p_.torque.setZero();
-    pair_forces<true>(hist_dt);
+    monitor ? pair_forces<true, true>(hist_dt) : pair_forces<true, false>(hist_dt);
     if (!planes_.empty() || !meshes_.empty()) wall_forces<true>(hist_dt);
   } else {
-    pair_forces<false>(hist_dt);
+    monitor ? pair_forces<false, true>(hist_dt) : pair_forces<false, false>(hist_dt);
     if (!planes_.empty() || !meshes_.empty()) wall_forces<false>(hist_dt);
   }
   if (gas_on_) gas_forces();
 }
 
-template <bool Friction>
+template <bool Friction, bool Monitor>
 void DemSystem::pair_forces(double hist_dt) {
   const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
   const double ct_ratio = contact_.tangential_damping_ratio;
@@ -426,7 +427,7 @@ void DemSystem::pair_forces(double hist_dt) {
       const double cn = nl_.damping(k);
       const double fn = normal_force(rsum - r, vn, kn, cn);
       touching += fn > 0.0;
-      note_overlap(rsum - r, 2.0 * std::min(ri, p_.radius[j]), i);
+      if constexpr (Monitor) note_overlap(rsum - r, 2.0 * std::min(ri, p_.radius[j]), i);
       Vec3 fij = fn * nrm;
       if constexpr (Friction) {
         const double rj = p_.radius[j];

@@ -49,7 +49,8 @@ class DemSystem {
   double overlap_limit() const { return overlap_limit_; }
   bool overlap_exceeded() const { return overlap_exceeded_; }
   /// Largest overlap / smaller diameter at the last force evaluation, and the row of
-  /// (one of) the particles that has it (-1 without contacts).
+  /// (one of) the particles that has it (-1 without contacts). Pair contacts are
+  /// tracked only while the monitor is on (its cost is then nothing when off).
   double largest_overlap() const { return worst_overlap_; }
   Index largest_overlap_row() const { return worst_row_; }
   /// Forces at the current state if none are held (e.g. to check a new packing).
@@ -120,7 +121,7 @@ class DemSystem {
   void refresh_list();
   void place_pending_springs();
   void compute_forces(bool advance_history);
-  template <bool Friction> void pair_forces(double hist_dt);
+  template <bool Friction, bool Monitor> void pair_forces(double hist_dt);
   template <bool Friction> void wall_forces(double hist_dt);
   void gas_forces();
   void size_gas_arrays();
