@@ -66,9 +66,6 @@ def three_whole(v):
 #: The largest stable DEM step measured on the settling bed (benchmarks/dt_stability.py:
 #: t_c/3 settles, t_c/2.5 never comes to rest, t_c/2 and above blow up).
 DT_FRACTION_MIN = 3.0
-#: Verlet skin / largest diameter (dem_core's default): the contact cut-off is
-#: (1 + this) x the largest diameter.
-SKIN_FRACTION = 0.1
 
 
 def stable_dt_fraction(v):
@@ -252,7 +249,9 @@ def largest_diameter(scene: dict) -> float:
 def check_cell_size(h_min: float, scene: dict, where: str) -> None:
     """Gas cells no smaller than the contact cut-off: centroid deposition puts a whole
     particle into one cell, and the parallel DEM's ghost layer is one cell deep."""
-    cutoff = (1.0 + SKIN_FRACTION) * largest_diameter(scene)
+    from dem_core.simulation import SKIN_FRACTION_DEFAULT  # skin / largest diameter
+
+    cutoff = (1.0 + SKIN_FRACTION_DEFAULT) * largest_diameter(scene)
     if h_min < cutoff:
         raise SceneError(f"{where}: the smallest gas cell, {h_min * 1e3:.3g} mm, is below the "
                          f"contact cut-off {cutoff * 1e3:.3g} mm (largest diameter "

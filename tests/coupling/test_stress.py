@@ -32,7 +32,8 @@ import ufl
 from dolfinx import fem
 
 from coupling import CouplingWarning, GasParticleExchange
-from dem_core import Simulation, _core
+from dem_core import Simulation
+from dem_core.simulation import fine_drag
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
 from gasgrain.correlations import ergun_liftoff_velocity
 from gasgrain.fluidised_bed import cases_of, gas_dt_for, run_inflow, settled_bed
@@ -101,8 +102,7 @@ def test_dense_frozen_bed_at_gas_fraction_0_3():
     gas_weight = RHO * 9.81 * fem.assemble_scalar(fem.form(gas.eps * ufl.dx))
     assert sim.gas_force[:, 1].sum() == pytest.approx(drop - gas_weight, rel=1e-5)
     n = 4 / a ** 3
-    f_d = np.linalg.norm(_core.DemSystem.fine_drag(0, np.array([0, u_in / 0.3, 0]), 0.3, d,
-                                                   RHO, ETA))
+    f_d = np.linalg.norm(fine_drag("di_felice", (0, u_in / 0.3, 0), 0.3, d, RHO, ETA))
     expected = n * f_d / 0.3
     print(f"\neps 0.30: -dp/dy = {slopes[-1]:.0f} Pa/m, uniform-bed drag law {expected:.0f}")
     assert slopes[-1] == pytest.approx(expected, rel=1e-4)
