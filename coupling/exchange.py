@@ -54,6 +54,8 @@ class GasParticleExchange:
 
     def _check_inside(self) -> None:
         outside = np.flatnonzero(self.cells < 0)
+        if self.gas.mesh.comm.allreduce(len(outside), op=MPI.SUM) and not len(outside):
+            raise ValueError("particles on another rank lie outside the gas mesh")
         if len(outside):
             first = outside[0]
             raise ValueError(
@@ -72,7 +74,8 @@ class GasParticleExchange:
         """Locate the particles, read the gas state at their new positions, and
         deposit eps, beta and v_s into the gas solver's fields."""
         sim, ops = self.sim, self.ops
-        if sim.n_particles == 0:  # all gone (an open outlet): clear gas
+        if self.gas.mesh.comm.allreduce(sim.n_particles, op=MPI.SUM) == 0:
+            # all gone (an open outlet): clear gas
             self.drag_coefficient = np.zeros(0)
             self._vs.x.array[:] = 0.0
             self.gas.set_fields(eps=1.0, beta=0.0, solid_velocity=self._vs)
@@ -98,8 +101,6 @@ class GasParticleExchange:
 
     def _interpolate_gas_state(self) -> None:
         sim, ops, gas = self.sim, self.ops, self.gas
-        if sim.n_particles == 0:
-            return
         gas.u.x.scatter_forward()
         gas.p.x.scatter_forward()
         sim.gas_velocity[:] = ops.interpolate(gas.u, sim.positions, self.cells)

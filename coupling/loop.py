@@ -51,6 +51,7 @@ from mpi4py import MPI
 from coupling.exchange import GasParticleExchange
 from dem_core import Simulation
 from dem_core import state as dem_state
+from dem_core.parallel import DistributedSimulation
 from dem_core.simulation import fine_drag
 from fem_gas.solver import GasSolver
 
@@ -111,9 +112,7 @@ def check_cells_hold_contacts(sim: Simulation, gas: GasSolver) -> None:
     """Gas cells no smaller than the contact cut-off (largest diameter + skin): the
     particle-centroid deposit puts a whole particle into one cell, and the parallel
     DEM's ghost layer is one cell deep (DESIGN.md)."""
-    if sim.n_particles == 0:
-        return
-    cutoff = 2.0 * float(sim.radii.max()) + sim.skin
+    cutoff = 2.0 * float(sim.radii.max(initial=0.0)) + sim.skin
     cutoff = gas.mesh.comm.allreduce(cutoff, op=MPI.MAX)
     h = gas.gas_mesh.smallest_edge()
     if h < cutoff:
@@ -145,10 +144,13 @@ class CoupledSimulation:
                  filter_length: float | None = None, drag: str = "di_felice",
                  exits: Callable[[np.ndarray], np.ndarray] | None = None,
                  restart: dict | None = None) -> None:
-        if gas.mesh.comm.size > 1:
-            raise NotImplementedError(
-                "coupled runs on several MPI ranks need the parallel DEM, which is not "
-                "there yet: run serially (the exchange operators themselves are parallel)")
+        self.comm: MPI.Comm = gas.mesh.comm
+        self.distributed = isinstance(sim, DistributedSimulation)
+        if self.comm.size > 1 and not (self.distributed and sim.comm.size == self.comm.size):
+            raise ValueError(
+                f"the gas runs on {self.comm.size} MPI ranks: the particles must be a "
+                f"dem_core.parallel.DistributedSimulation on the gas mesh's partition "
+                f"(coupling.partition.MeshPartition), not a serial Simulation")
         if not sim.gas_enabled:
             sim.enable_gas(drag, gas.props.density, gas.props.viscosity)
         if restart is not None:
@@ -159,9 +161,11 @@ class CoupledSimulation:
         self.coupling_interval = coupling_interval_for(sim.dt, gas_dt)
         self.exits = exits
         self.steps = 0
-        self.inserted, self.left = sim.n_particles, 0
+        self.inserted, self.left = self._count(), 0
         self.timing = LoopTiming()
         self._warned = False
+        if self.distributed:
+            sim.redistribute()  # every particle in a cell of its rank
         self.exchange = GasParticleExchange(sim, gas, filter_length)
         if restart is not None:
             gas.restore_state(restart)
@@ -203,6 +207,9 @@ class CoupledSimulation:
             self.sim.step(self.coupling_interval)
             self._check_finite("particle", self.sim.positions, self.sim.velocities)
             self._remove_exits()
+            if self.distributed:  # particles to the ranks owning their cells
+                self.sim.redistribute()
+                self.exchange.cells = self.sim.cells
             t1 = t()
             self.exchange.to_gas()  # GasSolver.set_fields refuses NaN/inf fields itself
             self._check_response_time()
@@ -216,29 +223,36 @@ class CoupledSimulation:
             clock.dem_s += t1 - t0
             clock.exchange_s += t2 - t1 + t4 - t3
             clock.gas_s += t3 - t2
-            clock.particle_steps += self.coupling_interval * self.sim.n_particles
+            clock.particle_steps += self.coupling_interval * self._present
+
+    def _count(self) -> int:
+        """Particles present on all ranks."""
+        return self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
 
     def _remove_exits(self) -> None:
         sim = self.sim
+        gone = 0
         if self.exits is not None:
-            gone = np.asarray(self.exits(sim.positions), dtype=bool)
-            if gone.any():
-                self.exchange.forget(gone)
-                self.left += sim.remove_particles(gone)
-        if self.inserted != sim.n_particles + self.left:
+            mask = np.asarray(self.exits(sim.positions), dtype=bool)
+            if mask.any():
+                self.exchange.forget(mask)
+                gone = sim.remove_particles(mask)
+        self.left += self.comm.allreduce(gone, op=MPI.SUM)
+        self._present = self._count()
+        if self.inserted != self._present + self.left:
             raise CouplingError(f"step {self.steps + 1}: {self.inserted} particles inserted, "
-                                f"{sim.n_particles} present and {self.left} left: "
-                                f"{self.inserted - sim.n_particles - self.left} lost")
+                                f"{self._present} present and {self.left} left: "
+                                f"{self.inserted - self._present - self.left} lost")
 
     def _check_finite(self, what: str, *arrays: np.ndarray) -> None:
-        if all(np.isfinite(a).all() for a in arrays):
+        count = self.comm.allreduce(sum(int((~np.isfinite(a)).sum()) for a in arrays),
+                                    op=MPI.SUM)
+        if not count:
             return
         causes = {"particle": "a DEM time step too long for the contacts or the drag "
                               "(raise contact.dt_fraction, or lower gas_dt)",
                   "gas": "a gas step too long for the flow (gas CFL) or a solid "
                          "fraction near 1 in a cell"}
-        bad = [i for i, a in enumerate(arrays) if not np.isfinite(a).all()]
-        count = sum(int((~np.isfinite(arrays[i])).sum()) for i in bad)
         raise CouplingError(f"coupled step {self.steps + 1} (t = {self.time:.6g} s): "
                             f"{count} NaN/inf values in the {what} state; stopped before "
                             f"passing them on. Likely cause: {causes[what]}")

@@ -61,7 +61,7 @@ class FieldOperators:
         """Sums of values (n,) or (n, m) per P1 dof (owned and ghosts, after the
         reverse scatter), shape (dofs,) or (dofs, m)."""
         vals = np.asarray(values, dtype=float)
-        cols = vals.reshape(len(x), -1)
+        cols = vals.reshape(len(x), 1 if vals.ndim == 1 else vals.shape[1])  # (a rank may have none)
         out = np.zeros((len(self.node_to_dof), cols.shape[1]))
         nodal = np.zeros(self.locator.n_vertices)
         for j in range(cols.shape[1]):

@@ -10,6 +10,7 @@ import dolfinx_solver  # noqa: F401  (must precede dolfinx/petsc4py)
 import gmsh
 from dolfinx.io import gmsh as dolfinx_gmsh
 import numpy as np
+from dolfinx import graph
 from dolfinx.mesh import Mesh, MeshTags, entities_to_geometry
 from mpi4py import MPI
 
@@ -63,13 +64,46 @@ def _from_meshdata(data) -> GasMesh:
     return GasMesh(data.mesh, data.facet_tags, names)
 
 
-def mesh_from_gmsh_model(comm: MPI.Comm = MPI.COMM_WORLD, rank: int = 0) -> GasMesh:
-    """The current gmsh model (built on `rank`) as a distributed dolfinx mesh."""
-    return _from_meshdata(dolfinx_gmsh.model_to_mesh(gmsh.model, comm, rank, gdim=3))
+def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0):
+    """A dolfinx cell partitioner for the current gmsh model: equal numbers of cells
+    per rank in slabs along `axis` (by cell centroid). For a bed filled to a height
+    the DEM's load is then even whatever the fill, which the graph partitioner (fewest
+    cut faces: slabs across the height of a tall box) does not give."""
+    nodes = dolfinx_gmsh.extract_geometry(gmsh.model) if comm.rank == rank else None
+
+    def partition(comm, n_parts, cell_types, cells):
+        conn = np.asarray(cells[0])
+        if nodes is None or conn.size == 0:
+            return graph.adjacencylist(np.zeros(0, dtype=np.int32))._cpp_object
+        per_cell = mesh_cell_nodes(cell_types[0])
+        centroid = nodes[conn.reshape(-1, per_cell)].mean(axis=1)[:, axis]
+        order = np.argsort(centroid, kind="stable")
+        dest = np.empty(len(order), dtype=np.int32)
+        dest[order] = np.arange(len(order)) * n_parts // len(order)
+        return graph.adjacencylist(dest)._cpp_object
+
+    return partition
 
 
-def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD) -> GasMesh:
-    """Read a gmsh .msh file with physical groups (any vessel gmsh can mesh)."""
+def mesh_cell_nodes(cell_type) -> int:
+    """Nodes of a linear cell of this dolfinx cell type."""
+    return {"tetrahedron": 4, "hexahedron": 8}[cell_type.name]
+
+
+def mesh_from_gmsh_model(comm: MPI.Comm = MPI.COMM_WORLD, rank: int = 0,
+                         slab_axis: int | None = None) -> GasMesh:
+    """The current gmsh model (built on `rank`) as a distributed dolfinx mesh; cells
+    in slabs along `slab_axis` (see slab_partitioner), or by dolfinx's graph
+    partitioner (None)."""
+    partitioner = None if slab_axis is None or comm.size == 1 else slab_partitioner(slab_axis, comm, rank)
+    return _from_meshdata(dolfinx_gmsh.model_to_mesh(gmsh.model, comm, rank, gdim=3,
+                                                     partitioner=partitioner))
+
+
+def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD,
+             slab_axis: int | None = None) -> GasMesh:
+    """Read a gmsh .msh file with physical groups (any vessel gmsh can mesh); for
+    slab_axis see mesh_from_gmsh_model."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"mesh file not found: {path}")
@@ -79,15 +113,16 @@ def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD) -> GasMesh:
         if comm.rank == 0:
             gmsh.model.add(path.stem)
             gmsh.merge(str(path))
-        return mesh_from_gmsh_model(comm, 0)
+        return mesh_from_gmsh_model(comm, 0, slab_axis)
 
 
 def box_mesh(size=(0.102, 0.306, 0.102), cells=(10, 30, 10), hexahedra: bool = True,
-             comm: MPI.Comm = MPI.COMM_WORLD) -> GasMesh:
-    """The box bed of meshes.box_bed, built on rank 0 and distributed."""
+             comm: MPI.Comm = MPI.COMM_WORLD, slab_axis: int | None = None) -> GasMesh:
+    """The box bed of meshes.box_bed, built on rank 0 and distributed (for slab_axis
+    see mesh_from_gmsh_model)."""
     from meshes.box import box_bed
 
     with gmsh_session():
         if comm.rank == 0:
             box_bed(size, cells, hexahedra)
-        return mesh_from_gmsh_model(comm, 0)
+        return mesh_from_gmsh_model(comm, 0, slab_axis)

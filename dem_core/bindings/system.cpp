@@ -103,6 +103,29 @@ void bind_system(py::module_& m) {
              return py::make_tuple(s.largest_overlap(), s.largest_overlap_row());
            })
       .def("step", &DemSystem::step, py::arg("n"), py::call_guard<py::gil_scoped_release>())
+      .def("begin_step", &DemSystem::begin_step, py::call_guard<py::gil_scoped_release>())
+      .def("finish_step", &DemSystem::finish_step, py::arg("rebuild"),
+           py::call_guard<py::gil_scoped_release>())
+      .def("pack", [](const DemSystem& s, const IntArray& rows, Eigen::Index cols) {
+             return s.pack(std::vector<Eigen::Index>(rows.data(), rows.data() + rows.size()), cols);
+           }, py::arg("rows"), py::arg("cols"))
+      .def("set_ghost_motion", &DemSystem::set_ghost_motion, py::arg("motion"))
+      .def("redistribute", [](DemSystem& s, const py::array_t<bool, py::array::c_style | py::array::forcecast>& keep,
+                              const Eigen::Ref<const DemSystem::Block>& arrivals,
+                              const IntArray& arrival_ids,
+                              const Eigen::Ref<const DemSystem::Block>& ghosts,
+                              const IntArray& ghost_ids) {
+             const auto ids = [](const IntArray& a) {
+               return std::vector<std::int64_t>(a.data(), a.data() + a.size());
+             };
+             s.redistribute(std::vector<char>(keep.data(), keep.data() + keep.size()), arrivals,
+                            ids(arrival_ids), ghosts, ids(ghost_ids));
+           }, py::arg("keep"), py::arg("arrivals"), py::arg("arrival_ids"), py::arg("ghosts"),
+           py::arg("ghost_ids"))
+      .def_readonly_static("MOTION_COLS", &DemSystem::kMotionCols)
+      .def_readonly_static("GHOST_COLS", &DemSystem::kGhostCols)
+      .def_readonly_static("MIGRANT_COLS", &DemSystem::kMigrantCols)
+      .def_readonly_static("GAS_MIGRANT_COLS", &DemSystem::kGasMigrantCols)
       .def_property("dt", &DemSystem::dt, &DemSystem::set_dt)
       .def_property("skin", &DemSystem::skin, &DemSystem::set_skin)
       .def_property_readonly("gravity", &DemSystem::gravity)

@@ -65,7 +65,9 @@ void NeighborList::build(const Particles& p) {
   }
 
   j_.reserve(static_cast<std::size_t>(8 * n));
-  for (Index i = 0; i < n; ++i) {
+  // Ghost rows (after the owned ones) get no row of their own: a ghost-ghost pair is
+  // its owners' business, an owned-ghost pair lives in the owned row.
+  for (Index i = 0; i < p.n_owned; ++i) {
     const Vec3 xi = p.x.col(i);
     const double ri = p.radius[i] + skin_;
     const Index cx = coord(xi, 0), cy = coord(xi, 1), cz = coord(xi, 2);
@@ -86,6 +88,7 @@ void NeighborList::build(const Particles& p) {
     std::sort(j_.begin() + static_cast<std::ptrdiff_t>(row), j_.end());
     start_[i + 1] = static_cast<Index>(j_.size());
   }
+  for (Index i = p.n_owned; i < n; ++i) start_[i + 1] = start_[i];
 }
 
 void NeighborList::release() { *this = NeighborList(skin_); }

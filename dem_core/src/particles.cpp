@@ -8,7 +8,9 @@ namespace dem {
 Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
                      const Eigen::Ref<const Eigen::VectorXd>& rad,
                      const Eigen::Ref<const Eigen::VectorXd>& rho,
-                     const std::vector<std::int64_t>* ids) {
+                     const std::vector<std::int64_t>* ids, bool ghosts) {
+  if (!ghosts && n_owned != size())
+    throw std::logic_error("particles: owned rows must be added before the ghosts");
   const Index first = size(), n = pos.cols(), total = first + n;
   for (Mat3X* a : {&x, &v, &omega, &force, &torque}) a->conservativeResize(3, total);
   for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
@@ -29,7 +31,7 @@ Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const 
     id.push_back(given);
     next_id = std::max(next_id, given + 1);
   }
-  n_owned = total;
+  if (!ghosts) n_owned = total;
   return first;
 }
 

@@ -96,8 +96,9 @@ void DemSystem::gas_forces() {
 void DemSystem::refresh_gas_forces() {
   if (!gas_on_) throw std::logic_error("gas forces are off; enable them first");
   if (!forces_valid_ || !list_valid_) {
-    prepare(!forces_valid_);  // computes everything, the gas forces included
-    return;
+    const bool all = !forces_valid_;
+    prepare(all);  // with forces: everything, the gas forces included
+    if (all) return;
   }
   p_.force.leftCols(p_.n_owned) -= gas_.force.leftCols(p_.n_owned);
   gas_forces();
@@ -206,7 +207,8 @@ void DemSystem::place_pending_springs() {
 }
 
 std::vector<PairSpring> DemSystem::pair_springs() {
-  if (!pending_springs_.empty()) refresh_list();  // not yet placed: place them first
+  // springs not yet placed, or particles added since the build: list them first
+  if (!pending_springs_.empty() || !nl_.built_for(p_.size())) refresh_list();
   std::vector<PairSpring> out;
   if (!friction_on() || shear_.cols() != nl_.n_pairs()) return out;
   for (Index i = 0; i < p_.n_owned; ++i)
@@ -265,20 +267,120 @@ void DemSystem::prepare(bool with_forces) {
 
 void DemSystem::step(Index n) {
   if (!forces_valid_ || !list_valid_) prepare(!forces_valid_);
-  const double h = 0.5 * dt_;
   overlap_exceeded_ = false;
-  for (Index s = 0; s < n; ++s) {
-    kick(h);
-    if (drift(dt_)) refresh_list();
-    compute_forces(true);
-    kick(h);
-    time_ += dt_;
-    ++steps_;
-    if (overlap_limit_ > 0.0 && worst_overlap_ > overlap_limit_) {
-      overlap_exceeded_ = true;
-      break;
-    }
+  for (Index s = 0; s < n && !overlap_exceeded_; ++s) finish_step(begin_step());
+}
+
+bool DemSystem::begin_step() {
+  kick(0.5 * dt_);
+  return drift(dt_);
+}
+
+bool DemSystem::finish_step(bool rebuild) {
+  if (rebuild || !list_valid_) refresh_list();
+  compute_forces(true);
+  kick(0.5 * dt_);
+  time_ += dt_;
+  ++steps_;
+  overlap_exceeded_ = overlap_limit_ > 0.0 && worst_overlap_ > overlap_limit_;
+  return overlap_exceeded_;
+}
+
+DemSystem::Block DemSystem::pack(const std::vector<Index>& rows, Index cols) const {
+  if (cols != kMotionCols && cols != kGhostCols && cols != kMigrantCols &&
+      !(cols == kGasMigrantCols && gas_on_))
+    throw std::invalid_argument("pack: unknown block width");
+  Block b(static_cast<Index>(rows.size()), cols);
+  for (Index k = 0; k < b.rows(); ++k) {
+    const Index i = rows[static_cast<std::size_t>(k)];
+    if (i < 0 || i >= p_.size()) throw std::out_of_range("pack: row out of range");
+    b.block<1, 3>(k, 0) = p_.x.col(i).transpose();
+    b.block<1, 3>(k, 3) = p_.v.col(i).transpose();
+    b.block<1, 3>(k, 6) = p_.omega.col(i).transpose();
+    if (cols == kMotionCols) continue;
+    b(k, 9) = p_.radius[i];
+    b(k, 10) = p_.density[i];
+    if (cols == kGhostCols) continue;
+    b.block<1, 3>(k, 11) = p_.force.col(i).transpose();
+    b.block<1, 3>(k, 14) = p_.torque.col(i).transpose();
+    if (cols == kMigrantCols) continue;
+    b.block<1, 3>(k, 17) = gas_.velocity.col(i).transpose();
+    b.block<1, 3>(k, 20) = gas_.pressure_gradient.col(i).transpose();
+    b.block<1, 3>(k, 23) = gas_.force.col(i).transpose();
+    b(k, 26) = gas_.fraction[i];
+    b(k, 27) = gas_.scale[i];
   }
+  return b;
+}
+
+void DemSystem::set_ghost_motion(const Eigen::Ref<const Block>& motion) {
+  const Index first = p_.n_owned;
+  if (motion.rows() != p_.size() - first || motion.cols() != kMotionCols)
+    throw std::invalid_argument("set_ghost_motion: need one row of 9 per ghost");
+  for (Index k = 0; k < motion.rows(); ++k) {
+    p_.x.col(first + k) = motion.block<1, 3>(k, 0).transpose();
+    p_.v.col(first + k) = motion.block<1, 3>(k, 3).transpose();
+    p_.omega.col(first + k) = motion.block<1, 3>(k, 6).transpose();
+  }
+}
+
+void DemSystem::redistribute(const std::vector<char>& keep,
+                             const Eigen::Ref<const Block>& arrivals,
+                             const std::vector<std::int64_t>& arrival_ids,
+                             const Eigen::Ref<const Block>& ghosts,
+                             const std::vector<std::int64_t>& ghost_ids) {
+  const Index migrant_cols = gas_on_ ? kGasMigrantCols : kMigrantCols;
+  if (static_cast<Index>(keep.size()) != p_.n_owned)
+    throw std::invalid_argument("redistribute: keep needs one flag per owned row");
+  if (arrivals.rows() != static_cast<Index>(arrival_ids.size()) ||
+      (arrivals.rows() > 0 && arrivals.cols() != migrant_cols))
+    throw std::invalid_argument("redistribute: arrivals need one migrant row per id");
+  if (ghosts.rows() != static_cast<Index>(ghost_ids.size()) ||
+      (ghosts.rows() > 0 && ghosts.cols() != kGhostCols))
+    throw std::invalid_argument("redistribute: ghosts need one ghost row per id");
+  std::vector<char> rows(keep);
+  rows.resize(static_cast<std::size_t>(p_.size()), 0);  // every old ghost goes
+  if (gas_on_) {
+    Index out = 0;
+    for (Index i = 0; i < p_.size(); ++i) {
+      if (!rows[static_cast<std::size_t>(i)]) continue;
+      for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
+        a->col(out) = a->col(i);
+      for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) (*a)[out] = (*a)[i];
+      ++out;
+    }
+    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
+      a->conservativeResize(3, out);
+    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) a->conservativeResize(out);
+  }
+  p_.compact(rows);
+  const auto append = [&](const Eigen::Ref<const Block>& b, const std::vector<std::int64_t>& ids,
+                          bool ghost) {
+    if (b.rows() == 0) return;
+    const Mat3X x = b.middleCols<3>(0).transpose(), v = b.middleCols<3>(3).transpose();
+    p_.add(x, v, b.col(9), b.col(10), &ids, ghost);
+    p_.omega.rightCols(b.rows()) = b.middleCols<3>(6).transpose();
+    if (ghost) return;
+    p_.force.rightCols(b.rows()) = b.middleCols<3>(11).transpose();
+    p_.torque.rightCols(b.rows()) = b.middleCols<3>(14).transpose();
+    if (!gas_on_) return;
+    size_gas_arrays();
+    gas_.velocity.rightCols(b.rows()) = b.middleCols<3>(17).transpose();
+    gas_.pressure_gradient.rightCols(b.rows()) = b.middleCols<3>(20).transpose();
+    gas_.force.rightCols(b.rows()) = b.middleCols<3>(23).transpose();
+    gas_.fraction.tail(b.rows()) = b.col(26);
+    gas_.scale.tail(b.rows()) = b.col(27);
+  };
+  append(arrivals, arrival_ids, false);
+  append(ghosts, ghost_ids, true);
+  size_gas_arrays();
+  // springs are keyed by rows here: the caller puts them back by ids
+  wall_key_.clear();
+  size_wall_slots();
+  shear_.resize(3, 0);
+  pending_springs_.clear();
+  nl_.release();
+  list_valid_ = false;
 }
 
 void DemSystem::set_overlap_limit(double limit) {
@@ -559,8 +661,9 @@ double DemSystem::contact_energy() const {
     for (Index k = nl_.row_begin(i); k < nl_.row_end(i); ++k) {
       const Index j = nl_.partner(k);
       const double gap = (p_.x.col(i) - p_.x.col(j)).norm() - p_.radius[i] - p_.radius[j];
-      if (gap < 0.0) e += 0.5 * contact_.kn * gap * gap;
-      if (fr) e += 0.5 * contact_.kt * shear_.col(k).squaredNorm();
+      const double share = j < p_.n_owned ? 0.5 : 0.25;  // a ghost's owner counts half
+      if (gap < 0.0) e += share * contact_.kn * gap * gap;
+      if (fr) e += share * contact_.kt * shear_.col(k).squaredNorm();
     }
   for (Index i = 0; i < p_.n_owned; ++i)
     for (const auto& w : planes_) {

@@ -30,13 +30,14 @@ struct Particles {
 
   Index size() const { return radius.size(); }
 
-  /// Append owned spheres (solid, I = 2/5 m r^2); returns the first new row.
+  /// Append owned spheres (solid, I = 2/5 m r^2), or ghosts (after every owned row),
+  /// returns the first new row.
   /// `ids` (optional, one per sphere) keeps the global ids of spheres that existed
   /// before (restart, hand-over from another rank); otherwise new ids are drawn.
   Index add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
             const Eigen::Ref<const Eigen::VectorXd>& rad,
             const Eigen::Ref<const Eigen::VectorXd>& rho,
-            const std::vector<std::int64_t>* ids = nullptr);
+            const std::vector<std::int64_t>* ids = nullptr, bool ghosts = false);
 
   /// Keep the rows with keep[i] != 0, in order (owned rows stay before ghosts).
   void compact(const std::vector<char>& keep);

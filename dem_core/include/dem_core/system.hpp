@@ -62,6 +62,32 @@ class DemSystem {
   void set_forces_current();
 
   void step(Index n);
+  /// One step in two halves, for a parallel run that refreshes its ghosts in between:
+  /// begin_step kicks and drifts the owned rows and says whether one left its skin;
+  /// after the ranks agreed on a rebuild (and redistributed) finish_step rebuilds the
+  /// list if asked, computes the forces and completes the kick. Returns true if the
+  /// step exceeded the overlap limit. step(n) is exactly n such steps.
+  bool begin_step();
+  bool finish_step(bool rebuild);
+
+  /// Hand-over blocks for parallel runs, one row per particle (numpy (n, cols)):
+  /// motion = x, v, omega (9 columns; what ghosts need every step); ghost = motion,
+  /// radius, density (11); migrant = ghost, force, torque (17) and, with gas forces
+  /// on, gas velocity, pressure gradient, gas force, fraction, scale (28).
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  static constexpr Index kMotionCols = 9, kGhostCols = 11, kMigrantCols = 17,
+                         kGasMigrantCols = 28;
+  Block pack(const std::vector<Index>& rows, Index cols) const;
+  /// Overwrite the ghost rows' motion from a (ghosts, 9) block.
+  void set_ghost_motion(const Eigen::Ref<const Block>& motion);
+  /// Replace this rank's particles at a rebuild: keep the owned rows with keep[i],
+  /// append `arrivals` (migrant blocks) as owned rows and `ghosts` (ghost blocks) as
+  /// the new ghost rows. Contact springs are then the caller's to set again (by ids,
+  /// set_pair_springs / set_wall_springs); forces of kept rows and arrivals stand.
+  void redistribute(const std::vector<char>& keep, const Eigen::Ref<const Block>& arrivals,
+                    const std::vector<std::int64_t>& arrival_ids,
+                    const Eigen::Ref<const Block>& ghosts,
+                    const std::vector<std::int64_t>& ghost_ids);
 
   double dt() const { return dt_; }
   void set_dt(double dt);

@@ -210,7 +210,7 @@ class Simulation:
     def _gas(self, what: str) -> np.ndarray:
         if not self._core.gas_on:
             raise RuntimeError("gas forces are off; call enable_gas() first")
-        return self._core.gas_view(what)
+        return self._core.gas_view(what)[:self.n_particles]
 
     @property
     def gas_velocity(self) -> np.ndarray:
@@ -242,7 +242,13 @@ class Simulation:
     def _check_step(self, initial_overlaps: bool = True) -> None:
         if self.n_particles == self._checked_n or self.n_particles == 0:
             return
-        tc = self.contact_time()
+        self._set_dt_and_skin(self.contact_time(), float(self.radii.max()))
+        self._check_placement(initial_overlaps)
+        self._checked_n = self.n_particles  # checked: not again until particles change
+
+    def _set_dt_and_skin(self, tc: float, r_max: float) -> None:
+        """The automatic dt (t_c / 20) and skin (0.1 d_max), or a warning about a dt
+        beyond t_c / 10, for contact time tc and largest radius r_max."""
         if self._dt_auto:
             self._core.dt = tc / DT_FRACTION_DEFAULT
         elif self.dt > tc / DT_FRACTION_WARN:
@@ -251,7 +257,10 @@ class Simulation:
                           f"under-resolved; use dt <= t_c/{DT_FRACTION_DEFAULT:g}",
                           TimeStepWarning, stacklevel=3)
         if self._skin_auto:
-            self._core.skin = SKIN_FRACTION_DEFAULT * 2.0 * float(self.radii.max())
+            self._core.skin = SKIN_FRACTION_DEFAULT * 2.0 * r_max
+
+    def _check_placement(self, initial_overlaps: bool) -> None:
+        """No centre behind a plane wall, no overlap beyond the limit."""
         for k, (point, normal) in enumerate(self._planes):
             behind = (self.positions - point) @ normal < 0.0
             if behind.any():
@@ -269,7 +278,6 @@ class Simulation:
                     f"particle or a wall by {100 * ratio:.0f} % of a diameter (overlap_limit "
                     f"{100 * self.overlap_limit:.0f} %): the packing is not a valid start; "
                     f"separate the particles (or set overlap_limit=0 to let them push apart)")
-        self._checked_n = self.n_particles  # checked: not again until particles change
 
     # -- running ------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -318,7 +326,7 @@ class Simulation:
         energy = self._mechanical_energy()
         while remaining > 0:
             chunk = min(every, remaining)
-            n_before = self.n_particles
+            n_before = self._count()
             self._advance(chunk)
             remaining -= chunk
             energy = self._check_energy(energy, n_before)
@@ -329,6 +337,10 @@ class Simulation:
     #: fraction of its kinetic plus contact energy (Verlet's own energy error at
     #: t_c/20 is ~0.3 % of the contact energy, and it does not accumulate).
     ENERGY_GROWTH_LIMIT = 0.05
+
+    def _count(self) -> int:
+        """Particles in the whole run (all ranks)."""
+        return self.n_particles
 
     def _mechanical_energy(self) -> tuple[float, float] | None:
         """(kinetic + potential + spring energy, kinetic + spring energy), or None where
@@ -342,7 +354,7 @@ class Simulation:
         """Kinetic-energy growth monitor: walls are fixed and contacts dissipate, so a
         rise of the total mechanical energy means the integration is unstable."""
         now = self._mechanical_energy()
-        if before is None or now is None or self.n_particles != n_before:
+        if before is None or now is None or self._count() != n_before:
             return now
         gain = now[0] - before[0]
         if gain > self.ENERGY_GROWTH_LIMIT * max(before[1], now[1]) + 1e-300:
@@ -393,43 +405,45 @@ class Simulation:
 
     @property
     def n_particles(self) -> int:
-        return len(self._core.particles)
+        """Particles this simulation integrates (in a parallel run: this rank's own;
+        the ghost copies of its neighbours' particles are not in any array here)."""
+        return self._core.particles.n_owned
 
     @property
     def positions(self) -> np.ndarray:
-        return self._core.particles.x
+        return self._core.particles.x[:self.n_particles]
 
     @property
     def velocities(self) -> np.ndarray:
-        return self._core.particles.v
+        return self._core.particles.v[:self.n_particles]
 
     @property
     def angular_velocities(self) -> np.ndarray:
-        return self._core.particles.omega
+        return self._core.particles.omega[:self.n_particles]
 
     @property
     def forces(self) -> np.ndarray:
-        return self._core.particles.force
+        return self._core.particles.force[:self.n_particles]
 
     @property
     def torques(self) -> np.ndarray:
-        return self._core.particles.torque
+        return self._core.particles.torque[:self.n_particles]
 
     @property
     def radii(self) -> np.ndarray:
-        return self._core.particles.radius
+        return self._core.particles.radius[:self.n_particles]
 
     @property
     def densities(self) -> np.ndarray:
-        return self._core.particles.density
+        return self._core.particles.density[:self.n_particles]
 
     @property
     def masses(self) -> np.ndarray:
-        return self._core.particles.mass
+        return self._core.particles.mass[:self.n_particles]
 
     @property
     def ids(self) -> np.ndarray:
-        return self._core.particles.id
+        return self._core.particles.id[:self.n_particles]
 
     @property
     def neighbor_list_builds(self) -> int:

@@ -1,0 +1,60 @@
+"""The parallel DEM (dem_core.parallel over coupling.partition), serial against
+mpiexec -n 2 and -n 3 (oversubscribed on two cores), on the box mesh cut in slabs.
+
+Collisions across rank boundaries: ghosts are exact copies and an owned-ghost pair is
+evaluated from the same numbers on both ranks, so the only possible difference from
+the serial run is the order in which a particle's pair forces are summed (round-off,
+1e-16 relative per step); over 4,000 steps of frictional collisions, wall impacts and
+rolling the issue's bound is 1e-12 m (and 1e-12 rad/s x 1e3 for spins of ~100 rad/s).
+Settling: a collapsing bed is chaotic, so runs differ once round-off differs; its
+solid fraction is a statistic, compared with the serial one to 0.01 (the issue's
+bound), and the particle count must be exact.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CASE = Path(__file__).with_name("parallel_case.py")
+
+
+@pytest.fixture(scope="module")
+def serial_collision(run_case, tmp_path_factory):
+    out = tmp_path_factory.mktemp("collision") / "serial.npy"
+    run_case(CASE, 1, "collision", str(out))
+    return np.load(out)
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_collisions_across_ranks_match_serial(run_case, serial_collision, tmp_path, ranks):
+    out = tmp_path / f"ranks{ranks}.npy"
+    result = run_case(CASE, ranks, "collision", str(out))
+    frames = np.load(out)
+    assert result["migrated"] >= ranks, "the runners must cross rank boundaries"
+    assert frames.shape == serial_collision.shape
+    moved = np.abs(serial_collision[-1, :, :3] - serial_collision[0, :, :3]).max()
+    assert moved > 0.02  # the particles did travel and collide
+    assert np.abs(frames[..., :3] - serial_collision[..., :3]).max() <= 1e-12
+    assert np.abs(frames[..., 3:] - serial_collision[..., 3:]).max() <= 1e-9
+
+
+def test_settling_conserves_particles_and_packing(run_case):
+    serial = run_case(CASE, 1, "settle")
+    for ranks in (2, 3):
+        parallel = run_case(CASE, ranks, "settle")
+        assert parallel["count"] == serial["count"] == 2700
+        assert parallel["steps"] == 10_000
+        assert parallel["migrated"] > 0
+        assert abs(parallel["fraction"] - serial["fraction"]) <= 0.01, (parallel, serial)
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_lost_particles_and_small_cells_stop_every_rank(run_case, ranks):
+    """Both failures are raised on every rank (no rank left waiting) with a message
+    naming the step, counts and masses per rank, or the thinnest cell and the cut-off."""
+    errors = run_case(CASE, ranks, "lost")
+    assert errors["lost"].startswith("ParticlesLostError: step ")
+    assert "hold 3 particles" in errors["lost"] and "but 4" in errors["lost"]
+    assert all(f"rank {r}: holds" in errors["lost"] for r in range(ranks))
+    assert "10.2 mm" in errors["cutoff"] and "cut-off 12.1 mm" in errors["cutoff"]
