@@ -40,6 +40,7 @@ from dem_core import ContactLaw, Simulation
 from dem_core.contact_history import ContactHistory
 from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
+from dem_core.parallel import DistributedSimulation
 from gasgrain import checkpoint
 from gasgrain.correlations import ergun_liftoff_velocity
 
@@ -83,11 +84,13 @@ def contact_law(scene: dict, case: Case) -> ContactLaw:
     return ContactLaw(stiffness=k, restitution=c["restitution"], friction=c["friction"])
 
 
-def new_simulation(scene: dict, case: Case) -> Simulation:
+def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
     """The box's walls: six planes, or five with vessel.top = "open" (particles that
-    rise out of the box are then removed and counted)."""
-    sim = Simulation(contact_law(scene, case),
-                     overlap_limit=scene["contact"]["overlap_limit"])
+    rise out of the box are then removed and counted). With a partition (coupling.
+    partition.MeshPartition) the particles are spread over its ranks."""
+    kwargs = dict(overlap_limit=scene["contact"]["overlap_limit"])
+    sim = (Simulation(contact_law(scene, case), **kwargs) if partition is None
+           else DistributedSimulation(partition, contact_law(scene, case), **kwargs))
     size = np.asarray(scene["vessel"]["size"], float)
     for axis in range(3):
         e = np.eye(3)[axis]
@@ -209,14 +212,23 @@ class SeriesFile:
         self._fh.close()
 
 
-def _gas_solver(scene: dict, inflow: float):
-    from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
+def gas_mesh(scene: dict):
+    """The scene's gas mesh; on several ranks cut in slabs along x, so that every
+    rank holds an equal share of the bed (fem_gas.mesh_io.slab_partitioner)."""
+    from fem_gas import box_mesh
     from fem_gas.mesh_io import read_msh
+
+    v = scene["vessel"]
+    return (read_msh(v["mesh"], slab_axis=0) if v["mesh"]
+            else box_mesh(size=tuple(v["size"]), cells=tuple(v["cells"]), slab_axis=0))
+
+
+def _gas_solver(scene: dict, inflow: float, gm=None):
+    from fem_gas import GasProperties, GasSolver, Inlet, Wall
     from fem_gas.solver import DIRECT, LAGGED_LU
 
-    g_scene, v = scene["gas"], scene["vessel"]
-    gm = read_msh(v["mesh"]) if v["mesh"] else box_mesh(size=tuple(v["size"]),
-                                                       cells=tuple(v["cells"]))
+    g_scene = scene["gas"]
+    gm = gm or gas_mesh(scene)
     lagged = g_scene["solver"] == "lagged_lu"
     options = dict(LAGGED_LU if lagged else DIRECT, **g_scene["petsc_options"])
     walls = Wall(weak=True) if g_scene["walls"] == "wall" else "slip"
@@ -248,9 +260,10 @@ def face_mean(gas, name: str):
 
     gm = gas.gas_mesh
     ds = ufl.Measure("ds", domain=gas.mesh, subdomain_data=gm.facet_tags)(gm.tag(name))
-    area = fem.assemble_scalar(fem.form(fem.Constant(gas.mesh, 1.0) * ds))
+    total = lambda form: gas.mesh.comm.allreduce(fem.assemble_scalar(form))  # noqa: E731
+    area = total(fem.form(fem.Constant(gas.mesh, 1.0) * ds))
     form = fem.form(gas.p * ds)
-    return lambda: fem.assemble_scalar(form) / area
+    return lambda: total(form) / area
 
 
 def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,

@@ -23,8 +23,7 @@ void require_rows(const py::array& a, py::ssize_t n, py::ssize_t cols, const cha
                                 " has the wrong shape");
 }
 
-py::tuple export_pairs(DemSystem& s) {
-  const auto springs = s.pair_springs();
+py::tuple pairs_to_numpy(const std::vector<dem::PairSpring>& springs) {
   const py::ssize_t n = static_cast<py::ssize_t>(springs.size());
   IntArray ids({n, py::ssize_t(2)});
   RealArray shear({n, py::ssize_t(3)});
@@ -38,7 +37,7 @@ py::tuple export_pairs(DemSystem& s) {
   return py::make_tuple(ids, shear);
 }
 
-void import_pairs(DemSystem& s, IntArray ids, RealArray shear) {
+std::vector<dem::PairSpring> pairs_from_numpy(IntArray ids, RealArray shear) {
   const py::ssize_t n = ids.ndim() == 2 ? ids.shape(0) : 0;
   require_rows(ids, n, 2, "pair ids");
   require_rows(shear, n, 3, "pair springs");
@@ -47,11 +46,10 @@ void import_pairs(DemSystem& s, IntArray ids, RealArray shear) {
   std::vector<dem::PairSpring> springs(n);
   for (py::ssize_t k = 0; k < n; ++k)
     springs[k] = {id(k, 0), id(k, 1), Vec3(sh(k, 0), sh(k, 1), sh(k, 2))};
-  s.set_pair_springs(std::move(springs));
+  return springs;
 }
 
-py::tuple export_walls(const DemSystem& s) {
-  const auto springs = s.wall_springs();
+py::tuple walls_to_numpy(const std::vector<dem::WallSpring>& springs) {
   const py::ssize_t n = static_cast<py::ssize_t>(springs.size());
   IntArray ids({n}), keys({n});
   RealArray shear({n, py::ssize_t(3)}), normal({n, py::ssize_t(3)});
@@ -66,8 +64,8 @@ py::tuple export_walls(const DemSystem& s) {
   return py::make_tuple(ids, keys, shear, normal);
 }
 
-void import_walls(DemSystem& s, IntArray ids, IntArray keys, RealArray shear,
-                  RealArray normal) {
+std::vector<dem::WallSpring> walls_from_numpy(IntArray ids, IntArray keys, RealArray shear,
+                                              RealArray normal) {
   const py::ssize_t n = ids.shape(0);
   require_rows(keys, n, 0, "wall keys");
   require_rows(shear, n, 3, "wall springs");
@@ -76,11 +74,26 @@ void import_walls(DemSystem& s, IntArray ids, IntArray keys, RealArray shear,
   for (py::ssize_t k = 0; k < n; ++k)
     springs[k] = {ids.at(k), keys.at(k), Vec3(shear.at(k, 0), shear.at(k, 1), shear.at(k, 2)),
                   Vec3(normal.at(k, 0), normal.at(k, 1), normal.at(k, 2))};
-  s.set_wall_springs(springs);
+  return springs;
+}
+
+std::vector<Eigen::Index> to_rows(const IntArray& rows) {
+  return std::vector<Eigen::Index>(rows.data(), rows.data() + rows.size());
 }
 }  // namespace
 
 void bind_system(py::module_& m) {
+  m.def("points_near", [](const dem_bindings::PointArray& a, const dem_bindings::PointArray& b,
+                          double cut) {
+    const auto to_mat = [](const dem_bindings::PointArray& p) {
+      if (p.ndim() != 2 || p.shape(1) != 3) throw std::invalid_argument("points must be (n, 3)");
+      return dem::Mat3X(Eigen::Map<const dem::Mat3X>(p.data(), 3, p.shape(0)));
+    };
+    const auto near = dem::points_near(to_mat(a), to_mat(b), cut);
+    py::array_t<bool> out(static_cast<py::ssize_t>(near.size()));
+    std::copy(near.begin(), near.end(), out.mutable_data());
+    return out;
+  }, py::arg("a"), py::arg("b"), py::arg("cut"));
   py::class_<DemSystem>(m, "DemSystem")
       .def(py::init<const dem::ContactParams&, const Vec3&, double, double>(),
            py::arg("contact"), py::arg("gravity"), py::arg("dt"), py::arg("skin"))
@@ -107,7 +120,7 @@ void bind_system(py::module_& m) {
       .def("finish_step", &DemSystem::finish_step, py::arg("rebuild"),
            py::call_guard<py::gil_scoped_release>())
       .def("pack", [](const DemSystem& s, const IntArray& rows, Eigen::Index cols) {
-             return s.pack(std::vector<Eigen::Index>(rows.data(), rows.data() + rows.size()), cols);
+             return s.pack(to_rows(rows), cols);
            }, py::arg("rows"), py::arg("cols"))
       .def("set_ghost_motion", &DemSystem::set_ghost_motion, py::arg("motion"))
       .def("redistribute", [](DemSystem& s, const py::array_t<bool, py::array::c_style | py::array::forcecast>& keep,
@@ -160,9 +173,25 @@ void bind_system(py::module_& m) {
                                   double eta) {
              return dem::fine_drag(static_cast<dem::DragLaw>(law), ur, eps, d, {rho, eta});
            })
-      .def("pair_springs", &export_pairs)
-      .def("set_pair_springs", &import_pairs, py::arg("ids"), py::arg("shear"))
-      .def("wall_springs", &export_walls)
-      .def("set_wall_springs", &import_walls, py::arg("ids"), py::arg("keys"),
-           py::arg("shear"), py::arg("normal"));
+      .def("pair_springs", [](DemSystem& s) { return pairs_to_numpy(s.pair_springs()); })
+      .def("set_pair_springs", [](DemSystem& s, IntArray ids, RealArray shear) {
+             s.set_pair_springs(pairs_from_numpy(ids, shear));
+           }, py::arg("ids"), py::arg("shear"))
+      .def("wall_springs", [](const DemSystem& s) { return walls_to_numpy(s.wall_springs()); })
+      .def("set_wall_springs", [](DemSystem& s, IntArray ids, IntArray keys, RealArray shear,
+                                  RealArray normal) {
+             s.set_wall_springs(walls_from_numpy(ids, keys, shear, normal));
+           }, py::arg("ids"), py::arg("keys"), py::arg("shear"), py::arg("normal"))
+      .def("springs_of", [](DemSystem& s, const IntArray& rows) {
+             const auto r = to_rows(rows);
+             return py::make_tuple(pairs_to_numpy(s.pair_springs_of(r)),
+                                   walls_to_numpy(s.wall_springs_of(r)));
+           }, py::arg("rows"))
+      .def("add_springs", [](DemSystem& s, IntArray pair_ids, RealArray pair_shear,
+                             IntArray wall_ids, IntArray wall_keys, RealArray wall_shear,
+                             RealArray wall_normal) {
+             s.add_springs(pairs_from_numpy(pair_ids, pair_shear),
+                           walls_from_numpy(wall_ids, wall_keys, wall_shear, wall_normal));
+           }, py::arg("pair_ids"), py::arg("pair_shear"), py::arg("wall_ids"),
+           py::arg("wall_keys"), py::arg("wall_shear"), py::arg("wall_normal"));
 }

@@ -122,4 +122,44 @@ void NeighborList::carry_over(const NeighborList& old, const Mat3X& old_data,
   }
 }
 
+std::vector<char> points_near(const Mat3X& a, const Mat3X& b, double cut) {
+  std::vector<char> near(static_cast<std::size_t>(a.cols()), 0);
+  if (b.cols() == 0 || a.cols() == 0) return near;
+  if (!(cut > 0.0)) throw std::invalid_argument("points_near: cut must be > 0");
+  const Vec3 lo = b.rowwise().minCoeff().array() - cut, hi = b.rowwise().maxCoeff().array() + cut;
+  std::array<Index, 3> nc;
+  double cell = cut;
+  while (((hi - lo) / cell).array().ceil().prod() > 4.0 * static_cast<double>(b.cols()) + 64.0)
+    cell *= 1.5;
+  for (int d = 0; d < 3; ++d) nc[d] = static_cast<Index>(std::ceil((hi[d] - lo[d]) / cell)) + 1;
+  const auto coord = [&](double x, int d) {
+    return std::clamp<Index>(static_cast<Index>((x - lo[d]) / cell), 0, nc[d] - 1);
+  };
+  std::vector<Index> start(static_cast<std::size_t>(nc[0] * nc[1] * nc[2] + 1), 0), item(b.cols());
+  std::vector<Index> key(b.cols());
+  for (Index j = 0; j < b.cols(); ++j) {
+    key[j] = (coord(b(2, j), 2) * nc[1] + coord(b(1, j), 1)) * nc[0] + coord(b(0, j), 0);
+    ++start[static_cast<std::size_t>(key[j] + 1)];
+  }
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  std::vector<Index> fill(start.begin(), start.end() - 1);
+  for (Index j = 0; j < b.cols(); ++j) item[fill[static_cast<std::size_t>(key[j])]++] = j;
+  const double cut2 = cut * cut;
+  for (Index i = 0; i < a.cols(); ++i) {
+    const Vec3 x = a.col(i);
+    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) continue;
+    const Index cx = coord(x[0], 0), cy = coord(x[1], 1), cz = coord(x[2], 2);
+    bool found = false;
+    for (Index z = std::max<Index>(cz - 1, 0); z <= std::min(cz + 1, nc[2] - 1) && !found; ++z)
+      for (Index y = std::max<Index>(cy - 1, 0); y <= std::min(cy + 1, nc[1] - 1) && !found; ++y)
+        for (Index xx = std::max<Index>(cx - 1, 0); xx <= std::min(cx + 1, nc[0] - 1) && !found; ++xx) {
+          const std::size_t c = static_cast<std::size_t>((z * nc[1] + y) * nc[0] + xx);
+          for (Index k = start[c]; k < start[c + 1] && !found; ++k)
+            found = (x - b.col(item[k])).squaredNorm() < cut2;
+        }
+    near[static_cast<std::size_t>(i)] = found;
+  }
+  return near;
+}
+
 }  // namespace dem

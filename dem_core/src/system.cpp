@@ -340,6 +340,27 @@ void DemSystem::redistribute(const std::vector<char>& keep,
     throw std::invalid_argument("redistribute: ghosts need one ghost row per id");
   std::vector<char> rows(keep);
   rows.resize(static_cast<std::size_t>(p_.size()), 0);  // every old ghost goes
+  if (friction_on()) {  // springs leave the row layout (by ids) and come back at the build
+    std::vector<PairSpring> listed = pair_springs();
+    listed.insert(listed.end(), pending_springs_.begin(), pending_springs_.end());
+    pending_springs_ = std::move(listed);
+  }
+  if (!wall_key_.empty()) {  // wall slots move with their rows
+    Index out = 0;
+    for (Index i = 0; i < p_.n_owned; ++i) {
+      if (!rows[static_cast<std::size_t>(i)]) continue;
+      for (Index q = 0; q < kWallSlots; ++q) {
+        const Index from = i * kWallSlots + q, to = out * kWallSlots + q;
+        wall_key_[static_cast<std::size_t>(to)] = wall_key_[static_cast<std::size_t>(from)];
+        wall_shear_.col(to) = wall_shear_.col(from);
+        wall_normal_.col(to) = wall_normal_.col(from);
+      }
+      ++out;
+    }
+    wall_key_.resize(static_cast<std::size_t>(out * kWallSlots));
+    wall_shear_.conservativeResize(3, out * kWallSlots);
+    wall_normal_.conservativeResize(3, out * kWallSlots);
+  }
   if (gas_on_) {
     Index out = 0;
     for (Index i = 0; i < p_.size(); ++i) {
@@ -374,13 +395,58 @@ void DemSystem::redistribute(const std::vector<char>& keep,
   append(arrivals, arrival_ids, false);
   append(ghosts, ghost_ids, true);
   size_gas_arrays();
-  // springs are keyed by rows here: the caller puts them back by ids
-  wall_key_.clear();
   size_wall_slots();
   shear_.resize(3, 0);
-  pending_springs_.clear();
   nl_.release();
   list_valid_ = false;
+}
+
+std::vector<PairSpring> DemSystem::pair_springs_of(const std::vector<Index>& rows) {
+  std::vector<char> mark(static_cast<std::size_t>(p_.size()), 0);
+  for (const Index r : rows) mark.at(static_cast<std::size_t>(r)) = 1;
+  std::vector<PairSpring> all = pair_springs(), out;
+  if (all.empty()) return out;
+  const auto rows_of = rows_by_id(p_);
+  for (const PairSpring& s : all) {
+    const auto a = rows_of.find(s.id_a), b = rows_of.find(s.id_b);
+    if ((a != rows_of.end() && mark[static_cast<std::size_t>(a->second)]) ||
+        (b != rows_of.end() && mark[static_cast<std::size_t>(b->second)]))
+      out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<WallSpring> DemSystem::wall_springs_of(const std::vector<Index>& rows) const {
+  std::vector<WallSpring> out;
+  if (wall_key_.empty()) return out;
+  for (const Index r : rows)
+    for (Index q = 0; q < kWallSlots; ++q) {
+      const Index slot = r * kWallSlots + q;
+      if (wall_key_.at(static_cast<std::size_t>(slot)) != -1)
+        out.push_back({p_.id[r], wall_key_[static_cast<std::size_t>(slot)], wall_shear_.col(slot),
+                       wall_normal_.col(slot)});
+    }
+  return out;
+}
+
+void DemSystem::add_springs(const std::vector<PairSpring>& pairs,
+                            const std::vector<WallSpring>& walls) {
+  if (!friction_on()) return;  // no history is kept without friction
+  pending_springs_.insert(pending_springs_.end(), pairs.begin(), pairs.end());
+  if (!pairs.empty()) list_valid_ = false;
+  if (walls.empty() || wall_key_.empty()) return;
+  const auto rows = rows_by_id(p_);
+  for (const WallSpring& w : walls) {
+    const auto it = rows.find(w.id);
+    if (it == rows.end() || it->second >= p_.n_owned) continue;
+    const Index base = it->second * kWallSlots;
+    Index q = 0;
+    while (q < kWallSlots && wall_key_[static_cast<std::size_t>(base + q)] != -1) ++q;
+    if (q == kWallSlots) continue;
+    wall_key_[static_cast<std::size_t>(base + q)] = w.key;
+    wall_shear_.col(base + q) = w.shear;
+    wall_normal_.col(base + q) = w.normal;
+  }
 }
 
 void DemSystem::set_overlap_limit(double limit) {

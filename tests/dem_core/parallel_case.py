@@ -2,7 +2,8 @@
 
   collision OUT.npy : frictional oblique collisions across the slab boundaries of 2
       and 3 ranks (x = 0.034, 0.051, 0.068 m), and spheres running across them to the
-      far walls and back (migrating with their history), trajectories (positions and spins by id,
+      far walls and back, and stacks sliding across them on the floor (migrating
+      with their contact springs), trajectories (positions and spins by id,
       every 10 steps) written to OUT.npy;
   settle : a 6 mm lattice (2,700 spheres) settles for 10^4 steps; prints the count,
       the solid fraction of the bed's core and the migrations;
@@ -42,6 +43,10 @@ def collision(out: str) -> dict:
         v += [[0.8, 0.3, 0.1], [-0.9, 0.0, 0.2]]
         x.append([xb - 0.02, 0.08, 0.09 - 0.03 * k])  # runs across, to the far wall and back
         v.append([1.5, 0.0, 0.0])
+        # a stack sliding on the floor across the boundary: the pair and the floor
+        # contacts keep their springs as both particles migrate
+        x += [[xb - 0.008, D / 2, 0.015 + 0.03 * k], [xb - 0.0075, 1.5 * D - 1e-5, 0.015 + 0.03 * k]]
+        v += [[0.5, 0.0, 0.05], [0.5, 0.0, 0.05]]
     sim.add_particles(np.array(x), D / 2, 1000.0, np.array(v), replicated=True)
     frames = []
     for _ in range(400):

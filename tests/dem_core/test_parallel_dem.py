@@ -4,8 +4,10 @@ mpiexec -n 2 and -n 3 (oversubscribed on two cores), on the box mesh cut in slab
 Collisions across rank boundaries: ghosts are exact copies and an owned-ghost pair is
 evaluated from the same numbers on both ranks, so the only possible difference from
 the serial run is the order in which a particle's pair forces are summed (round-off,
-1e-16 relative per step); over 4,000 steps of frictional collisions, wall impacts and
-rolling the issue's bound is 1e-12 m (and 1e-12 rad/s x 1e3 for spins of ~100 rad/s).
+1e-16 relative per step); over 4,000 steps of frictional collisions, wall impacts,
+rolling and stacks sliding across the boundaries (their pair and floor springs migrate
+with them: dropping the migrants' springs moves them by 2e-5 m), the issue's bound is
+1e-12 m (measured: 2e-16 m), and 1e-9 rad/s for spins of ~100 rad/s (measured 7e-12).
 Settling: a collapsing bed is chaotic, so runs differ once round-off differs; its
 solid fraction is a statistic, compared with the serial one to 0.01 (the issue's
 bound), and the particle count must be exact.

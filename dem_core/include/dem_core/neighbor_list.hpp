@@ -46,4 +46,8 @@ class NeighborList {
   std::vector<Index> cell_of_, cell_start_, cell_items_;
 };
 
+/// For each point of `a`, whether some point of `b` lies closer than `cut` (a cell
+/// grid over `b`): the parallel DEM keeps only the ghosts a neighbour can touch.
+std::vector<char> points_near(const Mat3X& a, const Mat3X& b, double cut);
+
 }  // namespace dem

@@ -82,12 +82,21 @@ class DemSystem {
   void set_ghost_motion(const Eigen::Ref<const Block>& motion);
   /// Replace this rank's particles at a rebuild: keep the owned rows with keep[i],
   /// append `arrivals` (migrant blocks) as owned rows and `ghosts` (ghost blocks) as
-  /// the new ghost rows. Contact springs are then the caller's to set again (by ids,
-  /// set_pair_springs / set_wall_springs); forces of kept rows and arrivals stand.
+  /// the new ghost rows. Kept rows keep their forces and springs (pair springs by
+  /// ids, placed at the next build: a pair no longer listed ends); arrivals bring
+  /// theirs through add_springs.
   void redistribute(const std::vector<char>& keep, const Eigen::Ref<const Block>& arrivals,
                     const std::vector<std::int64_t>& arrival_ids,
                     const Eigen::Ref<const Block>& ghosts,
                     const std::vector<std::int64_t>& ghost_ids);
+  /// Springs of the pairs and wall contacts that involve any of `rows` (the history a
+  /// migrating particle takes along).
+  std::vector<PairSpring> pair_springs_of(const std::vector<Index>& rows);
+  std::vector<WallSpring> wall_springs_of(const std::vector<Index>& rows) const;
+  /// Add springs by ids: pairs are placed at the next list build where listed (others
+  /// are dropped, e.g. those of particles elsewhere), wall springs at once in free
+  /// slots of particles present here.
+  void add_springs(const std::vector<PairSpring>& pairs, const std::vector<WallSpring>& walls);
 
   double dt() const { return dt_; }
   void set_dt(double dt);

@@ -2,8 +2,10 @@
 
 The decomposition is a partition object (coupling.partition.MeshPartition for a gas
 mesh) giving the communicator, a cell locator, the halo masks and a global owner
-search. A rank integrates the particles in its cells; the particles in cells next to
-rank r are sent to r as ghosts (read-only copies that only enter its contact forces).
+search. A rank integrates the particles in its cells; those in cells next to rank r
+that lie within reach (largest diameter + skin) of one of r's particles in the cells
+next to it are sent to r as ghosts (read-only copies that only enter its contact
+forces).
 An owned-ghost pair is computed by both ranks, each keeping its own particle's half:
 both evaluate the same pair from the same numbers, so no force is communicated.
 
@@ -35,23 +37,6 @@ class ParticlesLostError(RuntimeError):
     """The ranks together hold fewer or more particles (or mass) than were added."""
 
 
-def _merge(histories: list[ContactHistory], present: np.ndarray, owned: np.ndarray
-           ) -> ContactHistory:
-    """Springs of pairs with both particles present and one of them owned, each pair
-    once, and the wall springs of owned particles."""
-    pair_ids = np.concatenate([h.pair_ids.reshape(-1, 2) for h in histories])
-    springs = np.concatenate([h.pair_springs.reshape(-1, 3) for h in histories])
-    keep = np.isin(pair_ids, present).all(axis=1) & np.isin(pair_ids, owned).any(axis=1)
-    key = np.sort(pair_ids[keep], axis=1)
-    _, first = np.unique(key, axis=0, return_index=True)
-    rows = np.flatnonzero(keep)[np.sort(first)]
-    wall_ids = np.concatenate([h.wall_ids for h in histories])
-    walls = np.isin(wall_ids, owned)
-    cat = lambda f: np.concatenate([getattr(h, f) for h in histories])[walls]  # noqa: E731
-    return ContactHistory(pair_ids[rows], springs[rows], wall_ids[walls], cat("wall_keys"),
-                          cat("wall_springs").reshape(-1, 3), cat("wall_normals").reshape(-1, 3))
-
-
 class DistributedSimulation(Simulation):
     """A Simulation whose particles are spread over the ranks of `partition.comm`.
 
@@ -76,6 +61,8 @@ class DistributedSimulation(Simulation):
         self._needs_check = True  # dt, skin and the placement, when particles were added
         self._ledger = np.zeros(2)  # particles and mass added minus removed, this rank
         self._next_id = 0
+        self._given_history: list[ContactHistory] = []  # set_contact_history, until placed
+        self._ghost_reach = None  # largest diameter + skin, once known
         self.migrated = 0  # particles this rank handed to others, all runs
         self.timing = {"halo_s": 0.0, "redistribute_s": 0.0}
 
@@ -137,6 +124,16 @@ class DistributedSimulation(Simulation):
         order = np.argsort(ids, kind="stable")
         return [np.concatenate(self.comm.allgather(np.asarray(getattr(self, n))))[order]
                 for n in names]
+
+    def set_contact_history(self, history: ContactHistory) -> None:
+        """Springs by ids, as in Simulation; on several ranks `history` may hold the
+        springs of the whole run (e.g. a settled bed's): each rank takes those of its
+        particles and their ghosts at the next redistribution."""
+        if self.comm.size == 1:
+            super().set_contact_history(history)
+        else:
+            self._given_history.append(history)
+            self._dirty = True
 
     def global_count(self) -> int:
         """Particles on all ranks (collective)."""
@@ -209,17 +206,17 @@ class DistributedSimulation(Simulation):
         if self.comm.size == 1:
             super()._check_step(initial_overlaps)
             return
+        checking = self._needs_check and self._count() > 0
+        if checking:  # dt, skin and cut-off before the ghosts are chosen
+            self._needs_check = False
+            r_max = self.comm.allreduce(float(self.radii.max(initial=0.0)), op=MPI.MAX)
+            self._set_dt_and_skin(self.contact_time(), r_max)
+            self._ghost_reach = 2.0 * r_max + self.skin
+            self.partition.check_cut_off(self._ghost_reach)
         if self.comm.allreduce(self._dirty, op=MPI.MAX):
             self.redistribute()
-        if not self._needs_check:
-            return
-        r_max = self.comm.allreduce(float(self.radii.max(initial=0.0)), op=MPI.MAX)
-        if r_max == 0.0:
-            return
-        self._needs_check = False
-        self._set_dt_and_skin(self.contact_time(), r_max)
-        self.partition.check_cut_off(2.0 * r_max + self.skin)
-        self._collective(self._check_placement, initial_overlaps)
+        if checking:
+            self._collective(self._check_placement, initial_overlaps)
 
     def _check_stable(self) -> None:
         bad = ~(np.isfinite(self.positions).all(axis=1) & np.isfinite(self.velocities).all(axis=1))
@@ -273,14 +270,13 @@ class DistributedSimulation(Simulation):
         if comm.allreduce(int(away.sum()), op=MPI.SUM):
             owners = self.partition.owners(self.positions[away])
             dest[away] = np.where(owners >= 0, owners, me)  # outside the mesh: stays
-        history = self.contact_history()
         migrant_cols = (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
                         else _core.DemSystem.MIGRANT_COLS)
         outbox = [None] * comm.size
         for r in np.unique(dest[dest != me]):
             rows = np.flatnonzero(dest == r)
-            ids = self.ids[rows]
-            outbox[r] = (core.pack(rows, migrant_cols), ids.copy(), history.for_particles(ids))
+            outbox[r] = (core.pack(rows, migrant_cols), self.ids[rows].copy(),
+                         core.springs_of(rows))
         inbox = [m for m in comm.alltoall(outbox) if m is not None]
         keep = dest == me
         arrivals = (np.concatenate([m[0] for m in inbox]) if inbox
@@ -292,9 +288,18 @@ class DistributedSimulation(Simulation):
         kept_rows = np.flatnonzero(keep)
         cells = np.concatenate([self.cells[kept_rows], arrival_cells])
         own_ids = np.concatenate([self.ids[kept_rows], arrival_ids])
+        positions = np.concatenate([self.positions[kept_rows], arrivals[:, :3]])
+        candidates = {r: np.flatnonzero((cells >= 0) & halo[np.maximum(cells, 0)])
+                      for r, halo in self.partition.halo.items()}
+        if self._ghost_reach is not None:  # keep those within reach of r's candidates
+            theirs = comm.alltoall([positions[candidates[r]] if r in candidates else None
+                                    for r in range(comm.size)])
+            candidates = {r: rows[_core.points_near(positions[rows], theirs[r] if theirs[r]
+                                                    is not None else np.zeros((0, 3)),
+                                                    self._ghost_reach)]
+                          for r, rows in candidates.items()}
         ghost_out, self._sends = [None] * comm.size, {}
-        for r, halo in self.partition.halo.items():
-            new_rows = np.flatnonzero((cells >= 0) & halo[np.maximum(cells, 0)])
+        for r, new_rows in candidates.items():
             from_kept = new_rows[new_rows < len(kept_rows)]
             from_arrivals = new_rows[new_rows >= len(kept_rows)] - len(kept_rows)
             block = np.concatenate([core.pack(kept_rows[from_kept], _GHOST),
@@ -316,8 +321,12 @@ class DistributedSimulation(Simulation):
         core.redistribute(keep, np.ascontiguousarray(arrivals), arrival_ids,
                           np.ascontiguousarray(ghost_block), ghost_ids)
         self.cells = cells
-        present = np.concatenate([own_ids, ghost_ids])
-        self.set_contact_history(_merge([history] + [m[2] for m in inbox], present, own_ids))
+        given = [((h.pair_ids, h.pair_springs),
+                  (h.wall_ids, h.wall_keys, h.wall_springs, h.wall_normals))
+                 for h in self._given_history]
+        for pairs, walls in [m[2] for m in inbox] + given:
+            core.add_springs(*pairs, *walls)
+        self._given_history = []
         self._check_ledger(int((~keep).sum()), len(arrival_ids))
         self._dirty = False
         self.timing["redistribute_s"] += MPI.Wtime() - t0
@@ -327,15 +336,13 @@ class DistributedSimulation(Simulation):
         next redistribution), keeping every own particle and its springs."""
         if self._core.particles.n_owned == len(self._core.particles):
             return
-        history = self.contact_history()
-        empty = np.zeros((0, _GHOST))
         cols = (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
                 else _core.DemSystem.MIGRANT_COLS)
         self._core.redistribute(np.ones(self.n_particles, dtype=bool), np.zeros((0, cols)),
-                                np.zeros(0, np.int64), empty, np.zeros(0, np.int64))
+                                np.zeros(0, np.int64), np.zeros((0, _GHOST)),
+                                np.zeros(0, np.int64))
         self._sends, self._ghost_slices = {}, {}
         self._ghost_motion = np.zeros((0, _MOTION))
-        self.set_contact_history(_merge([history], self.ids, self.ids))
 
     def _check_ledger(self, sent: int, received: int) -> None:
         """Global particle count and mass against the ledger of adds and removals."""
