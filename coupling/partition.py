@@ -1,12 +1,17 @@
 """The gas mesh's partition as the DEM's domain decomposition (DESIGN.md).
 
 A rank owns the particles whose centres lie in its cells (dolfinx partitions without
-ghost cells here, so a rank's cells are its owned cells). A particle in a cell that
-shares a vertex with cells of rank r is sent to r as a ghost. That is enough for every
-pair within the contact cut-off when no cell is thinner than the cut-off: two cells
-that share no vertex are then at least one cell width apart. DistributedSimulation
-(dem_core.parallel) uses this object through four things: `comm`, `locator`,
-`halo` and `owners()`; it knows nothing else about the mesh.
+ghost cells here, so a rank's cells are its owned cells). Ghosts are chosen
+geometrically, so that thin cells (tetrahedra) cost nothing: a pair of particles on
+ranks A and B within the contact reach meets across the surface where A's and B's
+cells touch, whose facets have their vertices among the vertices A and B share; every
+point of it lies within the longest cell edge of one of them. So the particles of A
+within reach + longest edge of those shared vertices are B's ghost candidates, and
+DistributedSimulation keeps those within reach of B's own candidates (an exact test).
+The premise is that no third rank's cells separate A and B by less than the reach,
+which the slab partitions used here (several cells thick) satisfy.
+DistributedSimulation (dem_core.parallel) uses this object through `comm`, `locator`,
+`ghost_candidates()` and `owners()`; it knows nothing else about the mesh.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dolfinx import geometry
 from mpi4py import MPI
 
 from coupling.locate import ParticleLocator
+from dem_core import _core
 from fem_gas.mesh_io import GasMesh
 
 #: Bounding-box padding of the global owner search [m]: a point on a face between
@@ -48,34 +54,10 @@ def _vertex_sharers(mesh) -> list[set[int]]:
     return sharers
 
 
-def cell_widths(mesh) -> np.ndarray:
-    """Smallest distance between two disjoint faces/edges/vertices of each owned cell,
-    the cell's thinnest point [m]: hexahedra (boxes) their shortest edge; tetrahedra
-    the least of their four heights and three opposite-edge distances."""
-    n = mesh.topology.index_map(mesh.topology.dim).size_local
-    nodes = mesh.geometry.x[np.asarray(mesh.geometry.dofmaps[0])[:n]]
-    if nodes.shape[1] == 8:  # dolfinx hexahedron: vertex bits (x, y, z) = (1, 2, 4)
-        edges = [(a, a | b) for a in range(8) for b in (1, 2, 4) if not a & b]
-        return np.min([np.linalg.norm(nodes[:, j] - nodes[:, i], axis=1) for i, j in edges],
-                      axis=0)
-    widths = []
-    for apex in range(4):  # height over the opposite face
-        a, b, c = (k for k in range(4) if k != apex)
-        normal = np.cross(nodes[:, b] - nodes[:, a], nodes[:, c] - nodes[:, a])
-        height = np.abs(np.einsum("ij,ij->i", normal, nodes[:, apex] - nodes[:, a]))
-        widths.append(height / np.linalg.norm(normal, axis=1))
-    for (a, b), (c, d) in (((0, 1), (2, 3)), ((0, 2), (1, 3)), ((0, 3), (1, 2))):
-        cross = np.cross(nodes[:, b] - nodes[:, a], nodes[:, d] - nodes[:, c])
-        gap = np.abs(np.einsum("ij,ij->i", cross, nodes[:, c] - nodes[:, a]))
-        widths.append(gap / np.linalg.norm(cross, axis=1))
-    return np.min(widths, axis=0)
-
-
 class MeshPartition:
     """One rank's share of a gas mesh, seen as the DEM's subdomain.
 
-    halo: {rank r: bool mask over this rank's cells, True for a cell sharing a vertex
-        with a cell of r} (the cells whose particles r sees as ghosts).
+    interface: {rank r: coordinates (k, 3) of the vertices this rank shares with r}.
     """
 
     def __init__(self, gas_mesh: GasMesh) -> None:
@@ -89,16 +71,21 @@ class MeshPartition:
                              "cells (dolfinx GhostMode.none)")
         self.n_cells = cmap.size_local
         self.locator = ParticleLocator(gas_mesh)
-        mesh.topology.create_connectivity(tdim, 0)
-        c2v = mesh.topology.connectivity(tdim, 0)
         sharers = _vertex_sharers(mesh)
-        self.halo: dict[int, np.ndarray] = {}
-        for c in range(self.n_cells):
-            for r in set().union(*(sharers[v] for v in c2v.links(c))):
-                self.halo.setdefault(r, np.zeros(self.n_cells, dtype=bool))[c] = True
-        self.halo = dict(sorted(self.halo.items()))
-        local = float(cell_widths(mesh).min(initial=np.inf))
-        self.smallest_width = self.comm.allreduce(local, op=MPI.MIN)
+        nodes = _vertex_nodes(mesh)
+        shared: dict[int, list[int]] = {}
+        for v, ranks in enumerate(sharers):
+            for r in ranks:
+                shared.setdefault(r, []).append(v)
+        self.interface = {r: mesh.geometry.x[nodes[vs]] for r, vs in sorted(shared.items())}
+        self.longest_edge = _longest_edge(mesh)
+        self.smallest_edge = gas_mesh.smallest_edge()
+
+    def ghost_candidates(self, x: np.ndarray, reach: float) -> dict[int, np.ndarray]:
+        """{rank r: rows of the points x (n, 3) that may lie within `reach` of r's
+        cells} (see the module docstring)."""
+        return {r: np.flatnonzero(_core.points_near(x, shared, reach + self.longest_edge))
+                for r, shared in self.interface.items()}
 
     def owners(self, x: np.ndarray) -> np.ndarray:
         """Rank owning the cell of each point x (n, 3) of this rank (-1: outside the
@@ -108,10 +95,32 @@ class MeshPartition:
         return np.asarray(data.src_owner, dtype=np.int64)
 
     def check_cut_off(self, cutoff: float) -> None:
-        """Refuse cells thinner than the contact cut-off (largest diameter + skin)."""
-        if self.smallest_width < cutoff:
+        """Refuse cells smaller than the contact cut-off (largest diameter + skin): the
+        particle-centroid exchange puts a whole particle into one cell."""
+        if self.smallest_edge < cutoff:
             raise ValueError(
-                f"the thinnest gas cell is {self.smallest_width * 1e3:.3g} mm across, below "
-                f"the contact cut-off {cutoff * 1e3:.3g} mm (largest diameter + skin): the "
-                f"parallel DEM's one-cell ghost layer would miss contacts. Coarsen the mesh "
-                f"there (cells >= the cut-off) or run on one rank")
+                f"the smallest gas cell edge is {self.smallest_edge * 1e3:.3g} mm, below the "
+                f"contact cut-off {cutoff * 1e3:.3g} mm (largest diameter + skin): coarsen "
+                f"the mesh there (cells >= the cut-off) or use smaller particles")
+
+
+def _vertex_nodes(mesh) -> np.ndarray:
+    """Geometry node of each local vertex (linear cells: cell vertices are nodes)."""
+    tdim = mesh.topology.dim
+    mesh.topology.create_connectivity(tdim, 0)
+    c2v = np.asarray(mesh.topology.connectivity(tdim, 0).array).reshape(len(
+        mesh.geometry.dofmaps[0]), -1)
+    nodes = np.empty(mesh.topology.index_map(0).size_local + mesh.topology.index_map(0).num_ghosts,
+                     dtype=np.int64)
+    nodes[c2v.ravel()] = np.asarray(mesh.geometry.dofmaps[0]).ravel()
+    return nodes
+
+
+def _longest_edge(mesh) -> float:
+    """Longest cell edge of this rank's cells [m] (an upper bound of facet sizes)."""
+    x = mesh.geometry.x[np.asarray(mesh.geometry.dofmaps[0])]
+    if len(x) == 0:
+        return 0.0
+    k = x.shape[1]
+    return float(max(np.linalg.norm(x[:, i] - x[:, j], axis=1).max()
+                     for i in range(k) for j in range(i + 1, k)))

@@ -1,11 +1,11 @@
 """The DEM on several MPI ranks: one subdomain per rank, ghosts, migration.
 
 The decomposition is a partition object (coupling.partition.MeshPartition for a gas
-mesh) giving the communicator, a cell locator, the halo masks and a global owner
-search. A rank integrates the particles in its cells; those in cells next to rank r
-that lie within reach (largest diameter + skin) of one of r's particles in the cells
-next to it are sent to r as ghosts (read-only copies that only enter its contact
-forces).
+mesh) giving the communicator, a cell locator, ghost candidates and a global owner
+search. A rank integrates the particles in its cells; those within reach (largest
+diameter + skin) of one of rank r's particles are sent to r as ghosts (read-only
+copies that only enter its contact forces), found among the candidates the partition
+names near the two ranks' common surface.
 An owned-ghost pair is computed by both ranks, each keeping its own particle's half:
 both evaluate the same pair from the same numbers, so no force is communicated.
 
@@ -62,7 +62,7 @@ class DistributedSimulation(Simulation):
         self._ledger = np.zeros(2)  # particles and mass added minus removed, this rank
         self._next_id = 0
         self._given_history: list[ContactHistory] = []  # set_contact_history, until placed
-        self._ghost_reach = None  # largest diameter + skin, once known
+        self._ghost_reach = 0.0  # largest diameter + skin, set with dt and skin
         self.migrated = 0  # particles this rank handed to others, all runs
         self.timing = {"halo_s": 0.0, "redistribute_s": 0.0}
 
@@ -146,7 +146,7 @@ class DistributedSimulation(Simulation):
             return
         core = self._core
         if self.comm.allreduce(self._dirty, op=MPI.MAX):
-            self.redistribute()
+            self._redistribute()
         core.ensure_forces()
         flags = np.zeros(2, dtype=np.int64)  # (left a skin, a step failed) on any rank
         trouble = 0
@@ -206,17 +206,24 @@ class DistributedSimulation(Simulation):
         if self.comm.size == 1:
             super()._check_step(initial_overlaps)
             return
-        checking = self._needs_check and self._count() > 0
-        if checking:  # dt, skin and cut-off before the ghosts are chosen
-            self._needs_check = False
-            r_max = self.comm.allreduce(float(self.radii.max(initial=0.0)), op=MPI.MAX)
-            self._set_dt_and_skin(self.contact_time(), r_max)
-            self._ghost_reach = 2.0 * r_max + self.skin
-            self.partition.check_cut_off(self._ghost_reach)
+        checking = self._set_reach()
         if self.comm.allreduce(self._dirty, op=MPI.MAX):
-            self.redistribute()
+            self._redistribute()
         if checking:
             self._collective(self._check_placement, initial_overlaps)
+
+    def _set_reach(self) -> bool:
+        """After particles were added: dt, skin and the ghosts' reach (largest
+        diameter + skin) over all ranks, and the cut-off check. Collective; True if
+        it ran."""
+        if not (self._needs_check and self._count() > 0):
+            return False
+        self._needs_check = False
+        r_max = self.comm.allreduce(float(self.radii.max(initial=0.0)), op=MPI.MAX)
+        self._set_dt_and_skin(self.contact_time(), r_max)
+        self._ghost_reach = 2.0 * r_max + self.skin
+        self.partition.check_cut_off(self._ghost_reach)
+        return True
 
     def _check_stable(self) -> None:
         bad = ~(np.isfinite(self.positions).all(axis=1) & np.isfinite(self.velocities).all(axis=1))
@@ -248,6 +255,7 @@ class DistributedSimulation(Simulation):
             self._locate()
             self._dirty = False
             return
+        self._set_reach()
         self._redistribute()
 
     def _locate(self) -> np.ndarray:
@@ -289,15 +297,12 @@ class DistributedSimulation(Simulation):
         cells = np.concatenate([self.cells[kept_rows], arrival_cells])
         own_ids = np.concatenate([self.ids[kept_rows], arrival_ids])
         positions = np.concatenate([self.positions[kept_rows], arrivals[:, :3]])
-        candidates = {r: np.flatnonzero((cells >= 0) & halo[np.maximum(cells, 0)])
-                      for r, halo in self.partition.halo.items()}
-        if self._ghost_reach is not None:  # keep those within reach of r's candidates
-            theirs = comm.alltoall([positions[candidates[r]] if r in candidates else None
-                                    for r in range(comm.size)])
-            candidates = {r: rows[_core.points_near(positions[rows], theirs[r] if theirs[r]
-                                                    is not None else np.zeros((0, 3)),
-                                                    self._ghost_reach)]
-                          for r, rows in candidates.items()}
+        reach = self._ghost_reach
+        candidates = self.partition.ghost_candidates(positions, reach)
+        theirs = comm.alltoall([positions[candidates[r]] if r in candidates else None
+                                for r in range(comm.size)])
+        candidates = {r: rows[_core.points_near(positions[rows], theirs[r], reach)]
+                      for r, rows in candidates.items() if theirs[r] is not None}
         ghost_out, self._sends = [None] * comm.size, {}
         for r, new_rows in candidates.items():
             from_kept = new_rows[new_rows < len(kept_rows)]
