@@ -41,19 +41,24 @@ class ParticleLocator:
         return self._core.n_vertices
 
     def initial_cells(self, x: np.ndarray) -> np.ndarray:
-        """Cells of points x (n, 3) from scratch, with dolfinx's tree search."""
+        """Cells of points x (n, 3) from scratch: dolfinx's tree search (which also
+        accepts points a little outside a cell), confirmed by the tracker's exact
+        test, so that every later track() agrees (-1: in none of this rank's cells)."""
+        tdim = self.mesh.topology.dim
         if self._tree is None:
-            tdim = self.mesh.topology.dim
             n = self.mesh.topology.index_map(tdim).size_local + \
                 self.mesh.topology.index_map(tdim).num_ghosts
             self._tree = geometry.bb_tree(self.mesh, tdim, entities=np.arange(n, dtype=np.int32))
-        pts = np.ascontiguousarray(x, dtype=np.float64)
+        pts = np.ascontiguousarray(x, dtype=np.float64).reshape(-1, 3)
         candidates = geometry.compute_collisions_points(self._tree, pts)
         colliding = geometry.compute_colliding_cells(self.mesh, candidates, pts)
         cells = np.full(len(pts), -1, dtype=np.int64)
         off = colliding.offsets
-        found = off[1:] > off[:-1]
+        found = np.flatnonzero(off[1:] > off[:-1])
         cells[found] = colliding.array[off[:-1][found]]
+        confirmed = cells[found]
+        self._core.track(pts[found].T, confirmed)  # the guess, then its neighbours
+        cells[found] = confirmed
         return cells
 
     def track(self, x: np.ndarray, cells: np.ndarray) -> int:

@@ -18,17 +18,11 @@ from __future__ import annotations
 
 import dolfinx_solver  # noqa: F401  (before dolfinx)
 import numpy as np
-from dolfinx import geometry
 from mpi4py import MPI
 
 from coupling.locate import ParticleLocator
 from dem_core import _core
 from fem_gas.mesh_io import GasMesh
-
-#: Bounding-box padding of the global owner search [m]: a point on a face between
-#: two ranks' cells must be found by at least one of them.
-OWNER_SEARCH_PADDING = 1e-9
-
 
 def _vertex_sharers(mesh) -> list[set[int]]:
     """For each local vertex, the other ranks whose cells hold it."""
@@ -88,11 +82,22 @@ class MeshPartition:
                 for r, shared in self.interface.items()}
 
     def owners(self, x: np.ndarray) -> np.ndarray:
-        """Rank owning the cell of each point x (n, 3) of this rank (-1: outside the
-        mesh). Collective: every rank calls it, with its own (possibly no) points."""
+        """Rank owning the cell of each point x (n, 3) of this rank: this rank if one of
+        its cells holds it, else the lowest neighbour rank whose cells do (the points
+        come from this rank's particles, which move less than a cell between two
+        calls), -1 if none. Collective: every rank calls it, with its own (possibly
+        no) points. Every rank decides with the same exact containment test as the
+        tracker, so the owner found will find the point again."""
         pts = np.ascontiguousarray(x, dtype=np.float64).reshape(-1, 3)
-        data = geometry.determine_point_ownership(self.mesh, pts, OWNER_SEARCH_PADDING)
-        return np.asarray(data.src_owner, dtype=np.int64)
+        owner = np.where(self.locator.initial_cells(pts) >= 0, self.comm.rank, -1)
+        asked = self.comm.alltoall([pts[owner < 0] if r in self.interface else None
+                                    for r in range(self.comm.size)])
+        found = self.comm.alltoall([None if p is None else self.locator.initial_cells(p) >= 0
+                                    for p in asked])
+        away = np.flatnonzero(owner < 0)
+        for r in sorted(self.interface, reverse=True):  # the lowest rank last: it wins
+            owner[away[found[r]]] = r
+        return owner
 
     def check_cut_off(self, cutoff: float) -> None:
         """Refuse cells smaller than the contact cut-off (largest diameter + skin): the

@@ -253,19 +253,6 @@ def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
     return stable_gas_dt(g["gas_dt"], tau)
 
 
-def face_mean(gas, name: str):
-    """p averaged over the boundary group `name` (area-weighted), as a callable."""
-    import ufl
-    from dolfinx import fem
-
-    gm = gas.gas_mesh
-    ds = ufl.Measure("ds", domain=gas.mesh, subdomain_data=gm.facet_tags)(gm.tag(name))
-    total = lambda form: gas.mesh.comm.allreduce(fem.assemble_scalar(form))  # noqa: E731
-    area = total(fem.form(fem.Constant(gas.mesh, 1.0) * ds))
-    form = fem.form(gas.p * ds)
-    return lambda: total(form) / area
-
-
 def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
                report=None, run_dir: Path | None = None) -> RunResult:
     """Couple the settled bed with gas entering at `inflow` (superficial, m/s).
@@ -277,6 +264,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
     from coupling import CoupledSimulation
+    from fem_gas.measures import boundary_mean
 
     g_scene, size = scene["gas"], scene["vessel"]["size"]
     name = run_name(case, inflow)
@@ -298,7 +286,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     height = bed["packing"]["height"]
     y = gas.Q.tabulate_dof_coordinates()[:, 1]
     band = (y > 0.15 * height) & (y < 0.85 * height)
-    p_inlet, p_outlet = face_mean(gas, "inlet"), face_mean(gas, "outlet")
+    p_inlet, p_outlet = boundary_mean(gas, "inlet"), boundary_mean(gas, "outlet")
     rho_g_g = g_scene["density"] * G
     every = scene["output"]["sample_every"]
     if restart is None:

@@ -15,9 +15,11 @@ BOUNDARY_NAMES = ("inlet", "outlet", "walls")
 
 
 def spouted_bed(radius: float = 0.075, cone_height: float = 0.1, height: float = 0.35,
-                inlet_radius: float = 0.01, h: float = 0.01,
+                inlet_radius: float = 0.01, h: float = 0.01, inlet_h: float | None = None,
                 path: str | Path | None = None) -> None:
-    """Build (and write to `path`) the bed in the current gmsh model; tetrahedra ~h."""
+    """Build (and write to `path`) the bed in the current gmsh model; tetrahedra ~h,
+    and ~inlet_h on the jet (default inlet_radius / 4: its area to ~1 %; a coupled
+    run needs cells no smaller than its particles, see coupling.partition)."""
     require_positive(radius=radius, cone_height=cone_height, height=height,
                      inlet_radius=inlet_radius, h=h)
     if not inlet_radius < radius:
@@ -35,4 +37,4 @@ def spouted_bed(radius: float = 0.075, cone_height: float = 0.1, height: float =
         return {"bottom": "inlet", "top": "outlet"}.get(end_cap(surface, height), "walls")
 
     groups = name_boundaries(fused[0][1], name_of)
-    mesh_and_write(h, path, fine=(groups["inlet"], inlet_radius / 4))
+    mesh_and_write(h, path, fine=(groups["inlet"], inlet_h or inlet_radius / 4))

@@ -268,12 +268,18 @@ void DemSystem::prepare(bool with_forces) {
 void DemSystem::step(Index n) {
   if (!forces_valid_ || !list_valid_) prepare(!forces_valid_);
   overlap_exceeded_ = false;
-  for (Index s = 0; s < n && !overlap_exceeded_; ++s) finish_step(begin_step());
+  for (Index s = 0; s < n && !overlap_exceeded_; ++s) finish_step(begin_step() != 0);
 }
 
-bool DemSystem::begin_step() {
+int DemSystem::begin_step() {
   kick(0.5 * dt_);
   return drift(dt_);
+}
+
+void DemSystem::set_handover_skin(double skin) {
+  if (!(skin >= 0.0 && std::isfinite(skin)))
+    throw std::invalid_argument("hand-over skin must be >= 0 (m)");
+  handover_limit2_ = 0.25 * skin * skin;
 }
 
 bool DemSystem::finish_step(bool rebuild) {
@@ -394,6 +400,7 @@ void DemSystem::redistribute(const std::vector<char>& keep,
   };
   append(arrivals, arrival_ids, false);
   append(ghosts, ghost_ids, true);
+  x_at_handover_ = p_.x.leftCols(p_.n_owned);
   size_gas_arrays();
   size_wall_slots();
   shear_.resize(3, 0);
@@ -528,7 +535,7 @@ void DemSystem::kick(double h) {
       p_.omega.col(i) += (h * p_.inv_inertia[i]) * p_.torque.col(i);
 }
 
-bool DemSystem::drift(double h) {
+int DemSystem::drift(double h) {
   const Index n = p_.n_owned;
   const Mat3X& x0 = nl_.positions_at_build();
   const double limit2 = 0.25 * nl_.skin() * nl_.skin();
@@ -537,7 +544,13 @@ bool DemSystem::drift(double h) {
     p_.x.col(i) += h * p_.v.col(i);
     stale = stale || (p_.x.col(i) - x0.col(i)).squaredNorm() > limit2;
   }
-  return stale;
+  if (handover_limit2_ > 0.0 && stale) {  // only a list that went stale can need it
+    if (x_at_handover_.cols() != n) return kHandoverStale;
+    for (Index i = 0; i < n; ++i)
+      if ((p_.x.col(i) - x_at_handover_.col(i)).squaredNorm() > handover_limit2_)
+        return kHandoverStale;
+  }
+  return stale ? kListStale : 0;
 }
 
 void DemSystem::compute_forces(bool advance_history) {

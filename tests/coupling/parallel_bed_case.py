@@ -9,8 +9,6 @@ import json
 
 import dolfinx_solver  # noqa: F401
 import numpy as np
-import ufl
-from dolfinx import fem
 from mpi4py import MPI
 
 from coupling import CoupledSimulation
@@ -18,16 +16,9 @@ from coupling.partition import MeshPartition
 from dem_core import ContactLaw
 from dem_core.parallel import DistributedSimulation
 from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
+from fem_gas.measures import boundary_mean
 
 SIZE, D = (0.102, 0.153, 0.102), 0.006
-
-
-def face_mean(gas, name):
-    gm = gas.gas_mesh
-    ds = ufl.Measure("ds", domain=gas.mesh, subdomain_data=gm.facet_tags)(gm.tag(name))
-    total = lambda f: gas.mesh.comm.allreduce(fem.assemble_scalar(fem.form(f * ds)),  # noqa: E731
-                                              op=MPI.SUM)
-    return total(gas.p) / total(fem.Constant(gas.mesh, 1.0))
 
 
 mesh = box_mesh(SIZE, (10, 15, 10), comm=MPI.COMM_WORLD, slab_axis=0)
@@ -40,7 +31,7 @@ gas = GasSolver(mesh, GasProperties(), {"inlet": Inlet((0, 0.3, 0)), "outlet": "
                                         "walls": Wall(weak=True)})
 run = CoupledSimulation(sim, gas)
 run.step(10)
-result = {"dp": face_mean(gas, "inlet") - face_mean(gas, "outlet"),
+result = {"dp": boundary_mean(gas, "inlet")() - boundary_mean(gas, "outlet")(),
           "drag_y": float(run.exchange.drag_on_particles()[1]), "count": sim.global_count(),
           "ranks": MPI.COMM_WORLD.size, "y_mean": float(sim.gather("positions")[0][:, 1].mean())}
 result.update({k: MPI.COMM_WORLD.allreduce(v, op=MPI.MAX) for k, v in sim.timing.items()})

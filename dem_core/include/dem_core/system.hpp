@@ -67,8 +67,16 @@ class DemSystem {
   /// after the ranks agreed on a rebuild (and redistributed) finish_step rebuilds the
   /// list if asked, computes the forces and completes the kick. Returns true if the
   /// step exceeded the overlap limit. step(n) is exactly n such steps.
-  bool begin_step();
+  /// begin_step returns kListStale when a particle left its skin, kHandoverStale
+  /// when one moved more than half the hand-over skin since the last redistribute
+  /// (parallel runs: the ghosts were chosen that far out), else 0.
+  static constexpr int kListStale = 1, kHandoverStale = 2;
+  int begin_step();
   bool finish_step(bool rebuild);
+  /// Parallel runs: ghosts reach `skin` further than the list, so the ranks
+  /// redistribute only when a particle moved more than skin/2 since the last
+  /// redistribute (0: off, the serial default).
+  void set_handover_skin(double skin);
 
   /// Hand-over blocks for parallel runs, one row per particle (numpy (n, cols)):
   /// motion = x, v, omega (9 columns; what ghosts need every step); ghost = motion,
@@ -168,7 +176,7 @@ class DemSystem {
   }
   void kick(double h);
   /// Moves particles; true once one has left its neighbour-list skin.
-  bool drift(double h);
+  int drift(double h);
 
   ContactParams contact_;
   double zeta_;
@@ -178,6 +186,8 @@ class DemSystem {
   std::vector<PlaneWall> planes_;
   std::vector<TriangleMesh> meshes_;
   NeighborList nl_, nl_prev_;
+  Mat3X x_at_handover_;  // owned positions at the last redistribute
+  double handover_limit2_ = 0.0;  // (hand-over skin / 2)^2, 0: off
   Mat3X shear_, shear_prev_;  // per pair of nl_, only with friction
   std::vector<PairSpring> pending_springs_;  // set_pair_springs, until the next build
   std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free

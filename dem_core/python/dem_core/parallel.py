@@ -12,13 +12,16 @@ both evaluate the same pair from the same numbers, so no force is communicated.
 Each step, in two halves around the exchange (DemSystem.begin_step/finish_step):
   kick + drift -> one Allreduce: did any particle leave its skin (or a step fail)?
   no:  ghosts' positions, velocities and spins refreshed from their owners;
-  yes: redistribute: particles now in another rank's cell migrate there with their
-       forces, gas state and contact springs (keyed by ids), ghosts are re-chosen,
-       and every rank rebuilds its neighbour list;
+  yes: the ghosts refreshed and every rank rebuilds its list; or, once a particle
+       moved more than half the hand-over skin (HANDOVER_SKINS skins) since the last
+       redistribution: redistribute: particles now in another rank's cell migrate
+       there with their forces, gas state and contact springs (keyed by ids), ghosts
+       are re-chosen (out to reach = largest diameter + skin + hand-over skin);
   -> forces -> kick.
-A rebuild is thus a global decision, and between rebuilds the Verlet skin covers the
-ghosts exactly as it covers the owned particles. Every redistribution also checks that
-the global particle count and mass equal what was added minus what was removed.
+A rebuild is thus a global decision, and at every rebuild the ghosts hold each
+particle that can come within the list's reach, as the Verlet skin requires. Every
+redistribution also checks that the global particle count and mass equal what was
+added minus what was removed.
 """
 
 from __future__ import annotations
@@ -31,6 +34,10 @@ from dem_core.contact_history import ContactHistory
 from dem_core.simulation import InstabilityError, Simulation
 
 _MOTION, _GHOST = _core.DemSystem.MOTION_COLS, _core.DemSystem.GHOST_COLS
+_HANDOVER_STALE = _core.DemSystem.HANDOVER_STALE
+#: Ghosts reach this many skins beyond the neighbour list, so that the ranks
+#: redistribute only every few list rebuilds (each rebuild between them is local).
+HANDOVER_SKINS = 3.0
 
 
 class ParticlesLostError(RuntimeError):
@@ -155,7 +162,7 @@ class DistributedSimulation(Simulation):
             self.comm.Allreduce(MPI.IN_PLACE, flags, op=MPI.MAX)
             if flags[1]:
                 break
-            if flags[0]:
+            if flags[0] == _HANDOVER_STALE:
                 self._redistribute()
             else:
                 self._refresh_ghosts()
@@ -221,8 +228,9 @@ class DistributedSimulation(Simulation):
         self._needs_check = False
         r_max = self.comm.allreduce(float(self.radii.max(initial=0.0)), op=MPI.MAX)
         self._set_dt_and_skin(self.contact_time(), r_max)
-        self._ghost_reach = 2.0 * r_max + self.skin
-        self.partition.check_cut_off(self._ghost_reach)
+        self.partition.check_cut_off(2.0 * r_max + self.skin)
+        self._core.set_handover_skin(HANDOVER_SKINS * self.skin)
+        self._ghost_reach = 2.0 * r_max + (1.0 + HANDOVER_SKINS) * self.skin
         return True
 
     def _check_stable(self) -> None:
@@ -278,6 +286,9 @@ class DistributedSimulation(Simulation):
         if comm.allreduce(int(away.sum()), op=MPI.SUM):
             owners = self.partition.owners(self.positions[away])
             dest[away] = np.where(owners >= 0, owners, me)  # outside the mesh: stays
+            # the walk can leave our cells on its way to one of ours (a non-convex part)
+            ours = np.flatnonzero(away)[owners == me]
+            self.cells[ours] = self.partition.locator.initial_cells(self.positions[ours])
         migrant_cols = (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
                         else _core.DemSystem.MIGRANT_COLS)
         outbox = [None] * comm.size
