@@ -48,6 +48,8 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.gas_step
 	$(PY) -m benchmarks.locate
 	$(PY) -m benchmarks.dt_stability
+	$(PY) -m benchmarks.time_vs_error
+	$(PY) -m benchmarks.features
 
 validate: $(BUILD_STAMP)
 	$(PY) -m pytest -q tests --runslow
