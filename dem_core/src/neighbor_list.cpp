@@ -67,23 +67,29 @@ void NeighborList::build(const Particles& p) {
   j_.reserve(static_cast<std::size_t>(8 * n));
   // Ghost rows (after the owned ones) get no row of their own: a ghost-ghost pair is
   // its owners' business, an owned-ghost pair lives in the owned row.
+  // raw pointers: the compiler cannot hoist loads through Eigen members and vectors
+  const double* X = p.x.data();
+  const double* R = p.radius.data();
+  const Index* items = cell_items_.data();
+  const Index* first = cell_start_.data();
   for (Index i = 0; i < p.n_owned; ++i) {
     const Vec3 xi = p.x.col(i);
-    const double ri = p.radius[i] + skin_;
+    const double ri = R[i] + skin_;
     const Index cx = coord(xi, 0), cy = coord(xi, 1), cz = coord(xi, 2);
+    const Index x_lo = std::max<Index>(cx - 1, 0), x_hi = std::min(cx + 1, nc[0] - 1);
     const std::size_t row = j_.size();
     for (Index z = std::max<Index>(cz - 1, 0); z <= std::min(cz + 1, nc[2] - 1); ++z)
-      for (Index y = std::max<Index>(cy - 1, 0); y <= std::min(cy + 1, nc[1] - 1); ++y)
-        for (Index x = std::max<Index>(cx - 1, 0); x <= std::min(cx + 1, nc[0] - 1); ++x) {
-          const Index c = (z * nc[1] + y) * nc[0] + x;
-          for (Index k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-            const Index j = cell_items_[k];
-            if (j <= i) continue;
-            const double cut = ri + p.radius[j];
-            if ((xi - p.x.col(j)).squaredNorm() < cut * cut)
-              j_.push_back(static_cast<std::int32_t>(j));
-          }
+      for (Index y = std::max<Index>(cy - 1, 0); y <= std::min(cy + 1, nc[1] - 1); ++y) {
+        // the three cells along x are consecutive: one run of items
+        const Index c = (z * nc[1] + y) * nc[0];
+        for (Index k = first[c + x_lo], end = first[c + x_hi + 1]; k < end; ++k) {
+          const Index j = items[k];
+          if (j <= i) continue;
+          const double dx = xi[0] - X[3 * j], dy = xi[1] - X[3 * j + 1], dz = xi[2] - X[3 * j + 2];
+          const double cut = ri + R[j];
+          if (dx * dx + dy * dy + dz * dz < cut * cut) j_.push_back(static_cast<std::int32_t>(j));
         }
+      }
     // Sorted rows give forward memory access and let carry_over merge rows linearly.
     std::sort(j_.begin() + static_cast<std::ptrdiff_t>(row), j_.end());
     start_[i + 1] = static_cast<Index>(j_.size());

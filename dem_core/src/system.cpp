@@ -156,12 +156,6 @@ void DemSystem::refresh_list() {
 }
 
 namespace {
-struct IdPairHash {
-  std::size_t operator()(const std::pair<std::int64_t, std::int64_t>& k) const {
-    return std::hash<std::int64_t>()(k.first * 0x9E3779B97F4A7C15LL ^ k.second);
-  }
-};
-
 std::unordered_map<std::int64_t, Index> rows_by_id(const Particles& p) {
   std::unordered_map<std::int64_t, Index> rows;
   rows.reserve(static_cast<std::size_t>(p.size()));
@@ -192,17 +186,26 @@ void DemSystem::set_pair_springs(std::vector<PairSpring> springs) {
 }
 
 void DemSystem::place_pending_springs() {
-  std::unordered_map<std::pair<std::int64_t, std::int64_t>, Vec3, IdPairHash> by_ids;
-  for (const PairSpring& s : pending_springs_) {
-    if (s.id_a < s.id_b) by_ids[{s.id_a, s.id_b}] = s.shear;
-    else by_ids[{s.id_b, s.id_a}] = -s.shear;
+  // rows by id in a direct table (ids are dense: drawn in sequence), then each spring
+  // into its pair's column by a binary search of the sorted list row
+  std::int64_t lo = 0, hi = -1;
+  if (p_.size() > 0) {
+    lo = *std::min_element(p_.id.begin(), p_.id.end());
+    hi = *std::max_element(p_.id.begin(), p_.id.end());
   }
-  for (Index i = 0; i < p_.n_owned; ++i)
-    for (Index k = nl_.row_begin(i); k < nl_.row_end(i); ++k) {
-      const std::int64_t a = p_.id[i], b = p_.id[nl_.partner(k)];
-      const auto it = by_ids.find(a < b ? std::make_pair(a, b) : std::make_pair(b, a));
-      if (it != by_ids.end()) shear_.col(k) = a < b ? it->second : Vec3(-it->second);
-    }
+  std::vector<Index> row_of(static_cast<std::size_t>(hi - lo + 1), -1);
+  for (Index i = 0; i < p_.size(); ++i) row_of[static_cast<std::size_t>(p_.id[i] - lo)] = i;
+  const auto row = [&](std::int64_t id) {
+    return id < lo || id > hi ? Index(-1) : row_of[static_cast<std::size_t>(id - lo)];
+  };
+  for (const PairSpring& s : pending_springs_) {
+    const Index ra = row(s.id_a), rb = row(s.id_b);
+    if (ra < 0 || rb < 0) continue;  // a particle not here: the pair is another rank's
+    const Index i = std::min(ra, rb), j = std::max(ra, rb);
+    if (i >= p_.n_owned) continue;
+    const Index k = nl_.find(i, j);
+    if (k >= 0) shear_.col(k) = i == ra ? s.shear : Vec3(-s.shear);
+  }
   pending_springs_.clear();
 }
 
@@ -409,17 +412,18 @@ void DemSystem::redistribute(const std::vector<char>& keep,
 }
 
 std::vector<PairSpring> DemSystem::pair_springs_of(const std::vector<Index>& rows) {
+  if (!pending_springs_.empty() || !nl_.built_for(p_.size())) refresh_list();
   std::vector<char> mark(static_cast<std::size_t>(p_.size()), 0);
   for (const Index r : rows) mark.at(static_cast<std::size_t>(r)) = 1;
-  std::vector<PairSpring> all = pair_springs(), out;
-  if (all.empty()) return out;
-  const auto rows_of = rows_by_id(p_);
-  for (const PairSpring& s : all) {
-    const auto a = rows_of.find(s.id_a), b = rows_of.find(s.id_b);
-    if ((a != rows_of.end() && mark[static_cast<std::size_t>(a->second)]) ||
-        (b != rows_of.end() && mark[static_cast<std::size_t>(b->second)]))
-      out.push_back(s);
-  }
+  std::vector<PairSpring> out;
+  if (!friction_on() || shear_.cols() != nl_.n_pairs()) return out;
+  for (Index i = 0; i < p_.n_owned; ++i)
+    for (Index k = nl_.row_begin(i); k < nl_.row_end(i); ++k) {
+      const Index j = nl_.partner(k);
+      if ((mark[static_cast<std::size_t>(i)] || mark[static_cast<std::size_t>(j)]) &&
+          shear_.col(k).squaredNorm() > 0.0)
+        out.push_back({p_.id[i], p_.id[j], shear_.col(k)});
+    }
   return out;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Broad phase: an O(N) cell grid feeding a Verlet half list with a skin.
 #include "dem_core/particles.hpp"
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -22,6 +23,12 @@ class NeighborList {
   Index row_begin(Index i) const { return start_[i]; }
   Index row_end(Index i) const { return start_[i + 1]; }
   Index partner(Index k) const { return j_[k]; }
+  /// Position k of pair (i, j), i < j, in the list, or -1 if it is not listed.
+  Index find(Index i, Index j) const {
+    const auto first = j_.begin() + start_[i], last = j_.begin() + start_[i + 1];
+    const auto it = std::lower_bound(first, last, static_cast<std::int32_t>(j));
+    return it != last && *it == j ? static_cast<Index>(it - j_.begin()) : -1;
+  }
   /// Frees all storage (the list is then empty and stale).
   void release();
   /// Heap bytes held (capacities), for memory accounting.
