@@ -4,9 +4,10 @@ Scenes:
   dense3    the settled dense 3 mm bed of dem_throughput.py (83,000 spheres, six plane
             walls, mu = 0.1, dt = t_c/20, skin 0.1 d) decomposed over the paper's
             10 x 30 x 10 gas grid cut in slabs along x; a fixed number of DEM steps;
-  coupled6  the demo's settled 6 mm bed (demos/scenes/fluidised_bed.toml, 10.4k
-            spheres) with gas entering at 1.6 m/s (above lift-off), a fixed number
-            of gas steps of the scene's solver (GMRES + lagged LU).
+  coupled6  the demo's settled 6 mm bed (demos/scenes/fluidised_bed.toml, 11,172
+            spheres) with gas entering at 1.6 m/s (above lift-off), 150 gas steps
+            (0.3 s from rest: the bed lifts off and bubbles) of the scene's solver
+            (GMRES + lagged LU, 2 ms steps of 196 DEM steps).
 The serial run is the plain serial code (Simulation), the 2-rank run
 DistributedSimulation under mpiexec; each in its own process, interleaved, best of
 --repeats. Where the 2-rank time goes: the halo (ghost refresh), the redistributions
@@ -142,7 +143,7 @@ def main() -> None:
         if MPI.COMM_WORLD.rank == 0:
             print("RESULT " + json.dumps(result))
         return
-    steps = {"dense3": 1000, "coupled6": 40}
+    steps = {"dense3": 1000, "coupled6": 150}  # coupled6: 0.3 s, the bed lifts and bubbles
     results = []
     for scene in args.scenes:
         n = args.steps or steps[scene]
