@@ -110,8 +110,7 @@ def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
 
 def check_cells_hold_contacts(sim: Simulation, gas: GasSolver) -> None:
     """Gas cells no smaller than the contact cut-off (largest diameter + skin): the
-    particle-centroid deposit puts a whole particle into one cell, and the parallel
-    DEM's ghost layer is one cell deep (DESIGN.md)."""
+    particle-centroid deposit puts a whole particle into one cell (DESIGN.md)."""
     cutoff = 2.0 * float(sim.radii.max(initial=0.0)) + sim.skin
     cutoff = gas.mesh.comm.allreduce(cutoff, op=MPI.MAX)
     h = gas.gas_mesh.smallest_edge()

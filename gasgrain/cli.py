@@ -71,9 +71,11 @@ def main(argv: list[str] | None = None) -> int:
     from mpi4py import MPI
 
     if MPI.COMM_WORLD.size > 1:
-        print("gasgrain: coupled runs on several MPI ranks need the parallel DEM, which is "
-              "not there yet; run without mpiexec (a study runs its cases side by side, "
-              "--jobs N)", file=sys.stderr)
+        print("gasgrain run: the fluidised-bed study does not decompose its runs over MPI "
+              "ranks yet; run it without mpiexec (it runs its cases side by side, --jobs N). "
+              "Decomposed coupled runs are there from Python "
+              "(dem_core.parallel.DistributedSimulation; demos/cylinder_bed.py, "
+              "demos/spouted_bed.py under mpiexec)", file=sys.stderr)
         return 2
     from gasgrain.study import NotAStudyFolder, resume_study, run_study
     if args.resume is not None:

@@ -248,7 +248,7 @@ def largest_diameter(scene: dict) -> float:
 
 def check_cell_size(h_min: float, scene: dict, where: str) -> None:
     """Gas cells no smaller than the contact cut-off: centroid deposition puts a whole
-    particle into one cell, and the parallel DEM's ghost layer is one cell deep."""
+    particle into one cell."""
     from dem_core.simulation import SKIN_FRACTION_DEFAULT  # skin / largest diameter
 
     cutoff = (1.0 + SKIN_FRACTION_DEFAULT) * largest_diameter(scene)

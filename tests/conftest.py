@@ -43,8 +43,9 @@ def run_case():
 
     def run(script: Path, ranks: int, *args: str) -> dict:
         cmd = [sys.executable, str(script), *args]
-        if ranks > 1:
-            cmd = [str(mpiexec), "-n", str(ranks)] + cmd
+        if ranks > 1:  # (-m mpi4py: an exception on one rank aborts all, none waits)
+            cmd = [str(mpiexec), "-n", str(ranks), sys.executable, "-m", "mpi4py", str(script),
+                   *args]
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
         assert out.returncode == 0, out.stderr[-2000:]
         line = next(l for l in out.stdout.splitlines() if l.startswith("RESULT "))

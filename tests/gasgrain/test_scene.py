@@ -106,9 +106,10 @@ def test_schema_doc_is_current():
     assert (ROOT / "docs" / "scene.md").read_text() == schema_markdown()
 
 
-def test_mpiexec_is_refused_until_the_dem_is_parallel():
+def test_mpiexec_study_is_refused_with_the_way_to_decomposed_runs():
     bin_dir = Path(sys.executable).parent
     out = subprocess.run([str(bin_dir / "mpiexec"), "-n", "2", str(bin_dir / "gasgrain"), "run",
                           str(SHIPPED)], capture_output=True, text=True, timeout=300)
     assert out.returncode == 2
-    assert "parallel DEM" in out.stderr and "Traceback" not in out.stderr
+    assert "does not decompose" in out.stderr and "DistributedSimulation" in out.stderr
+    assert "Traceback" not in out.stderr
