@@ -26,8 +26,6 @@ short version the tests run.
 
 from __future__ import annotations
 
-import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
@@ -37,7 +35,8 @@ from mpi4py import MPI
 
 from fem_gas.measures import boundary_area, boundary_mean
 from gasgrain.correlations import ergun_liftoff_velocity
-from gasgrain.vessel_bed import ETA, G, RHO_G, RHO_P, bed_weight, couple, fill, vessel
+from gasgrain.vessel_bed import (ETA, G, RHO_G, RHO_P, bed_weight, couple, demo_main, fill,
+                                  vessel)
 from meshes import cylinder_bed
 
 D = 0.004
@@ -84,8 +83,4 @@ def main(quick: bool) -> dict:
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="the short version (tests)")
-    result = main(ap.parse_args().quick)
-    if MPI.COMM_WORLD.rank == 0:
-        print("RESULT " + json.dumps(result))
+    demo_main(main, __doc__)

@@ -28,8 +28,6 @@ version the tests run.
 
 from __future__ import annotations
 
-import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
@@ -38,7 +36,7 @@ import numpy as np
 from mpi4py import MPI
 
 from fem_gas.measures import boundary_area
-from gasgrain.vessel_bed import RHO_G, RHO_P, G, couple, fill, vessel
+from gasgrain.vessel_bed import RHO_G, RHO_P, G, couple, demo_main, fill, vessel
 from meshes import spouted_bed
 
 D = 0.004
@@ -99,8 +97,4 @@ def main(quick: bool) -> dict:
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="the short version (tests)")
-    result = main(ap.parse_args().quick)
-    if MPI.COMM_WORLD.rank == 0:
-        print("RESULT " + json.dumps(result))
+    demo_main(main, __doc__)

@@ -15,6 +15,8 @@ particles). Steps of a run:
 
 from __future__ import annotations
 
+import argparse
+import json
 from pathlib import Path
 from typing import Callable
 
@@ -77,3 +79,13 @@ def couple(sim: DistributedSimulation, gas_mesh, inflow: float,
 def bed_weight(sim: DistributedSimulation) -> float:
     """Weight of all particles on all ranks [N]."""
     return sim.comm.allreduce(float(sim.masses.sum()) * G)
+
+
+def demo_main(main: Callable[[bool], dict], doc: str) -> None:
+    """A demo's command line: --quick for the short version; rank 0 prints the result
+    as 'RESULT {json}' (what the tests read)."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="the short version (tests)")
+    result = main(ap.parse_args().quick)
+    if MPI.COMM_WORLD.rank == 0:
+        print("RESULT " + json.dumps(result))

@@ -333,6 +333,23 @@ void DemSystem::set_ghost_motion(const Eigen::Ref<const Block>& motion) {
   }
 }
 
+void DemSystem::compact_rows(const std::vector<char>& keep) {
+  if (gas_on_) {
+    Index out = 0;
+    for (Index i = 0; i < p_.size(); ++i) {
+      if (!keep[static_cast<std::size_t>(i)]) continue;
+      for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
+        a->col(out) = a->col(i);
+      for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) (*a)[out] = (*a)[i];
+      ++out;
+    }
+    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
+      a->conservativeResize(3, out);
+    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) a->conservativeResize(out);
+  }
+  p_.compact(keep);
+}
+
 void DemSystem::redistribute(const std::vector<char>& keep,
                              const Eigen::Ref<const Block>& arrivals,
                              const std::vector<std::int64_t>& arrival_ids,
@@ -370,20 +387,7 @@ void DemSystem::redistribute(const std::vector<char>& keep,
     wall_shear_.conservativeResize(3, out * kWallSlots);
     wall_normal_.conservativeResize(3, out * kWallSlots);
   }
-  if (gas_on_) {
-    Index out = 0;
-    for (Index i = 0; i < p_.size(); ++i) {
-      if (!rows[static_cast<std::size_t>(i)]) continue;
-      for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
-        a->col(out) = a->col(i);
-      for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) (*a)[out] = (*a)[i];
-      ++out;
-    }
-    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
-      a->conservativeResize(3, out);
-    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) a->conservativeResize(out);
-  }
-  p_.compact(rows);
+  compact_rows(rows);
   const auto append = [&](const Eigen::Ref<const Block>& b, const std::vector<std::int64_t>& ids,
                           bool ghost) {
     if (b.rows() == 0) return;
@@ -497,20 +501,7 @@ Index DemSystem::remove_particles(std::vector<Index> rows) {
   const auto removed = [&](std::int64_t id) {
     return std::binary_search(gone.begin(), gone.end(), id);
   };
-  if (gas_on_) {
-    Index out = 0;
-    for (Index i = 0; i < p_.size(); ++i) {
-      if (!keep[static_cast<std::size_t>(i)]) continue;
-      for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
-        a->col(out) = a->col(i);
-      for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) (*a)[out] = (*a)[i];
-      ++out;
-    }
-    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force})
-      a->conservativeResize(3, out);
-    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) a->conservativeResize(out);
-  }
-  p_.compact(keep);
+  compact_rows(keep);
   if (!wall_key_.empty()) {
     const Index slots = p_.size() * kWallSlots;
     wall_key_.assign(static_cast<std::size_t>(slots), -1);

@@ -159,6 +159,8 @@ class DemSystem {
   static constexpr int kWallSlots = 6;
 
   void prepare(bool with_forces);
+  /// Keep the rows with keep[i] (particles and their held gas state), in order.
+  void compact_rows(const std::vector<char>& keep);
   /// kWallSlots tangential-history slots per particle, only with friction and walls.
   void size_wall_slots();
   void refresh_list();
