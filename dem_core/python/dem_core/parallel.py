@@ -289,8 +289,7 @@ class DistributedSimulation(Simulation):
             # the walk can leave our cells on its way to one of ours (a non-convex part)
             ours = np.flatnonzero(away)[owners == me]
             self.cells[ours] = self.partition.locator.initial_cells(self.positions[ours])
-        migrant_cols = (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
-                        else _core.DemSystem.MIGRANT_COLS)
+        migrant_cols = self._migrant_cols
         outbox = [None] * comm.size
         for r in np.unique(dest[dest != me]):
             rows = np.flatnonzero(dest == r)
@@ -347,14 +346,19 @@ class DistributedSimulation(Simulation):
         self._dirty = False
         self.timing["redistribute_s"] += MPI.Wtime() - t0
 
+    @property
+    def _migrant_cols(self) -> int:
+        """Columns of a migrating particle's block (more with gas forces on)."""
+        return (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
+                else _core.DemSystem.MIGRANT_COLS)
+
     def _drop_ghosts(self) -> None:
         """No ghost rows (before own particles are added; they come back at the
         next redistribution), keeping every own particle and its springs."""
         if self._core.particles.n_owned == len(self._core.particles):
             return
-        cols = (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
-                else _core.DemSystem.MIGRANT_COLS)
-        self._core.redistribute(np.ones(self.n_particles, dtype=bool), np.zeros((0, cols)),
+        self._core.redistribute(np.ones(self.n_particles, dtype=bool),
+                                np.zeros((0, self._migrant_cols)),
                                 np.zeros(0, np.int64), np.zeros((0, _GHOST)),
                                 np.zeros(0, np.int64))
         self._sends, self._ghost_slices = {}, {}
