@@ -12,6 +12,10 @@ from pathlib import Path
 import numpy as np
 
 
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used: the message names the file and the way out."""
+
+
 def write(path: Path, arrays: dict[str, np.ndarray], record: dict) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
@@ -28,6 +32,6 @@ def read(path: Path) -> tuple[dict[str, np.ndarray], dict]:
             arrays = {k: data[k] for k in data.files}
         record = json.loads(str(arrays.pop("record")))
     except (OSError, ValueError, KeyError, zipfile.BadZipFile) as e:
-        raise ValueError(f"checkpoint {path} cannot be read ({e}); delete it to start that "
-                         f"run afresh") from None
+        raise CheckpointError(f"checkpoint {path} cannot be read ({e}); delete it to start "
+                              f"that run afresh") from None
     return arrays, record

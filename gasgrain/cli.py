@@ -70,28 +70,37 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     from mpi4py import MPI
 
-    if MPI.COMM_WORLD.size > 1:
-        print("gasgrain run: the fluidised-bed study does not decompose its runs over MPI "
-              "ranks yet; run it without mpiexec (it runs its cases side by side, --jobs N). "
-              "Decomposed coupled runs are there from Python "
-              "(dem_core.parallel.DistributedSimulation; demos/cylinder_bed.py, "
-              "demos/spouted_bed.py under mpiexec)", file=sys.stderr)
+    comm = MPI.COMM_WORLD
+    if comm.size > 1:  # an uncaught error on one rank stops all (none waits for it)
+        sys.excepthook = lambda *info: (sys.__excepthook__(*info), comm.Abort(1))
+    if comm.size > 1 and args.jobs not in (None, 1):
+        if comm.rank == 0:
+            print(f"gasgrain run: under mpiexec each run is decomposed over the {comm.size} "
+                  f"ranks and the runs go one after another; --jobs does not apply "
+                  f"(leave it out, or run without mpiexec to run them side by side)",
+                  file=sys.stderr)
         return 2
+    say = print if comm.rank == 0 else (lambda *a, **k: None)
+    from gasgrain.checkpoint import CheckpointError
     from gasgrain.study import NotAStudyFolder, resume_study, run_study
     if args.resume is not None:
         out = args.resume
-        print(f"gasgrain: resuming {out}", flush=True)
+        say(f"gasgrain: resuming {out}", flush=True)
         try:
             summary = resume_study(out, args.cache, args.jobs)
-        except NotAStudyFolder as e:
-            print(f"gasgrain: {e}", file=sys.stderr)
+        except (NotAStudyFolder, CheckpointError) as e:
+            say(f"gasgrain: {e}", file=sys.stderr)
             return 2
     else:
-        out = fresh_folder(args.output or Path("results") / args.scene.stem)
-        print(f"gasgrain: {args.scene} ({scene['scene']['study']} study) -> {out}", flush=True)
+        # one folder for all ranks: rank 0 picks it before anything is written there
+        out = comm.bcast(fresh_folder(args.output or Path("results") / args.scene.stem))
+        ranks = f", each run on {comm.size} MPI ranks" if comm.size > 1 else ""
+        say(f"gasgrain: {args.scene} ({scene['scene']['study']} study{ranks}) -> {out}",
+            flush=True)
         summary = run_study(scene, out, args.cache, args.jobs)
-    print_summary(summary)
-    print(f"wrote {out}/summary.json, tables, figures and snapshots")
+    if comm.rank == 0:
+        print_summary(summary)
+        print(f"wrote {out}/summary.json, tables, figures and snapshots")
     return 0
 
 

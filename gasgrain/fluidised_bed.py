@@ -35,6 +35,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+from mpi4py import MPI
 
 from dem_core import ContactLaw, Simulation
 from dem_core.contact_history import ContactHistory
@@ -42,9 +43,9 @@ from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
 from dem_core.parallel import DistributedSimulation
 from gasgrain import checkpoint
+from gasgrain.bed_measures import G, BedMeasures
 from gasgrain.correlations import ergun_liftoff_velocity
 
-G = 9.81
 
 
 @dataclass(frozen=True)
@@ -253,47 +254,74 @@ def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
     return stable_gas_dt(g["gas_dt"], tau)
 
 
+def checkpoint_path(run_dir: Path, name: str, comm) -> Path:
+    """A serial run's checkpoint is <run>.ckpt.npz; a decomposed run keeps one per rank
+    (<run>.ckpt.rank<r>of<n>.npz), each with that rank's particles and gas dofs."""
+    return run_dir / (f"{name}.ckpt.npz" if comm.size == 1
+                      else f"{name}.ckpt.rank{comm.rank}of{comm.size}.npz")
+
+
+def _read_checkpoint(run_dir: Path | None, name: str, comm):
+    """(state, record) of this run's checkpoint for this rank count, (None, {}) if there
+    is none; a checkpoint written on another number of ranks is refused by name."""
+    if run_dir is None:
+        return None, {}
+    path = checkpoint_path(run_dir, name, comm)
+    if comm.allreduce(int(path.exists()), op=MPI.MIN):
+        return checkpoint.read(path)
+    others = sorted(p.name for p in run_dir.glob(f"{name}.ckpt*.npz") if p.name != path.name)
+    if others:
+        raise checkpoint.CheckpointError(
+            f"run {name} was checkpointed on another number of MPI ranks ({others[0]}); "
+            f"resume it with that many ranks, or delete its checkpoint files to start "
+            f"that run afresh")
+    return None, {}
+
+
 def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
                report=None, run_dir: Path | None = None) -> RunResult:
-    """Couple the settled bed with gas entering at `inflow` (superficial, m/s).
-    report(simulated_seconds, particle_steps) is called after each gas step.
-    run_dir: where the run keeps <run>.ckpt.npz (a checkpoint every
-    output.checkpoint_every and at the end) and <run>.series.csv (the samples, flushed
-    as taken); a checkpoint found there is resumed, and the result is then the same,
-    bit for bit, as that of the run it was taken from."""
+    """Couple the settled bed with gas entering at `inflow` (superficial, m/s), serial
+    or, under mpiexec, decomposed over the ranks of MPI.COMM_WORLD (every rank calls it
+    with the same arguments; rank 0 writes the files). report(simulated_seconds,
+    particle_steps) is called after each gas step. run_dir: where the run keeps its
+    checkpoint(s) (every output.checkpoint_every and at the end) and <run>.series.csv
+    (the samples, flushed as taken); a checkpoint found there is resumed, and a serial
+    run is then the same, bit for bit, as the run it was taken from."""
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
     from coupling import CoupledSimulation
-    from fem_gas.measures import boundary_mean
+    from coupling.partition import MeshPartition
 
     g_scene, size = scene["gas"], scene["vessel"]["size"]
     name = run_name(case, inflow)
-    ckpt = run_dir / f"{name}.ckpt.npz" if run_dir is not None else None
-    restart, record = checkpoint.read(ckpt) if ckpt is not None and ckpt.exists() else (None, {})
-    sim = new_simulation(scene, case)
+    gm = gas_mesh(scene)
+    comm = gm.mesh.comm
+    restart, record = _read_checkpoint(run_dir, name, comm)
+    sim = new_simulation(scene, case, MeshPartition(gm) if comm.size > 1 else None)
     sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"])
     if restart is None:
-        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
+        if comm.size > 1:  # every rank keeps the settled particles in its cells
+            sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"],
+                              replicated=True)
+        else:
+            sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
         sim.set_contact_history(bed["history"])
         sim.dt = _dem_dt(scene, sim)
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
-    gas = _gas_solver(scene, inflow)
+    gas = _gas_solver(scene, inflow, gm)
     open_top = scene["vessel"]["top"] == "open"
     run = CoupledSimulation(sim, gas, gas_dt=gas_dt_for(scene, case, bed),
                             filter_length=g_scene["filter_length"] or None, restart=restart,
                             exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
 
-    height = bed["packing"]["height"]
-    y = gas.Q.tabulate_dof_coordinates()[:, 1]
-    band = (y > 0.15 * height) & (y < 0.85 * height)
-    p_inlet, p_outlet = boundary_mean(gas, "inlet"), boundary_mean(gas, "outlet")
-    rho_g_g = g_scene["density"] * G
+    measures = BedMeasures(sim, gas, bed["packing"]["height"], size[1], g_scene["density"])
     every = scene["output"]["sample_every"]
     if restart is None:
+        count, y_mean0, _, _ = measures.particles()
         record = {"result": asdict(RunResult(name, inflow, [], [], [], [], [], [], [], 0.0,
-                                             {}, sim.n_particles)),
+                                             {}, count)),
                   "next_sample": scene["cases"]["sample_after"], "walls_sum": 0.0,
-                  "walls_n": 0, "y_mean0": float(sim.positions[:, 1].mean())}
+                  "walls_n": 0, "y_mean0": y_mean0}
     else:
         for k, v in record["loop_timing"].items():
             setattr(run.timing, k, v)
@@ -302,49 +330,51 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     res = RunResult(**record["result"])
     next_sample, y_mean0 = record["next_sample"], record["y_mean0"]
     walls_sum, walls_n = record["walls_sum"], record["walls_n"]  # since the last sample
-    series = SeriesFile(run_dir / f"{name}.series.csv", res) if run_dir is not None else None
+    writes = run_dir is not None and comm.rank == 0
+    series = SeriesFile(run_dir / f"{name}.series.csv", res) if writes else None
     ckpt_steps = max(1, int(round(scene["output"]["checkpoint_every"] / run.gas_dt)))
     steps = int(round(scene["cases"]["duration"] / run.gas_dt))
     t0 = time.perf_counter() - res.wall_s
+    if report is not None and run.steps:  # resumed: the bar starts where the run stands
+        report(run.steps * run.gas_dt, 0)
 
     def save_checkpoint():
         res.wall_s = time.perf_counter() - t0
-        checkpoint.write(ckpt, run.capture_state(), {
+        checkpoint.write(checkpoint_path(run_dir, name, comm), run.capture_state(), {
             "result": asdict(res), "next_sample": next_sample, "walls_sum": walls_sum,
             "walls_n": walls_n, "y_mean0": y_mean0, "loop_timing": asdict(run.timing),
             "gas_timing": asdict(gas.timing)})
 
     while run.steps < steps:
+        done = run.timing.particle_steps
         run.step()
         if report is not None:
-            report(run.gas_dt, run.coupling_interval * sim.n_particles)
+            report(run.gas_dt, run.timing.particle_steps - done)
         if run.time > next_sample - every:
-            walls_sum += float(sim.wall_loads()[:, 1].sum())
+            walls_sum += measures.vertical_wall_load()
             walls_n += 1
         if run.time >= next_sample - 1e-12:
             next_sample += every
-            p = gas.p.x.array
+            count, y_mean, weight, kinetic = measures.particles()
             res.times.append(run.time)
-            res.gradients.append(float((p_inlet() - p_outlet() - rho_g_g * size[1]) / height))
-            res.band_gradients.append(float(-np.polyfit(y[band], p[band], 1)[0] - rho_g_g))
-            present = sim.n_particles > 0  # an open top may have let every one go
-            res.expansion.append(float(sim.positions[:, 1].mean() / y_mean0 - 1.0)
-                                 if present else float("nan"))
-            res.wall_load.append(walls_sum / walls_n / (float(sim.masses.sum()) * G)
-                                 if present else float("nan"))
+            res.gradients.append(measures.drop_gradient())
+            res.band_gradients.append(measures.band_gradient())
+            present = count > 0  # an open top may have let every one go
+            res.expansion.append(y_mean / y_mean0 - 1.0 if present else float("nan"))
+            res.wall_load.append(walls_sum / walls_n / weight if present else float("nan"))
             res.left.append(run.left)
-            res.kinetic_energy.append(sim.kinetic_energy())
+            res.kinetic_energy.append(kinetic)
             walls_sum, walls_n = 0.0, 0
             if series is not None:
                 series.append(res)
-        if ckpt is not None and (run.steps % ckpt_steps == 0 or run.steps == steps):
+        if run_dir is not None and (run.steps % ckpt_steps == 0 or run.steps == steps):
             save_checkpoint()
     if series is not None:
         series.close()
-    res.wall_s = time.perf_counter() - t0
+    res.wall_s = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
                       gas_assemble_s=gas.timing.assemble_s, gas_solve_s=gas.timing.solve_s,
-                      krylov_iterations=gas.timing.iterations)
+                      krylov_iterations=gas.timing.iterations, ranks=comm.size)
     if out is not None and scene["output"]["snapshot"]:
         from gasgrain.snapshots import write_snapshot
         write_snapshot(out / name, sim, gas, size)

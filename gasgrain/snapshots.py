@@ -69,14 +69,19 @@ def cross_section(path: Path, x: np.ndarray, r: np.ndarray, v: np.ndarray, size,
 
 
 def write_snapshot(folder: Path, sim, gas, size) -> None:
-    """Particles (.vtp + .pvd), gas u, p, eps (VTX) and the cross-section PNG."""
-    folder.mkdir(parents=True, exist_ok=True)
-    write_vtp(folder / "particles.vtp", sim.positions,
-              {"velocity": sim.velocities, "radius": sim.radii,
-               "gas_force": sim.gas_force})
-    write_pvd(folder / "particles.pvd", [(sim.time, "particles.vtp")])
+    """Particles (.vtp + .pvd), gas u, p, eps (VTX) and the cross-section PNG; on
+    several ranks (collective) the particles are gathered and rank 0 writes them."""
+    comm = gas.mesh.comm
+    names = ("positions", "velocities", "radii", "gas_force")
+    x, v, r, f = (sim.gather(*names) if comm.size > 1
+                  else [getattr(sim, name) for name in names])
+    if comm.rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+        write_vtp(folder / "particles.vtp", x, {"velocity": v, "radius": r, "gas_force": f})
+        write_pvd(folder / "particles.pvd", [(sim.time, "particles.vtp")])
+        cross_section(folder / "cross_section.png", x, r, v, size,
+                      f"{folder.name}, t = {sim.time:.2f} s")
+    comm.Barrier()  # the folder exists before the gas writers open their files in it
     writer = gas.writer(folder / "gas")
     writer.write()
     writer.close()
-    cross_section(folder / "cross_section.png", sim.positions, sim.radii, sim.velocities,
-                  size, f"{folder.name}, t = {sim.time:.2f} s")

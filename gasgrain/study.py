@@ -1,12 +1,15 @@
-"""Runs a fluidised-bed scene: settle once per size, every (case, inflow) run in a pool
-of worker processes (independent serial runs: the cheapest way to use all cores until
-coupled runs go parallel), then tables, figures and summary.json.
+"""Runs a fluidised-bed scene: settle once per size, then every (case, inflow) run,
+then tables, figures and summary.json. Serial: the runs go side by side to a pool of
+worker processes (independent serial runs: on a few cores the cheapest way to use
+them all). Under mpiexec: each run is decomposed over the ranks, one after another
+(for beds too large for one core's memory or patience).
 
 Each run keeps its samples in runs/<run>.series.csv (flushed as taken) and a checkpoint
-in runs/<run>.ckpt.npz (every output.checkpoint_every and at its end); a finished run
-is written to runs/<run>.json at once. resume_study() carries on a stopped or killed
-study in its folder: finished runs are read back, checkpointed ones continue bit for
-bit, the others start.
+in runs/<run>.ckpt.npz (one per rank for a decomposed run; every
+output.checkpoint_every and at its end); a finished run is written to runs/<run>.json
+at once. resume_study() carries on a stopped or killed study in its folder: finished
+runs are read back, checkpointed ones continue (a serial one bit for bit; a
+decomposed one on the same number of ranks), the others start.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
+
+from mpi4py import MPI
 
 from gasgrain.analysis import analyse_case
 from gasgrain.fluidised_bed import (RunResult, cases_of, result_from_json, result_json,
@@ -53,65 +58,111 @@ def resume_study(out: Path, cache: Path, jobs: int | None = None) -> dict:
 
 
 def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> dict:
-    jobs = jobs or os.cpu_count() or 1
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "runs").mkdir(exist_ok=True)
-    (out / "scene.json").write_text(json.dumps(scene, indent=1))
+    """Every (case, inflow) run of the scene, then its tables, figures and summary.
+    Serial: the runs go to a pool of `jobs` processes (default: the cores). Under
+    mpiexec: each run is decomposed over all ranks, one run after another (rank 0
+    writes the files; every rank returns the summary)."""
+    comm = MPI.COMM_WORLD
+    root = comm.rank == 0
+    if root:
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        (out / "scene.json").write_text(json.dumps(scene, indent=1))
+    comm.Barrier()
     cases = cases_of(scene)
-    inflows = scene["cases"]["inflow"]
     t_start = time.perf_counter()
+    # settle each distinct bed once (coarse grains share their coarse particles' bed)
+    beds = {}
+    for case in cases:
+        beds.setdefault(_bed_key(scene, case), case)
+    results: dict[str, list[RunResult]] = {c.name: [] for c in cases}
+    todo = []
+    for c in cases:
+        for u in scene["cases"]["inflow"]:
+            done = out / "runs" / f"{run_name(c, u)}.json"
+            if done.exists():  # a resumed study: this run finished before
+                results[c.name].append(result_from_json(json.loads(done.read_text())))
+            else:
+                todo.append((c, u))
+
+    def finished(case, u, r: RunResult) -> None:
+        results[case.name].append(r)
+        if root:
+            (out / "runs" / f"{run_name(case, u)}.json").write_text(json.dumps(result_json(r)))
+
+    if root:
+        print(f"settling {len(beds)} bed(s) ...", flush=True)
+    run_all = _run_decomposed if comm.size > 1 else _run_in_pool
+    packing = run_all(scene, beds, todo, cache, out, jobs or os.cpu_count() or 1, finished)
+    summary = None
+    if root:
+        summary = {"cases": [], "wall_s": time.perf_counter() - t_start,
+                   "jobs": 1 if comm.size > 1 else jobs or os.cpu_count() or 1,
+                   "ranks": comm.size}
+        for case in cases:
+            row = analyse_case(case, packing[_bed_key(scene, case)], results[case.name], scene)
+            summary["cases"].append(row)
+            write_case_csv(out / f"{case.name}.csv", results[case.name])
+            gradient_figure(out / f"{case.name}.png", row, scene["gas"]["density"],
+                            scene["gas"]["viscosity"])
+        summary["table2"] = table2(summary["cases"])
+        summary["table3"] = table3(summary["cases"])
+        write_csv(out / "table2.csv", summary["table2"])
+        write_csv(out / "table3.csv", summary["table3"])
+        (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    return comm.bcast(summary)
+
+
+def _bed_key(scene: dict, case) -> tuple:
+    """Cases with the same key share one settled bed."""
+    return case.diameter, case.coarse and scene["contact"]["scale_contacts"]
+
+
+def _run_in_pool(scene, beds, todo, cache, out, jobs, finished) -> dict:
+    """Settle the beds, then run `todo` side by side in `jobs` processes; returns the
+    beds' packing figures."""
     ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        # settle each distinct bed once (coarse grains share their coarse particles' bed)
-        beds = {}
-        for case in cases:
-            beds.setdefault((case.diameter, case.coarse and scene["contact"]["scale_contacts"]),
-                            case)
-        print(f"settling {len(beds)} bed(s) ...", flush=True)
-        packing = {}
         futures = {pool.submit(_settle_task, scene, c, cache): k for k, c in beds.items()}
-        for f in as_completed(futures):
-            packing[futures[f]] = f.result()
-        case_packing = {c.name: packing[(c.diameter, c.coarse and scene["contact"]["scale_contacts"])]
-                        for c in cases}
-        results: dict[str, list[RunResult]] = {c.name: [] for c in cases}
-        todo = []
-        for c in cases:
-            for u in inflows:
-                done = out / "runs" / f"{run_name(c, u)}.json"
-                if done.exists():  # a resumed study: this run finished before
-                    results[c.name].append(result_from_json(json.loads(done.read_text())))
-                else:
-                    todo.append((c, u))
-        total = len(todo) * scene["cases"]["duration"]
+        packing = {futures[f]: f.result() for f in as_completed(futures)}
         with ctx.Manager() as manager:
             queue = manager.Queue()
-            bar = Progress(total, f"{len(todo)} coupled runs")
+            bar = Progress(len(todo) * scene["cases"]["duration"], f"{len(todo)} coupled runs")
             drain = threading.Thread(target=bar.follow, args=(queue,), daemon=True)
             drain.start()
             futures = {pool.submit(_run_task, scene, c, u, cache, out, queue): (c, u)
                        for c, u in todo}
-            for f in as_completed(futures):
-                case, u = futures[f]
-                r = f.result()
-                results[case.name].append(r)
-                (out / "runs" / f"{run_name(case, u)}.json").write_text(json.dumps(result_json(r)))
-            queue.put(None)
-            drain.join()
-            bar.close()
-    summary = {"cases": [], "wall_s": time.perf_counter() - t_start, "jobs": jobs}
-    for case in cases:
-        row = analyse_case(case, case_packing[case.name], results[case.name], scene)
-        summary["cases"].append(row)
-        write_case_csv(out / f"{case.name}.csv", results[case.name])
-        gradient_figure(out / f"{case.name}.png", row, scene["gas"]["density"],
-                        scene["gas"]["viscosity"])
-    summary["table2"] = table2(summary["cases"])
-    summary["table3"] = table3(summary["cases"])
-    write_csv(out / "table2.csv", summary["table2"])
-    write_csv(out / "table3.csv", summary["table3"])
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    return summary
+            try:
+                for f in as_completed(futures):
+                    finished(*futures[f], f.result())
+            except BaseException:
+                for f in futures:  # a failed run ends the study: start no more
+                    f.cancel()
+                raise
+            finally:  # the bar's thread ends before the queue's manager goes
+                queue.put(None)
+                drain.join()
+                bar.close()
+    return packing
+
+
+def _run_decomposed(scene, beds, todo, cache, out, jobs, finished) -> dict:
+    """Settle the beds on rank 0 (a serial DEM run), then run `todo` one after the
+    other, each decomposed over all ranks; returns the beds' packing figures."""
+    comm = MPI.COMM_WORLD
+    if comm.rank == 0:
+        for case in beds.values():
+            settled_bed(scene, case, cache)
+    comm.Barrier()  # the beds are in the cache for every rank to read
+    packing = {k: settled_bed(scene, c, cache)["packing"] for k, c in beds.items()}
+    bar = (Progress(len(todo) * scene["cases"]["duration"],
+                    f"{len(todo)} coupled runs on {comm.size} ranks") if comm.rank == 0 else None)
+    for case, u in todo:
+        bed = settled_bed(scene, case, cache)
+        finished(case, u, run_inflow(scene, case, bed, u, out, report=bar and bar.add,
+                                     run_dir=out / "runs"))
+    if bar is not None:
+        bar.close()
+    return packing
 
 
 def write_case_csv(path: Path, runs: list[RunResult]) -> None:

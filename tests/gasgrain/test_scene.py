@@ -106,10 +106,12 @@ def test_schema_doc_is_current():
     assert (ROOT / "docs" / "scene.md").read_text() == schema_markdown()
 
 
-def test_mpiexec_study_is_refused_with_the_way_to_decomposed_runs():
+def test_jobs_under_mpiexec_are_refused_before_any_work(tmp_path):
+    """Under mpiexec the runs are decomposed one after another: --jobs cannot apply."""
     bin_dir = Path(sys.executable).parent
     out = subprocess.run([str(bin_dir / "mpiexec"), "-n", "2", str(bin_dir / "gasgrain"), "run",
-                          str(SHIPPED)], capture_output=True, text=True, timeout=300)
+                          str(SHIPPED), "--jobs", "2", "-o", str(tmp_path / "out")],
+                         capture_output=True, text=True, timeout=300)
     assert out.returncode == 2
-    assert "does not decompose" in out.stderr and "DistributedSimulation" in out.stderr
-    assert "Traceback" not in out.stderr
+    assert "--jobs does not apply" in out.stderr and out.stderr.count("--jobs") == 1
+    assert "Traceback" not in out.stderr and not (tmp_path / "out").exists()

@@ -1,0 +1,104 @@
+"""`gasgrain run` under mpiexec: every run of the study decomposed over the ranks.
+
+Reference: the same scene run serially. The DEM is bit-identical whatever the
+decomposition (tests/dem_core/test_parallel_dem.py) and the gas differs only by
+the linear solver's round-off, so every sampled figure must agree with the serial
+run's to far below the GMRES tolerance (rtol 1e-8) of the lagged-LU gas solve: the
+bound is 1e-8 relative (measured here: ~2e-14). A decomposed run killed with SIGKILL
+resumes from its per-rank checkpoints on the same number of ranks and ends with the
+uninterrupted run's record (same bound); on another number of ranks the resume is
+refused, naming the checkpoint.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(sys.executable).parent
+GASGRAIN = [sys.executable, "-m", "gasgrain.cli"]
+MPI2 = [str(BIN / "mpiexec"), "-n", "2"] + GASGRAIN
+RUN = "resolved_6mm_U0.6"
+SCENE = ["run", str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
+         "--set", "vessel.size=[0.04,0.09,0.03]", "--set", "vessel.cells=[4,9,3]",
+         "--set", "cases.resolved=[0.006]", "--set", "cases.coarse_grain=[]",
+         "--set", "cases.inflow=[0.6]", "--set", "cases.duration=0.4",
+         "--set", "cases.sample_after=0.05", "--set", "output.checkpoint_every=0.05"]
+SAMPLED = ("gradients", "band_gradients", "wall_load", "expansion")
+
+
+def run(cmd, tmp, **kw):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp, **kw)
+
+
+def record(folder: Path) -> dict:
+    return json.loads((folder / "runs" / f"{RUN}.json").read_text())
+
+
+def assert_same_samples(a: dict, b: dict) -> None:
+    assert a["n_particles"] == b["n_particles"] and a["times"] == b["times"]
+    for key in SAMPLED:
+        x, y = np.asarray(a[key]), np.asarray(b[key])
+        scale = np.abs(x).max()
+        assert np.abs(x - y).max() <= 1e-8 * scale, key
+
+
+@pytest.fixture(scope="module")
+def studies(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("decomposed")
+    cache = ["--cache", str(tmp / "cache")]
+    serial = run(GASGRAIN + SCENE + ["--jobs", "1", "-o", "serial"] + cache, tmp)
+    assert serial.returncode == 0, serial.stderr[-2000:]
+    ranks2 = run(MPI2 + SCENE + ["-o", "ranks2"] + cache, tmp)
+    assert ranks2.returncode == 0, ranks2.stderr[-2000:]
+    return tmp, cache, ranks2.stdout
+
+
+def test_decomposed_study_equals_the_serial_one(studies):
+    tmp, _, stdout = studies
+    assert "each run on 2 MPI ranks" in stdout and stdout.count("wrote ") == 1  # rank 0 only
+    whole, split = record(tmp / "serial"), record(tmp / "ranks2")
+    assert split["timing"]["ranks"] == 2 and whole["timing"]["ranks"] == 1
+    assert len(split["times"]) >= 30
+    assert_same_samples(whole, split)
+    out = tmp / "ranks2"
+    for name in ("summary.json", "table2.csv", "resolved_6mm.csv", "resolved_6mm.png",
+                 f"{RUN}/particles.vtp", f"{RUN}/cross_section.png", f"{RUN}/gas/u.bp"):
+        assert (out / name).exists(), name
+    points = (out / RUN / "particles.vtp").read_text().split('NumberOfPoints="')[1]
+    assert int(points.split('"')[0]) == whole["n_particles"]  # gathered from both ranks
+    assert sorted(p.name for p in (out / "runs").glob("*.ckpt*")) == [
+        f"{RUN}.ckpt.rank0of2.npz", f"{RUN}.ckpt.rank1of2.npz"]
+    assert (json.loads((out / "summary.json").read_text())["table2"]
+            == json.loads((tmp / "serial" / "summary.json").read_text())["table2"])
+
+
+def test_killed_decomposed_study_resumes_on_as_many_ranks(studies):
+    tmp, cache, _ = studies
+    out = tmp / "killed"
+    proc = subprocess.Popen(MPI2 + SCENE + ["-o", str(out)] + cache, cwd=tmp,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    first = out / "runs" / f"{RUN}.ckpt.rank1of2.npz"
+    deadline = time.monotonic() + 120
+    while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    time.sleep(1.0)  # into the run, past a checkpoint and some samples
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (out / "runs" / f"{RUN}.json").exists(), "the run finished before the kill"
+
+    serial = run(GASGRAIN + ["run", "--resume", str(out)] + cache, tmp)
+    assert serial.returncode == 2 and "Traceback" not in serial.stderr
+    assert "another number of MPI ranks" in serial.stderr and "rank0of2" in serial.stderr
+
+    resumed = run(MPI2 + ["run", "--resume", str(out)] + cache, tmp)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    assert_same_samples(record(tmp / "ranks2"), record(out))
