@@ -16,8 +16,10 @@ DEM pieces (`--dem-steps` steps after an untimed first step, from the settled st
   rotation all go together, no separate switch); mesh walls (the box as 12
   triangles) instead of six planes; gas forces on with held fields (a 0.2 m/s
   upflow that leaves the bed packed, so the contacts stay the same): drag only
-  (grad p = 0) and with a pressure gradient of 1 Pa/m (-V grad p has no switch of
-  its own: zero only makes it add zero).
+  (grad p = 0), with a pressure gradient of 1 Pa/m, that with the pressure-gradient
+  force switched off (enable_gas(pressure_gradient=False)), and the force itself
+  held between couplings (enable_gas(hold_forces=True), refreshed every
+  coupling interval of the demo, n_c DEM steps).
 Coupled pieces (inflow 1.2 m/s, paper grid 10 x 30 x 10, gas_dt 2 ms):
   gas solve      one CoupledSimulation advanced `--gas-steps` coupled steps, against
                  the same simulation's DEM with its gas forces held for as many DEM
@@ -69,13 +71,14 @@ def box_triangles(hi) -> TriangleSurface:
 
 def dem_variants(scene: dict, bed: dict) -> dict:
     """name -> () -> (simulation, advance(n)); every one starts from the settled bed."""
+    from coupling.loop import coupling_interval_for
     from dem_core import ContactLaw
     from gasgrain.fluidised_bed import Case, contact_law, new_simulation
 
     case = Case(0.006, 0.006)
     size = np.asarray(scene["vessel"]["size"], float)
 
-    def make(law=None, monitor=True, walls="planes", gas=None):
+    def make(law=None, monitor=True, walls="planes", gas=None, **gas_options):
         if walls == "scene":
             quiet = copy.deepcopy(scene)
             quiet["contact"]["overlap_limit"] = scene["contact"]["overlap_limit"] if monitor else 0.0
@@ -92,7 +95,8 @@ def dem_variants(scene: dict, bed: dict) -> dict:
             sim.set_contact_history(bed["history"])
         sim.dt = sim.contact_time() / scene["contact"]["dt_fraction"]
         if gas is not None:
-            sim.enable_gas(scene["gas"]["drag"], scene["gas"]["density"], scene["gas"]["viscosity"])
+            sim.enable_gas(scene["gas"]["drag"], scene["gas"]["density"],
+                           scene["gas"]["viscosity"], **gas_options)
             # a slow upflow keeps the bed packed, so the contacts (and their cost) stay
             # those of the gas-free runs: only the gas-force evaluation is added
             void = 1.0 - bed["packing"]["bulk"]
@@ -106,6 +110,19 @@ def dem_variants(scene: dict, bed: dict) -> dict:
         def build():
             sim = make(**kw)
             return sim, sim.step
+        return build
+
+    def held_forces():
+        def build():
+            sim = make(gas=(0.0, -1.0, 0.0), hold_forces=True)
+            every = coupling_interval_for(sim.dt, scene["gas"]["gas_dt"])
+
+            def advance(n):  # refreshed as the coupling does, once per interval
+                for _ in range(n // every):
+                    sim.step(every)
+                    sim.refresh_gas_forces()
+                sim.step(n % every)
+            return sim, advance
         return build
 
     def bare():
@@ -126,7 +143,10 @@ def dem_variants(scene: dict, bed: dict) -> dict:
             "monitor off": stepper(monitor=False), "friction off (mu = 0)": stepper(law=mu0),
             "mesh walls (12 triangles)": stepper(walls="mesh"),
             "gas forces, held (drag)": stepper(gas=(0.0, 0.0, 0.0)),
-            "gas forces, held (drag + grad p)": stepper(gas=(0.0, -1.0, 0.0))}
+            "gas forces, held (drag + grad p)": stepper(gas=(0.0, -1.0, 0.0)),
+            "gas forces, held (drag + grad p), pressure-gradient force off":
+                stepper(gas=(0.0, -1.0, 0.0), pressure_gradient=False),
+            "gas forces held over the coupling interval": held_forces()}
 
 
 def time_dem(variants: dict, steps: int, repeats: int) -> dict:
@@ -225,7 +245,13 @@ def table(res: dict) -> list[dict]:
         row("mesh walls instead of planes", ref, d["mesh walls (12 triangles)"]),
         row("gas forces in the DEM step (held fields)", ref, held),
         row("pressure-gradient force", held, d["gas forces, held (drag + grad p)"],
-            "no switch: grad p = 0 vs set"),
+            "grad p = 0 vs set"),
+        row("pressure-gradient force switched off", held,
+            d["gas forces, held (drag + grad p), pressure-gradient force off"],
+            "off vs grad p = 0: target under 2 %"),
+        row("gas forces held over the coupling interval", ref,
+            d["gas forces held over the coupling interval"],
+            "vs no gas forces; re-evaluated each step: the row above"),
         row("gas solve", g["gas solve off (DEM, gas forces held)"],
             g["gas solve on (coupled steps)"]),
         row("gas forces at all (DEM only vs held gas forces)", g["no gas (DEM only)"],

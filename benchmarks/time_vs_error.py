@@ -15,13 +15,15 @@ s = 3, 4, 6 also run in a 0.12 x 0.24 x 0.12 m box with 30 mm cells (its lift-of
 against the sub-box's resolved run mixes two boxes). Then one knob at a time at
 s = 2: DEM dt t_c/10 and t_c/50 (t_c/20 the default), gas step (so n_c) 1 and 4 ms
 (2 ms), 6 and 9 gas cells across (3), the Gidaspow and Beetstra drag laws (Di
-Felice); t_c/10 and 6 cells across also at s = 1, 9 cells across (8.9 mm, near the
-demo's 10.2 mm) at s = 1, 1.5, 2 (t_c/50 at s = 1 would cost ~15 min).
+Felice), the gas forces held over each gas step instead of re-evaluated at every
+DEM step (also at s = 1), and without the pressure-gradient force; t_c/10 and 6
+cells across also at s = 1, 9 cells across (8.9 mm, near the demo's 10.2 mm) at
+s = 1, 1.5, 2 (t_c/50 at s = 1 would cost ~15 min).
 Cost: the wall time of the runs plus that of settling the bed once (the settling
 always runs at t_c/20; a study pays it once per bed).
 Falling particle (demos/falling_particle.py): one-way, the DEM's velocity against
 Eq. 30's RK4 solution (largest relative error over 1.5 s) at dt in {3e-6, 3e-5,
-3e-4} s, fine and s = 3; two-way, the terminal velocity against the far field in
+3e-4} s, fine and s = 3, and at 3e-6 s with the drag held over 2 and 4 ms; two-way, the terminal velocity against the far field in
 an upflow at U = v_t against the ODE's v_t, at 3, 5, 7 cells across and gas steps of
 2 and 4 ms.
 Cost growth: benchmarks/cost_growth.py.
@@ -82,6 +84,8 @@ def sweeps(quick: bool) -> list[tuple[str, str, tuple, dict]]:
     out += [("gas cells", "6 cells across", (1.0, 2.0), {"vessel": {"cells": [6, 12, 6]}}),
             ("gas cells", "9 cells across", (1.0, 1.5, 2.0), {"vessel": {"cells": [9, 18, 9]}})]
     out += [("drag law", law, (2.0,), {"gas": {"drag": law}}) for law in ("gidaspow", "beetstra")]
+    out += [("gas forces", "held over gas_dt", (1.0, 2.0), {"gas": {"hold_forces": True}}),
+            ("gas forces", "no grad p force", (2.0,), {"gas": {"pressure_gradient_force": False}})]
     return out
 
 
@@ -190,6 +194,13 @@ def run_falling(quick: bool) -> list[dict]:
             points.append(dict(sweep="one-way", label=f"s={s:g}, dt={dt:g}", seconds=wall,
                                settings=dict(s=s, dem_dt=dt),
                                terminal=float(np.abs(v - ref).max() / np.abs(ref).max())))
+    for gas_dt in ((2e-3,) if quick else (2e-3, 4e-3)):  # the drag held over a gas step
+        t0 = time.perf_counter()
+        v = fp.dem_velocity(1.0, times, dt=3e-6, hold_every=round(gas_dt / 3e-6))
+        wall = time.perf_counter() - t0
+        points.append(dict(sweep="one-way", label=f"dt=3e-06, held over {1e3 * gas_dt:g} ms",
+                           seconds=wall, settings=dict(s=1.0, dem_dt=3e-6, held_s=gas_dt),
+                           terminal=float(np.abs(v - ref).max() / np.abs(ref).max())))
     for n in ((3,) if quick else (3, 5, 7)):
         for gas_dt in ((4e-3,) if quick else (2e-3, 4e-3)):
             t0 = time.perf_counter()

@@ -105,7 +105,8 @@ class GasParticleExchange:
         gas.p.x.scatter_forward()
         sim.gas_velocity[:] = ops.interpolate(gas.u, sim.positions, self.cells)
         sim.gas_fraction[:] = ops.interpolate(gas.eps, sim.positions, self.cells)
-        sim.pressure_gradient[:] = ops.gradient(gas.p, sim.positions, self.cells)
+        if sim.pressure_gradient_force:  # else it stays zero, as particle_drag() needs
+            sim.pressure_gradient[:] = ops.gradient(gas.p, sim.positions, self.cells)
         sim.refresh_gas_forces()
 
     def drag_coefficients(self) -> np.ndarray:

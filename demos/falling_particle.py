@@ -89,22 +89,32 @@ def terminal_velocity(buoyancy: bool = False) -> float:
 
 
 # ## One-way: the DEM core, fine and coarse
-def dem_velocity(scale: float, times: np.ndarray, dt: float = 3e-6) -> np.ndarray:
+def dem_velocity(scale: float, times: np.ndarray, dt: float = 3e-6,
+                 hold_every: int = 0) -> np.ndarray:
+    """The DEM particle's velocity at `times`; hold_every = n > 0 holds the gas force
+    over n steps (enable_gas(hold_forces=True)), refreshed as a coupling would."""
     sim = Simulation(ContactLaw(friction=0.0), gravity=GAS.gravity, dt=dt)
     sim.add_particles([[0.0, 0.0, 0.0]], 0.5 * scale * D_F, RHO_P)
-    sim.enable_gas("di_felice", GAS.density, GAS.viscosity)
+    sim.enable_gas("di_felice", GAS.density, GAS.viscosity, hold_forces=hold_every > 0)
     sim.drag_scale[:] = scale  # Eq. 25: C_d at d_f, drag x s
     out = []
     for t in times:
-        sim.step(int(round(t / dt)) - sim.steps)
+        todo = int(round(t / dt)) - sim.steps
+        while todo > 0:
+            n = min(todo, hold_every - sim.steps % hold_every) if hold_every else todo
+            sim.step(n)
+            todo -= n
+            if hold_every and sim.steps % hold_every == 0:
+                sim.refresh_gas_forces()
         out.append(sim.velocities[0, 1])
     return np.array(out)
 
 
 # ## Two-way: the coupled loop in an upflow at U = v_t
 def two_way(cells_across: int, duration: float = 1.2, gas_dt: float = 4e-3,
-            width: float = 0.06) -> dict:
-    """The particle's steady state in a box of (n, 3n, n) cells of width/n."""
+            width: float = 0.06, hold_forces: bool = False) -> dict:
+    """The particle's steady state in a box of (n, 3n, n) cells of width/n
+    (hold_forces: its gas force held over each gas step)."""
     u_far = terminal_velocity()
     v_tb = terminal_velocity(buoyancy=True)
     gm = box_mesh(size=(width, 3 * width, width), cells=(cells_across, 3 * cells_across,
@@ -115,6 +125,7 @@ def two_way(cells_across: int, duration: float = 1.2, gas_dt: float = 4e-3,
     sim = Simulation(ContactLaw(friction=0.0), gravity=GAS.gravity)
     # centred across, in the middle of a cell for odd n and on a node plane for even n
     sim.add_particles([[0.5 * width, 2.0 * width, 0.5 * width]], 0.5 * D_F, RHO_P)
+    sim.enable_gas("di_felice", GAS.density, GAS.viscosity, hold_forces=hold_forces)
     run = CoupledSimulation(sim, gas, gas_dt=gas_dt)
     run.run(duration)
     v_p = float(sim.velocities[0, 1])

@@ -97,5 +97,9 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
         "liftoff_error_wall_free": (None if measured_free is None
                                     else measured_free / predicted - 1.0),
         "wall_s": float(sum(r.wall_s for r in runs)),
+        # CPU seconds of all ranks (what another process's load does not inflate);
+        # None where a run was recorded before runs kept them
+        "cpu_s": (float(sum(r.timing["cpu_s"] for r in runs))
+                  if all("cpu_s" in r.timing for r in runs) else None),
         "particle_steps": int(sum(r.timing["particle_steps"] for r in runs)),
     }

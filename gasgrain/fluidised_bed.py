@@ -298,7 +298,8 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     comm = gm.mesh.comm
     restart, record = _read_checkpoint(run_dir, name, comm)
     sim = new_simulation(scene, case, MeshPartition(gm) if comm.size > 1 else None)
-    sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"])
+    sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"],
+                   g_scene["pressure_gradient_force"], g_scene["hold_forces"])
     if restart is None:
         if comm.size > 1:  # every rank keeps the settled particles in its cells
             sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"],
@@ -335,13 +336,15 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     ckpt_steps = max(1, int(round(scene["output"]["checkpoint_every"] / run.gas_dt)))
     steps = int(round(scene["cases"]["duration"] / run.gas_dt))
     t0 = time.perf_counter() - res.wall_s
+    c0 = time.process_time() - record.get("cpu_s", 0.0)  # this rank's CPU seconds
     if report is not None and run.steps:  # resumed: the bar starts where the run stands
         report(run.steps * run.gas_dt, 0)
 
     def save_checkpoint():
         res.wall_s = time.perf_counter() - t0
         checkpoint.write(checkpoint_path(run_dir, name, comm), run.capture_state(), {
-            "result": asdict(res), "next_sample": next_sample, "walls_sum": walls_sum,
+            "result": asdict(res), "cpu_s": time.process_time() - c0,
+            "next_sample": next_sample, "walls_sum": walls_sum,
             "walls_n": walls_n, "y_mean0": y_mean0, "loop_timing": asdict(run.timing),
             "gas_timing": asdict(gas.timing)})
 
@@ -373,6 +376,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
         series.close()
     res.wall_s = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
+                      cpu_s=comm.allreduce(time.process_time() - c0, op=MPI.SUM),
                       gas_assemble_s=gas.timing.assemble_s, gas_solve_s=gas.timing.solve_s,
                       krylov_iterations=gas.timing.iterations, ranks=comm.size)
     if out is not None and scene["output"]["snapshot"]:

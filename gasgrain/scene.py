@@ -123,6 +123,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gas_dt": Key(float, 2.0e-3, "s", "gas time step (rounded to whole DEM steps)",
                       positive),
         "walls": Key(str, "wall", "", "gas condition on the side walls", choices=("wall", "slip")),
+        "pressure_gradient_force": Key(bool, True, "", "apply the pressure-gradient force "
+                                       "-V grad p on the particles (Eq. 9)"),
+        "hold_forces": Key(bool, False, "", "hold each particle's gas force from one "
+                           "coupling to the next instead of re-evaluating the drag with "
+                           "its velocity at every DEM step (cheaper, explicit over gas_dt)"),
         "filter_length": Key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
                              "fraction; 0: particle-centroid deposition", non_negative),
         "solver": Key(str, "lagged_lu", "", "linear solver: 'lu' (MUMPS every step) or "

@@ -31,6 +31,7 @@ from gasgrain.fluidised_bed import (RunResult, cases_of, result_from_json, resul
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress
+from gasgrain.scene import SceneError, validate
 
 
 def _settle_task(scene, case, cache):
@@ -48,12 +49,19 @@ class NotAStudyFolder(ValueError):
 
 
 def resume_study(out: Path, cache: Path, jobs: int | None = None) -> dict:
-    """Carry on the study in `out` (its scene.json) where it stopped."""
+    """Carry on the study in `out` (its scene.json) where it stopped. The scene is
+    validated again, so keys added to the schema since it was written get their
+    defaults."""
     try:
         scene = json.loads((out / "scene.json").read_text())
     except (OSError, ValueError):
         raise NotAStudyFolder(f"{out} holds no study to resume (no readable scene.json); "
                               f"give the folder a `gasgrain run` wrote") from None
+    try:
+        scene = validate(scene)
+    except SceneError as e:
+        raise NotAStudyFolder(f"{out}/scene.json is not a scene this version can run: "
+                              f"{e}") from None
     return run_study(scene, out, cache, jobs)
 
 
@@ -201,7 +209,8 @@ def table2(rows: list[dict]) -> list[dict]:
 
 def table3(rows: list[dict]) -> list[dict]:
     """Table 3: per coarse grain N^f = s^3 N and T/T^CGM (when the resolved run of d_f
-    is in the same study)."""
+    is in the same study), of the wall times and of the CPU times (the robust one on
+    a shared machine or a pool of runs)."""
     resolved = {round(r["diameter"], 6): r for r in rows if r["scale"] <= 1.0 + 1e-12}
     out = []
     for r in rows:
@@ -212,5 +221,7 @@ def table3(rows: list[dict]) -> list[dict]:
         out.append({"d_f_mm": r["fine_diameter"] * 1e3, "d_c_mm": r["diameter"] * 1e3,
                     "s": r["scale"], "N_f": round(r["scale"] ** 3 * r["n"]),
                     "T_over_T_cgm": fine["wall_s"] / r["wall_s"] if fine else None,
+                    "T_over_T_cgm_cpu": (fine["cpu_s"] / r["cpu_s"]
+                                         if fine and fine["cpu_s"] and r["cpu_s"] else None),
                     "paper_N_f": ref[0], "paper_T_over_T_cgm": ref[1]})
     return out

@@ -2,8 +2,11 @@
 
 import importlib.util
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -52,3 +55,22 @@ def run_case():
         return json.loads(line[len("RESULT "):])
 
     return run
+
+
+@pytest.fixture(scope="session")
+def kill_after():
+    """kill_after(cmd, cwd, file, seconds): start cmd in its own process group, wait for
+    `file` to appear (a run's first checkpoint), let it run `seconds` more, then SIGKILL
+    the whole group (mpiexec and its ranks too); returns the process's exit code."""
+
+    def kill(cmd: list, cwd: Path, file: Path, seconds: float) -> int:
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + 120
+        while not file.exists() and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.02)
+        time.sleep(seconds)
+        os.killpg(proc.pid, signal.SIGKILL)
+        return proc.wait()
+
+    return kill

@@ -156,10 +156,17 @@ void bind_system(py::module_& m) {
            })
       .def_property_readonly("friction_on", &DemSystem::friction_on)
       .def("contact_energy", &DemSystem::contact_energy)
-      .def("enable_gas", [](DemSystem& s, int law, double rho, double eta) {
+      .def("enable_gas", [](DemSystem& s, int law, double rho, double eta,
+                            bool pressure_gradient, bool hold) {
              if (law < 0 || law > 2) throw std::invalid_argument("unknown drag law");
-             s.enable_gas(static_cast<dem::DragLaw>(law), dem::GasProperties{rho, eta});
-           }, py::arg("law"), py::arg("density"), py::arg("viscosity"))
+             s.enable_gas(static_cast<dem::DragLaw>(law), dem::GasProperties{rho, eta},
+                          {pressure_gradient, hold});
+           }, py::arg("law"), py::arg("density"), py::arg("viscosity"),
+           py::arg("pressure_gradient") = true, py::arg("hold") = false)
+      .def_property_readonly("gas_pressure_gradient",
+                             [](const DemSystem& s) { return s.gas_options().pressure_gradient; })
+      .def_property_readonly("gas_forces_held",
+                             [](const DemSystem& s) { return s.gas_options().hold; })
       .def_property_readonly("gas_on", &DemSystem::gas_on)
       .def("refresh_gas_forces", &DemSystem::refresh_gas_forces)
       .def("gas_view", [](py::object self, const std::string& what) -> py::array {

@@ -8,7 +8,9 @@ and the unfinished relaxation, e^-3 of the initial 1e-3); (2) the gas it deceler
 (the deficit U - u(x_p)) is positive and grows as the cells shrink against the
 particle (h = 10 d vs 6 d): the self-interaction of unresolved coupling, which moves
 the far-field terminal velocity U - v_p = v_t,b + deficit (measured: -0.02 % and
-+0.06 % against Eq. 30's v_t, buoyancy -0.08 % included).
++0.06 % against Eq. 30's v_t, buoyancy -0.08 % included). With the gas force held
+over each gas step the steady state is the same (a held force equals the
+re-evaluated one once the particle no longer accelerates): reference (1) again.
 """
 
 import pytest
@@ -23,3 +25,8 @@ def test_two_way_terminal_velocity_moves_by_the_gas_deficit(falling_demo):
         assert r["slip_local"] == pytest.approx(r["v_terminal_buoyant"], rel=5e-4)
         assert r["deficit"] > 0
     assert fine["deficit"] > 1.5 * coarse["deficit"]
+
+
+def test_held_gas_forces_reach_the_same_terminal_velocity(falling_demo):
+    r = falling_demo.two_way(3, hold_forces=True)
+    assert r["slip_local"] == pytest.approx(r["v_terminal_buoyant"], rel=5e-4)

@@ -11,11 +11,8 @@ refused, naming the checkpoint.
 """
 
 import json
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -80,19 +77,12 @@ def test_decomposed_study_equals_the_serial_one(studies):
             == json.loads((tmp / "serial" / "summary.json").read_text())["table2"])
 
 
-def test_killed_decomposed_study_resumes_on_as_many_ranks(studies):
+def test_killed_decomposed_study_resumes_on_as_many_ranks(studies, kill_after):
     tmp, cache, _ = studies
     out = tmp / "killed"
-    proc = subprocess.Popen(MPI2 + SCENE + ["-o", str(out)] + cache, cwd=tmp,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    first = out / "runs" / f"{RUN}.ckpt.rank1of2.npz"
-    deadline = time.monotonic() + 120
-    while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.02)
-    time.sleep(1.0)  # into the run, past a checkpoint and some samples
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    # into the run, past a checkpoint and some samples
+    kill_after(MPI2 + SCENE + ["-o", str(out)] + cache, tmp,
+               out / "runs" / f"{RUN}.ckpt.rank1of2.npz", 1.0)
     assert not (out / "runs" / f"{RUN}.json").exists(), "the run finished before the kill"
 
     serial = run(GASGRAIN + ["run", "--resume", str(out)] + cache, tmp)

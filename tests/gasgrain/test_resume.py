@@ -11,11 +11,9 @@ are taken again, not duplicated.
 """
 
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -35,24 +33,17 @@ def records(folder: Path) -> dict:
             for p in sorted((folder / "runs").glob("*_U*.json"))}
 
 
-def test_killed_study_resumes_to_the_same_result(tmp_path):
+def test_killed_study_resumes_to_the_same_result(tmp_path, kill_after):
     cache = ["--cache", str(tmp_path / "cache")]
     done = subprocess.run(GASGRAIN + SCENE + ["-o", str(tmp_path / "whole")] + cache,
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
 
     out = tmp_path / "killed"
-    proc = subprocess.Popen(GASGRAIN + SCENE + ["-o", str(out)] + cache, cwd=tmp_path,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    first = out / "runs" / "resolved_6mm_U0.6.ckpt.npz"
-    deadline = time.monotonic() + 120
-    while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.02)
-    time.sleep(0.3)  # into the run, past a checkpoint and some samples
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert proc.returncode == -signal.SIGKILL
+    # into the run, past a checkpoint and some samples
+    code = kill_after(GASGRAIN + SCENE + ["-o", str(out)] + cache, tmp_path,
+                      out / "runs" / "resolved_6mm_U0.6.ckpt.npz", 0.3)
+    assert code == -signal.SIGKILL
     assert not (out / "summary.json").exists(), "the study finished before it was killed"
     kept = (out / "runs" / "resolved_6mm_U0.6.series.csv").read_text().splitlines()
     assert len(kept) > 1  # header and the samples up to the kill
@@ -72,3 +63,18 @@ def test_resume_refuses_a_folder_without_a_study(tmp_path):
                          text=True, timeout=120, cwd=tmp_path)
     assert out.returncode == 2
     assert "no study to resume" in out.stderr
+
+
+def test_resume_validates_the_folders_scene(tmp_path):
+    """A scene.json is validated again (so keys the schema gained since it was
+    written get their defaults): a value this version refuses is named, without a
+    traceback, before any work."""
+    from gasgrain.scene import load
+
+    scene = load(ROOT / "demos" / "scenes" / "fluidised_bed.toml")
+    scene["gas"]["drag"] = "stokes"
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    out = subprocess.run(GASGRAIN + ["run", "--resume", str(tmp_path)], capture_output=True,
+                         text=True, timeout=120, cwd=tmp_path)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "not a scene this version can run" in out.stderr and "gas.drag" in out.stderr

@@ -135,11 +135,20 @@ class DemSystem {
   /// coarse-grain scale s (1: resolved); every step then adds
   /// grain_drag(u_gas - v) - V grad p, evaluated with the current velocity, and keeps
   /// it in `force` for the momentum the gas receives. Off (and free) until enabled.
+  /// Options: without the pressure-gradient force only the drag is applied; with
+  /// `hold`, the force evaluated at the last coupling (refresh_gas_forces) is applied
+  /// unchanged at every step until the next one, instead of being re-evaluated with
+  /// each step's velocity (cheaper; explicit in the drag over a whole gas step).
   struct GasCoupling {
     Mat3X velocity, pressure_gradient, force;
     Eigen::VectorXd fraction, scale;
   };
-  void enable_gas(DragLaw law, const GasProperties& gas);
+  struct GasForceOptions {
+    bool pressure_gradient = true;
+    bool hold = false;
+  };
+  void enable_gas(DragLaw law, const GasProperties& gas, GasForceOptions options);
+  const GasForceOptions& gas_options() const { return gas_options_; }
   bool gas_on() const { return gas_on_; }
   /// After the coupling changed the gas state at the particles: replace the gas part
   /// of the current forces (contacts are not recomputed, no history advances).
@@ -169,6 +178,7 @@ class DemSystem {
   template <bool Friction, bool Monitor> void pair_forces(double hist_dt);
   template <bool Friction> void wall_forces(double hist_dt);
   void gas_forces();
+  void evaluate_gas_forces();
   void size_gas_arrays();
   void note_overlap(double overlap, double diameter, Index row) {
     if (overlap > worst_overlap_ * diameter) {
@@ -200,6 +210,7 @@ class DemSystem {
   bool gas_on_ = false;
   DragLaw drag_law_ = DragLaw::di_felice;
   GasProperties gas_props_;
+  GasForceOptions gas_options_;
   GasCoupling gas_;
   double time_ = 0.0;
   std::int64_t steps_ = 0, builds_ = 0;

@@ -182,14 +182,30 @@ class Simulation:
 
     # -- gas forces ---------------------------------------------------------------------
     def enable_gas(self, drag: str = "di_felice", density: float = 1.2,
-                   viscosity: float = 1.8e-5) -> None:
+                   viscosity: float = 1.8e-5, pressure_gradient: bool = True,
+                   hold_forces: bool = False) -> None:
         """Add gas forces to every step: drag(u_gas - v) - V grad p, with the gas state
         at each particle in gas_velocity, gas_fraction, pressure_gradient (set by the
         coupling; quiescent gas, eps = 1 by default) and the coarse-grain scale
-        s = d / d_fine in drag_scale (1: resolved). The force applied is in gas_force."""
+        s = d / d_fine in drag_scale (1: resolved). The force applied is in gas_force.
+        pressure_gradient=False leaves out -V grad p (the coupling then does not
+        interpolate grad p either). hold_forces=True applies the force evaluated at the
+        last refresh_gas_forces() (each coupling) unchanged at every step until the
+        next, instead of re-evaluating the drag with each step's velocity."""
         if drag not in DRAG_LAWS:
             raise ValueError(f"drag law {drag!r} is unknown; use one of {sorted(DRAG_LAWS)}")
-        self._core.enable_gas(DRAG_LAWS[drag], float(density), float(viscosity))
+        self._core.enable_gas(DRAG_LAWS[drag], float(density), float(viscosity),
+                              bool(pressure_gradient), bool(hold_forces))
+
+    @property
+    def pressure_gradient_force(self) -> bool:
+        """Whether the gas forces include -V grad p (enable_gas)."""
+        return bool(self._core.gas_pressure_gradient)
+
+    @property
+    def gas_forces_held(self) -> bool:
+        """Whether the gas forces are held between couplings (enable_gas)."""
+        return bool(self._core.gas_forces_held)
 
     def wall_loads(self) -> np.ndarray:
         """Force the particles exert on each wall at the last force evaluation [N],
