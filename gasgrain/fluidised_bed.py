@@ -47,7 +47,6 @@ from gasgrain.bed_measures import G, BedMeasures
 from gasgrain.correlations import ergun_liftoff_velocity
 
 
-
 @dataclass(frozen=True)
 class Case:
     """One bed: particles of `diameter`, whose drag is that of fine particles of
