@@ -37,7 +37,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary, vector_values
-from fem_gas.forms import DISCRETISATIONS, FormFields, vans_forms
+from fem_gas.forms import DISCRETISATIONS, QUADRATURE_DEGREE, FormFields, vans_forms
 from fem_gas.mesh_io import GasMesh
 
 #: The forms are compiled on the machine that runs them: tune the kernels for it.
@@ -242,7 +242,14 @@ class GasSolver:
             body_force=self.body_force, bdf=self._c, convection=self._conv,
             gravity=fem.Constant(self.mesh, np.asarray(self.props.gravity, dtype=PETSc.ScalarType)),
             density=self.props.density, viscosity=self.props.viscosity)
-        ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.gas_mesh.facet_tags)
+        # The boundary terms (Nitsche walls, backflow, tractions) at the cells' own
+        # quadrature degree: on hexahedra exact for their products of eps, grad u and
+        # v (2 x 2 points per facet for Q1), on tetrahedra as inexact as the cells'.
+        # UFL's own estimate for Q1 asks for far more points, and the weak walls'
+        # 1,200 facets then cost as much as the 3,000 cells (velocity block 71 -> 42
+        # ms on the paper's grid).
+        ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.gas_mesh.facet_tags,
+                         metadata={"quadrature_degree": QUADRATURE_DEGREE[self.discretisation]})
         slips = [(ds(self.gas_mesh.tag(name)), c.penalty)
                  for name, c in self.boundaries.items() if isinstance(c, Slip)]
         weak = [(ds(self.gas_mesh.tag(name)), c.penalty)
