@@ -300,11 +300,9 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"],
                    g_scene["pressure_gradient_force"], g_scene["hold_forces"])
     if restart is None:
-        if comm.size > 1:  # every rank keeps the settled particles in its cells
-            sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"],
-                              replicated=True)
-        else:
-            sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
+        # decomposed: every rank passes the whole bed and keeps the particles in its cells
+        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"],
+                          **({"replicated": True} if comm.size > 1 else {}))
         sim.set_contact_history(bed["history"])
         sim.dt = _dem_dt(scene, sim)
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s

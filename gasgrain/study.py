@@ -72,6 +72,7 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> d
     writes the files; every rank returns the summary)."""
     comm = MPI.COMM_WORLD
     root = comm.rank == 0
+    jobs = 1 if comm.size > 1 else jobs or os.cpu_count() or 1
     if root:
         (out / "runs").mkdir(parents=True, exist_ok=True)
         (out / "scene.json").write_text(json.dumps(scene, indent=1))
@@ -100,11 +101,10 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> d
     if root:
         print(f"settling {len(beds)} bed(s) ...", flush=True)
     run_all = _run_decomposed if comm.size > 1 else _run_in_pool
-    packing = run_all(scene, beds, todo, cache, out, jobs or os.cpu_count() or 1, finished)
+    packing = run_all(scene, beds, todo, cache, out, jobs, finished)
     summary = None
     if root:
-        summary = {"cases": [], "wall_s": time.perf_counter() - t_start,
-                   "jobs": 1 if comm.size > 1 else jobs or os.cpu_count() or 1,
+        summary = {"cases": [], "wall_s": time.perf_counter() - t_start, "jobs": jobs,
                    "ranks": comm.size}
         for case in cases:
             row = analyse_case(case, packing[_bed_key(scene, case)], results[case.name], scene)
