@@ -143,16 +143,18 @@ def run_bed(quick: bool, only: set | None = None) -> list[dict]:
                 label=f"s={st['s']:g}" + ("" if label == "defaults" else f", {label}"),
                 settings=st, seconds=row["wall_s"] + settle, run_s=row["wall_s"],
                 settle_s=settle, particle_steps=row["particle_steps"], n=row["n"],
-                ergun=row["ergun_error_prelift"], plateau=row["plateau_error"],
-                liftoff_eq34=row["liftoff_error"],
-                plateau_wall_free=row["plateau_error_wall_free"],
-                liftoff_eq34_wall_free=row["liftoff_error_wall_free"],
-                liftoff=row["liftoff_measured"],
-                liftoff_wall_free=row["liftoff_measured_wall_free"],
+                # stored under the names of the earlier results: "plateau" is every
+                # lifted run's, "wall_free" the study's headline (fluidised runs only)
+                ergun=row["ergun_error_prelift"], plateau=row["plateau_error_all_lifted"],
+                liftoff_eq34=row["liftoff_error_all_lifted"],
+                plateau_wall_free=row["plateau_error"],
+                liftoff_eq34_wall_free=row["liftoff_error"],
+                liftoff=row["liftoff_measured_all_lifted"],
+                liftoff_wall_free=row["liftoff_measured"],
                 liftoff_predicted=row["liftoff_ergun_eq34"],
                 liftoff_bracket=row["liftoff_bracket"],
                 expansion=row["expansion"], wall_load=row["wall_load"],
-                inflow=row["inflow"], fluidised=row["fluidised"]))
+                inflow=row["inflow"], fluidised=[r != "packed" for r in row["regime"]]))
     return points
 
 

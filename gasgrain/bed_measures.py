@@ -4,12 +4,23 @@ dofs; ghosts are never counted)."""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from mpi4py import MPI
 
 from fem_gas.measures import boundary_mean
+from gasgrain.correlations import G
 
-G = 9.81
+
+class Particles(NamedTuple):
+    """The particles' global figures at one instant."""
+
+    count: int
+    mean_height: float     # [m]
+    weight: float          # [N]
+    kinetic_energy: float  # [J]
+    rise_velocity: float   # vertical velocity of their centre of mass [m/s]
 
 
 class BedMeasures:
@@ -44,12 +55,15 @@ class BedMeasures:
                                         self._y @ p)
         return float(-(n * syp - sy * sp) / (n * syy - sy * sy) - self.rho_g_g)
 
-    def particles(self) -> tuple[int, float, float, float]:
-        """(count, mean height [m], weight [N], kinetic energy [J]) of all particles."""
+    def particles(self) -> Particles:
+        """The figures of all particles (nan heights and velocities when none is left)."""
         sim = self.sim
-        n, y_sum, mass, kinetic = self._sum(sim.n_particles, float(sim.positions[:, 1].sum()),
-                                            float(sim.masses.sum()), sim.kinetic_energy())
-        return int(n), (y_sum / n if n else float("nan")), mass * G, kinetic
+        n, y_sum, mass, kinetic, momentum = self._sum(
+            sim.n_particles, float(sim.positions[:, 1].sum()), float(sim.masses.sum()),
+            sim.kinetic_energy(), float(sim.masses @ sim.velocities[:, 1]))
+        if not n:
+            return Particles(0, float("nan"), 0.0, kinetic, float("nan"))
+        return Particles(int(n), y_sum / n, mass * G, kinetic, momentum / mass)
 
     def vertical_wall_load(self) -> float:
         """Upward load of the particles on all walls at the last force evaluation [N]

@@ -153,18 +153,16 @@ def print_summary(summary: dict) -> None:
     def fmt(v, spec: str) -> str:  # a dash, as wide as the number, where there is none
         return format(v, spec) if v is not None else "-".rjust(int(re.match(r"\+?(\d+)", spec)[1]))
     print(f"\n{'case':24s} {'N':>7s} {'eps_b':>6s} {'Ergun err':>9s} {'plateau err':>11s} "
-          f"{'walls':>7s} {'wall-free':>9s} "
-          f"{'U_lift':>6s} {'free':>5s} {'between':>9s} {'Eq.34':>6s} {'Wen-Yu':>6s} {'wall s':>7s}")
+          f"{'runs':>4s} {'U_lift':>6s} {'between':>9s} {'Eq.34':>6s} {'Wen-Yu':>6s} "
+          f"{'all lifted: plateau':>19s} {'U_lift':>6s} {'wall s':>7s}")
     for r in summary["cases"]:
         print(f"{r['case']:24s} {r['n']:7d} {r['eps_bulk']:6.3f} "
               f"{fmt(r['ergun_error_prelift'], '+9.1%')} {fmt(r['plateau_error'], '+11.1%')} "
-              f"{fmt(r['wall_load_fluidised'], '+7.1%')} "
-              f"{fmt(r['plateau_error_wall_free'], '+9.1%')} "
-              f"{fmt(r['liftoff_measured'], '6.2f')} "
-              f"{fmt(r['liftoff_measured_wall_free'], '5.2f')} "
+              f"{len(r['fluidised_inflows']):4d} {fmt(r['liftoff_measured'], '6.2f')} "
               f"{'-' if r['liftoff_bracket'] is None else '%.1f-%.1f' % tuple(r['liftoff_bracket']):>9s} "
-              f"{r['liftoff_ergun_eq34']:6.2f} "
-              f"{r['liftoff_wen_yu']:6.2f} {r['wall_s']:7.0f}")
+              f"{r['liftoff_ergun_eq34']:6.2f} {r['liftoff_wen_yu']:6.2f} "
+              f"{fmt(r['plateau_error_all_lifted'], '+19.1%')} "
+              f"{fmt(r['liftoff_measured_all_lifted'], '6.2f')} {r['wall_s']:7.0f}")
     if summary["table3"]:
         print("Table 3: " + json.dumps(summary["table3"]))
 

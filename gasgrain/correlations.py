@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import math
 
+G = 9.81  # [m/s^2]
+
 
 def ergun_gradient(void: float, u: float, d: float, rho_g: float, eta: float) -> float:
     """-dp/dy of a packed bed [Pa/m] (Eq. 33 with the void fraction)."""
@@ -25,13 +27,13 @@ def ergun_gradient(void: float, u: float, d: float, rho_g: float, eta: float) ->
             + 1.75 * rho_g * solid * u ** 2 / (void ** 3 * d))
 
 
-def liftoff_gradient(void: float, rho_p: float, rho_g: float, g: float = 9.81) -> float:
+def liftoff_gradient(void: float, rho_p: float, rho_g: float, g: float = G) -> float:
     """-dp/dy that carries the bed's buoyant weight [Pa/m] (Eq. 34)."""
     return (1.0 - void) * (rho_p - rho_g) * g
 
 
 def ergun_liftoff_velocity(void: float, d: float, rho_p: float, rho_g: float, eta: float,
-                           g: float = 9.81) -> float:
+                           g: float = G) -> float:
     """Superficial velocity where Ergun's gradient reaches the lift-off line [m/s]:
     the positive root of a U + b U^2 = G."""
     solid = 1.0 - void
@@ -41,7 +43,7 @@ def ergun_liftoff_velocity(void: float, d: float, rho_p: float, rho_g: float, et
     return (-a + math.sqrt(a * a + 4.0 * b * target)) / (2.0 * b)
 
 
-def wen_yu_velocity(d: float, rho_p: float, rho_g: float, eta: float, g: float = 9.81) -> float:
+def wen_yu_velocity(d: float, rho_p: float, rho_g: float, eta: float, g: float = G) -> float:
     """Minimum fluidisation velocity of Wen & Yu (1966) [m/s]."""
     archimedes = rho_g * (rho_p - rho_g) * g * d ** 3 / eta ** 2
     reynolds = math.sqrt(33.7 ** 2 + 0.0408 * archimedes) - 33.7

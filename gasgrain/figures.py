@@ -17,8 +17,13 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     u = np.array(row["inflow"])
-    ax.errorbar(u, row["gradient_mean"], yerr=row["gradient_std"], fmt="o", capsize=3,
+    held = np.array([r.startswith("held") for r in row["regime"]], dtype=bool)
+    mean, std = np.array(row["gradient_mean"]), np.array(row["gradient_std"])
+    ax.errorbar(u[~held], mean[~held], yerr=std[~held], fmt="o", capsize=3,
                 label="bed pressure drop / settled height (mean, 1 std)")
+    if held.any():
+        ax.errorbar(u[held], mean[held], yerr=std[held], fmt="o", mfc="none", color="C3",
+                    capsize=3, label="same, bed held by the walls (not in the plateau)")
     ax.errorbar(u + 0.02, row["band_gradient_mean"], yerr=row["band_gradient_std"], fmt="s",
                 mfc="none", capsize=3, label="in-bed slope")
     grid = np.linspace(0.0, max(u.max(), row["liftoff_ergun_eq34"]) * 1.05, 200)

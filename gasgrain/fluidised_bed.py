@@ -17,10 +17,13 @@ least-squares slope of p over the pressure nodes between 15 % and 85 % of H (min
 rho_g g), the local gradient Ergun's law (Eq. 33) describes; in a packed bed it is
 ~8 % above G, whose H includes the loose top layer. And the walls' share: the
 vertical load of the particles on all six walls, averaged over every gas step of a
-sample interval, as a fraction of the bed weight. The bed's momentum balance reads
-Delta p A = W + sum of wall loads (time-averaged): positive where the expanded bed
+sample interval, as a fraction of the bed weight: positive where the expanded bed
 presses on the lid, negative where side-wall friction or the floor carries part of
-the weight; Eq. 34 assumes zero.
+the weight; Eq. 34 assumes zero. And the vertical velocity of the particles' centre of
+mass, whose change over the samples is the bed's inertia: the momentum balance over
+the sampled window reads Delta p A = W + wall loads + M dv/dt. A lifting bed rises
+and falls back as one plug for the first few tenths of a second, so a short run's
+window sees it decelerate and its mean G falls short of the weight by that much.
 Walls: the box's six faces hold the particles in (vessel.top = "lid"), or five with
 an open top, through which particles leave and are counted ("open"); the gas enters uniformly through the base, leaves through the top, and sees no-slip
 (weakly imposed) or slip side walls.
@@ -31,7 +34,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,8 +46,8 @@ from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
 from dem_core.parallel import DistributedSimulation
 from gasgrain import checkpoint
-from gasgrain.bed_measures import G, BedMeasures
-from gasgrain.correlations import ergun_liftoff_velocity
+from gasgrain.bed_measures import BedMeasures
+from gasgrain.correlations import G, ergun_liftoff_velocity
 
 
 @dataclass(frozen=True)
@@ -156,6 +159,14 @@ def run_name(case: Case, inflow: float) -> str:
     return f"{case.name}_U{inflow:g}"
 
 
+def run_duration(scene: dict, inflow: float) -> float:
+    """Simulated seconds of the run at `inflow`: cases.duration, one for all or one
+    per inflow."""
+    c = scene["cases"]
+    d = c["duration"]
+    return d[c["inflow"].index(inflow)] if isinstance(d, list) else d
+
+
 @dataclass
 class RunResult:
     case: str
@@ -170,6 +181,8 @@ class RunResult:
     wall_s: float
     timing: dict          # coupling.loop.LoopTiming and the number of gas steps
     n_particles: int
+    # of the particles' centre of mass [m/s]; empty in runs recorded before it was
+    rise_velocity: list = field(default_factory=list)
 
     @property
     def mean(self) -> float:
@@ -190,7 +203,7 @@ class RunResult:
 
 #: The sampled time series, one row per sample, as written to <run>.series.csv.
 SERIES = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left",
-          "kinetic_energy")
+          "kinetic_energy", "rise_velocity")
 
 
 class SeriesFile:
@@ -315,23 +328,25 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     measures = BedMeasures(sim, gas, bed["packing"]["height"], size[1], g_scene["density"])
     every = scene["output"]["sample_every"]
     if restart is None:
-        count, y_mean0, _, _ = measures.particles()
+        start = measures.particles()
         record = {"result": asdict(RunResult(name, inflow, [], [], [], [], [], [], [], 0.0,
-                                             {}, count)),
+                                             {}, start.count)),
                   "next_sample": scene["cases"]["sample_after"], "walls_sum": 0.0,
-                  "walls_n": 0, "y_mean0": y_mean0}
+                  "walls_n": 0, "y_mean0": start.mean_height}
     else:
         for k, v in record["loop_timing"].items():
             setattr(run.timing, k, v)
         for k, v in record["gas_timing"].items():
             setattr(gas.timing, k, v)
     res = RunResult(**record["result"])
+    # a checkpoint of an older version has no velocities for its samples
+    res.rise_velocity += [float("nan")] * (len(res.times) - len(res.rise_velocity))
     next_sample, y_mean0 = record["next_sample"], record["y_mean0"]
     walls_sum, walls_n = record["walls_sum"], record["walls_n"]  # since the last sample
     writes = run_dir is not None and comm.rank == 0
     series = SeriesFile(run_dir / f"{name}.series.csv", res) if writes else None
     ckpt_steps = max(1, int(round(scene["output"]["checkpoint_every"] / run.gas_dt)))
-    steps = int(round(scene["cases"]["duration"] / run.gas_dt))
+    steps = int(round(run_duration(scene, inflow) / run.gas_dt))
     t0 = time.perf_counter() - res.wall_s
     c0 = time.process_time() - record.get("cpu_s", 0.0)  # this rank's CPU seconds
     if report is not None and run.steps:  # resumed: the bar starts where the run stands
@@ -355,15 +370,16 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
             walls_n += 1
         if run.time >= next_sample - 1e-12:
             next_sample += every
-            count, y_mean, weight, kinetic = measures.particles()
+            now = measures.particles()
             res.times.append(run.time)
             res.gradients.append(measures.drop_gradient())
             res.band_gradients.append(measures.band_gradient())
-            present = count > 0  # an open top may have let every one go
-            res.expansion.append(y_mean / y_mean0 - 1.0 if present else float("nan"))
-            res.wall_load.append(walls_sum / walls_n / weight if present else float("nan"))
+            present = now.count > 0  # an open top may have let every one go
+            res.expansion.append(now.mean_height / y_mean0 - 1.0)
+            res.wall_load.append(walls_sum / walls_n / now.weight if present else float("nan"))
             res.left.append(run.left)
-            res.kinetic_energy.append(kinetic)
+            res.kinetic_energy.append(now.kinetic_energy)
+            res.rise_velocity.append(now.rise_velocity)
             walls_sum, walls_n = 0.0, 0
             if series is not None:
                 series.append(res)
@@ -387,4 +403,4 @@ def result_json(r: RunResult) -> dict:
 
 
 def result_from_json(data: dict) -> RunResult:
-    return RunResult(**{k: data[k] for k in RunResult.__dataclass_fields__})
+    return RunResult(**{k: data[k] for k in RunResult.__dataclass_fields__ if k in data})

@@ -22,7 +22,8 @@ class SceneError(ValueError):
 
 @dataclass(frozen=True)
 class Key:
-    kind: type | tuple          # float, int, str, bool, list (of numbers), dict
+    kind: type | tuple          # float, int, str, bool, list (of numbers), dict, or
+                                # PER_INFLOW (one number, or one per inflow)
     default: Any
     unit: str
     doc: str
@@ -32,6 +33,10 @@ class Key:
 
 def positive(v):
     return None if v > 0 else "must be > 0"
+
+
+def positive_each(v):
+    return None if all(x > 0 for x in (v if isinstance(v, list) else [v])) else "must be > 0"
 
 
 def non_negative(v):
@@ -81,6 +86,8 @@ def coarse_pairs(v):
             return "must be a list of [d_fine, d_coarse] pairs with 0 < d_fine <= d_coarse"
     return None
 
+
+PER_INFLOW = (float, list)
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "scene": {
@@ -143,8 +150,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
                             "(default: the preset)", coarse_pairs),
         "inflow": Key(list, None, "m/s", "superficial inflow velocities (default: the preset)",
                       positive_list),
-        "duration": Key(float, None, "s", "simulated time per inflow (default: the preset)",
-                        positive),
+        "duration": Key(PER_INFLOW, None, "s", "simulated time per run: one number, or a "
+                        "list with one per inflow (e.g. short packed runs, long fluidised "
+                        "ones; default: the preset)", positive_each),
         "sample_after": Key(float, None, "s", "start of the pressure-gradient sampling "
                             "(default: the preset)", non_negative),
     },
@@ -173,7 +181,15 @@ def _is_number(x) -> bool:
 
 
 def _check_value(where: str, key: Key, value):
-    if key.kind is float:
+    if key.kind == PER_INFLOW:
+        if _is_number(value):
+            value = float(value)
+        elif isinstance(value, list) and value and all(_is_number(x) for x in value):
+            value = [float(x) for x in value]
+        else:
+            raise SceneError(f"{where} = {value!r}: expected a number or a list of numbers, "
+                             f"one per inflow ({key.unit})")
+    elif key.kind is float:
         if not _is_number(value):
             raise SceneError(f"{where} = {value!r}: expected a number ({key.unit or 'no unit'})")
         value = float(value)
@@ -234,9 +250,15 @@ def validate(raw: dict) -> dict:
     for name, value in out["cases"].items():
         if value is None:
             out["cases"][name] = preset[name]
-    if out["cases"]["sample_after"] >= out["cases"]["duration"]:
-        raise SceneError(f"cases.sample_after = {out['cases']['sample_after']} must be below "
-                         f"cases.duration = {out['cases']['duration']} (s)")
+    cases = out["cases"]
+    durations = cases["duration"] if isinstance(cases["duration"], list) else [cases["duration"]]
+    if isinstance(cases["duration"], list) and len(durations) != len(cases["inflow"]):
+        raise SceneError(f"cases.duration = {cases['duration']} has {len(durations)} entries "
+                         f"for {len(cases['inflow'])} inflows {cases['inflow']}: give one per "
+                         f"inflow, or a single number for all")
+    if cases["sample_after"] >= min(durations):
+        raise SceneError(f"cases.sample_after = {cases['sample_after']} must be below "
+                         f"cases.duration = {cases['duration']} (s)")
     if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
         raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
                          "least one case")

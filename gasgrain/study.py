@@ -27,7 +27,7 @@ from mpi4py import MPI
 
 from gasgrain.analysis import analyse_case
 from gasgrain.fluidised_bed import (RunResult, cases_of, result_from_json, result_json,
-                                    run_inflow, run_name, settled_bed)
+                                    run_duration, run_inflow, run_name, settled_bed)
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress
@@ -125,6 +125,11 @@ def _bed_key(scene: dict, case) -> tuple:
     return case.diameter, case.coarse and scene["contact"]["scale_contacts"]
 
 
+def _simulated(scene: dict, todo: list) -> float:
+    """Simulated seconds of the runs `todo` (the progress bar's total)."""
+    return sum(run_duration(scene, u) for _, u in todo)
+
+
 def _run_in_pool(scene, beds, todo, cache, out, jobs, finished) -> dict:
     """Settle the beds, then run `todo` side by side in `jobs` processes; returns the
     beds' packing figures."""
@@ -134,7 +139,7 @@ def _run_in_pool(scene, beds, todo, cache, out, jobs, finished) -> dict:
         packing = {futures[f]: f.result() for f in as_completed(futures)}
         with ctx.Manager() as manager:
             queue = manager.Queue()
-            bar = Progress(len(todo) * scene["cases"]["duration"], f"{len(todo)} coupled runs")
+            bar = Progress(_simulated(scene, todo), f"{len(todo)} coupled runs")
             drain = threading.Thread(target=bar.follow, args=(queue,), daemon=True)
             drain.start()
             futures = {pool.submit(_run_task, scene, c, u, cache, out, queue): (c, u)
@@ -162,8 +167,8 @@ def _run_decomposed(scene, beds, todo, cache, out, jobs, finished) -> dict:
             settled_bed(scene, case, cache)
     comm.Barrier()  # the beds are in the cache for every rank to read
     packing = {k: settled_bed(scene, c, cache)["packing"] for k, c in beds.items()}
-    bar = (Progress(len(todo) * scene["cases"]["duration"],
-                    f"{len(todo)} coupled runs on {comm.size} ranks") if comm.rank == 0 else None)
+    bar = (Progress(_simulated(scene, todo), f"{len(todo)} coupled runs on {comm.size} ranks")
+           if comm.rank == 0 else None)
     for case, u in todo:
         bed = settled_bed(scene, case, cache)
         finished(case, u, run_inflow(scene, case, bed, u, out, report=bar and bar.add,

@@ -30,8 +30,8 @@ from dem_core import ContactLaw, TriangleSurface
 from dem_core.parallel import DistributedSimulation
 from fem_gas import GasProperties, GasSolver, Inlet, Wall
 from fem_gas.mesh_io import gmsh_session, read_msh
+from gasgrain.correlations import G
 
-G = 9.81
 #: Table 1 of the paper (contact law; particle and gas properties).
 LAW = ContactLaw(stiffness=1e4, restitution=0.5, friction=0.1)
 RHO_P, RHO_G, ETA = 1000.0, 1.2, 1.8e-5

@@ -29,9 +29,9 @@ def test_hand_values():
 
 
 def test_liftoff_definition_on_synthetic_runs():
-    """Packed runs (no expansion) at 1.1 x Ergun, fluidised ones (expanded 5 %) at
-    0.95 x the lift-off line: the measured lift-off is where 1.1 x Ergun reaches
-    0.95 x the line."""
+    """Packed runs (no expansion) at 1.1 x Ergun, fluidised ones (expanded 5 %, the
+    walls carrying 1 % of the weight) at 0.95 x the lift-off line: the measured
+    lift-off is where 1.1 x Ergun reaches 0.95 x the line."""
     scene = load(Path(__file__).parents[2] / "demos" / "scenes" / "fluidised_bed.toml")
     void, case = 0.4, Case(D, D)
     line = liftoff_gradient(void, RHO_P, RHO_G)
@@ -42,7 +42,8 @@ def test_liftoff_definition_on_synthetic_runs():
         runs.append(SimpleNamespace(inflow=u, mean=0.95 * line if lifted else g,
                                     band_mean=0.9 * line if lifted else g, std=0.0, band_std=0.0,
                                     expansion=[0.05 if lifted else 0.0],
-                                    wall_load=[0.1 if lifted else 0.0], wall_s=1.0,
+                                    wall_load=[0.01 if lifted else 0.0], wall_s=1.0,
+                                    times=[0.0], rise_velocity=[0.0],
                                     timing={"particle_steps": 1}))
     row = analyse_case(case, {"n": 1, "bed": 0.6, "bulk": 1 - void}, runs, scene)
     lo, hi = 0.1, 3.0
@@ -55,6 +56,6 @@ def test_liftoff_definition_on_synthetic_runs():
                                       min(lifted)]
     assert row["ergun_error_prelift"] == pytest.approx(0.1, rel=1e-12)
     assert row["plateau_error"] == pytest.approx(-0.05, rel=1e-12)
-    assert row["wall_load_fluidised"] == pytest.approx(0.1, rel=1e-12)
-    assert row["momentum_balance_error"][-1] == pytest.approx(-0.15, rel=1e-12)
+    assert row["regime"][-1] == "fluidised"
+    assert row["momentum_balance_error"][-1] == pytest.approx(-0.06, rel=1e-12)
     assert math.isclose(row["liftoff_ergun_eq34"], ergun_liftoff_velocity(void, D, RHO_P, RHO_G, ETA))

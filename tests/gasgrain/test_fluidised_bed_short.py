@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from dem_core.packing import measure_packing
+from gasgrain.analysis import inertia_share
 from gasgrain.correlations import ergun_gradient, liftoff_gradient
 from gasgrain.fluidised_bed import cases_of, run_inflow, save_settled, settled_path
 from gasgrain.scene import load
@@ -68,8 +69,14 @@ def test_bed_lifts_well_above_liftoff(bed):
     scene = short_scene()
     (case,) = cases_of(scene)
     r = run_inflow(scene, case, bed, 2.0, None)
-    print(f"\n2.0 m/s: expansion {r.expansion[-1]:+.4f}")
+    line = liftoff_gradient(1 - bed["packing"]["bulk"], 1000.0, 1.2)
+    gas, walls, inertia = r.mean / line, np.mean(r.wall_load), inertia_share(r)
+    print(f"\n2.0 m/s: expansion {r.expansion[-1]:+.4f}; of the weight: gas {gas:.4f}, "
+          f"walls {walls:+.4f}, inertia {inertia:+.4f}")
     assert r.expansion[-1] > 0.01
+    # lifting, the bed is not in balance with its weight: the gas carries it, what the
+    # walls take, and its acceleration (measured: the three close to 0.5 %)
+    assert gas == pytest.approx(1.0 + walls + inertia, abs=0.02)
 
 
 def test_study_writes_every_output(bed, tmp_path):

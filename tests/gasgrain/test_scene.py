@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from gasgrain.cli import fresh_folder, main
+from gasgrain.fluidised_bed import run_duration
 from gasgrain.scene import PRESETS, SceneError, load, parse_override, schema_markdown
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,6 +35,9 @@ def test_overrides_and_presets():
     assert s["cases"]["inflow"] == [0.5, 1.0]
     assert s["cases"]["resolved"] == PRESETS["full"]["resolved"]
     assert parse_override("walls=slip") == (["scene", "walls"], "slip")
+    s = load(SHIPPED, ["cases.inflow=[0.4, 1.6]", "cases.duration=[0.4, 2]"])
+    assert [run_duration(s, u) for u in (0.4, 1.6)] == [0.4, 2.0]
+    assert run_duration(load(SHIPPED), 1.6) == PRESETS["demo"]["duration"]
 
 
 @pytest.mark.parametrize("text, words", [
@@ -48,6 +52,11 @@ def test_overrides_and_presets():
     ("[scene]\nstudy = 'huge'", ["scene.study", "'demo', 'full'"]),
     ("[cases]\ncoarse_grain = [[0.006, 0.004]]", ["cases.coarse_grain", "d_fine <= d_coarse"]),
     ("[cases]\nduration = 0.1\nsample_after = 0.2", ["cases.sample_after", "below"]),
+    ("[cases]\nduration = [0.4, 2.0]\ninflow = [0.4, 0.8, 1.2]",
+     ["cases.duration", "2 entries for 3 inflows", "one per inflow"]),
+    ("[cases]\nduration = [0.4, 0.1]\ninflow = [0.4, 0.8]", ["cases.sample_after", "below"]),
+    ("[cases]\nduration = [0.4, -2]\ninflow = [0.4, 0.8]", ["cases.duration", "> 0"]),
+    ("[cases]\nduration = 'long'", ["cases.duration", "a number or a list"]),
     ("[gas]\ngas_dt = -1e-3", ["gas.gas_dt", "> 0"]),
     ("[cases]\nresolved = [0.006, 0]", ["cases.resolved", "> 0"]),
     ("[cases]\nresolved = [-0.002]", ["cases.resolved", "> 0"]),
