@@ -13,7 +13,8 @@ DEM pieces (`--dem-steps` steps after an untimed first step, from the settled st
                  also with the overlap monitor off, to separate the two);
   each feature against the default Simulation (monitor on, planes, mu = 0.1, no gas):
   stability monitor off; friction off (mu = 0: tangential history, torques and
-  rotation all go together, no separate switch); mesh walls (the box as 12
+  rotation all go together); rotation alone off (Simulation(rotation=False): the
+  particles slide with friction and history but do not spin); mesh walls (the box as 12
   triangles) instead of six planes; gas forces on with held fields (a 0.2 m/s
   upflow that leaves the bed packed, so the contacts stay the same): drag only
   (grad p = 0), with a pressure gradient of 1 Pa/m, that with the pressure-gradient
@@ -78,13 +79,13 @@ def dem_variants(scene: dict, bed: dict) -> dict:
     case = Case(0.006, 0.006)
     size = np.asarray(scene["vessel"]["size"], float)
 
-    def make(law=None, monitor=True, walls="planes", gas=None, **gas_options):
+    def make(law=None, monitor=True, walls="planes", gas=None, rotation=True, **gas_options):
         if walls == "scene":
             quiet = copy.deepcopy(scene)
             quiet["contact"]["overlap_limit"] = scene["contact"]["overlap_limit"] if monitor else 0.0
             sim = new_simulation(quiet, case)
         else:
-            sim = Simulation(law or contact_law(scene, case),
+            sim = Simulation(law or contact_law(scene, case), rotation=rotation,
                              overlap_limit=scene["contact"]["overlap_limit"] if monitor else 0.0)
             if walls == "planes":
                 sim.add_box(np.zeros(3), size)
@@ -141,6 +142,7 @@ def dem_variants(scene: dict, bed: dict) -> dict:
             "DEM-only scene, monitor off": scene_run(monitor=False),
             "default Simulation": stepper(),
             "monitor off": stepper(monitor=False), "friction off (mu = 0)": stepper(law=mu0),
+            "rotation off": stepper(rotation=False),
             "mesh walls (12 triangles)": stepper(walls="mesh"),
             "gas forces, held (drag)": stepper(gas=(0.0, 0.0, 0.0)),
             "gas forces, held (drag + grad p)": stepper(gas=(0.0, -1.0, 0.0)),
@@ -241,7 +243,10 @@ def table(res: dict) -> list[dict]:
             "the Python wrapper's checks"),
         row("stability monitor", d["monitor off"], ref, "compiled out when off"),
         row("friction, tangential history, rotation", d["friction off (mu = 0)"], ref,
-            "one switch (mu = 0) for all three"),
+            "mu = 0 switches all three"),
+        row("rotation (with friction)", d["rotation off"], ref, "Simulation(rotation=False)"),
+        row("friction and tangential history, not rotating", d["friction off (mu = 0)"],
+            d["rotation off"], "mu > 0, rotation off"),
         row("mesh walls instead of planes", ref, d["mesh walls (12 triangles)"]),
         row("gas forces in the DEM step (held fields)", ref, held),
         row("pressure-gradient force", held, d["gas forces, held (drag + grad p)"],

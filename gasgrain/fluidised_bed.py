@@ -91,7 +91,8 @@ def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
     """The box's walls: six planes, or five with vessel.top = "open" (particles that
     rise out of the box are then removed and counted). With a partition (coupling.
     partition.MeshPartition) the particles are spread over its ranks."""
-    kwargs = dict(overlap_limit=scene["contact"]["overlap_limit"])
+    kwargs = dict(overlap_limit=scene["contact"]["overlap_limit"],
+                  rotation=scene["contact"]["rotation"])
     sim = (Simulation(contact_law(scene, case), **kwargs) if partition is None
            else DistributedSimulation(partition, contact_law(scene, case), **kwargs))
     size = np.asarray(scene["vessel"]["size"], float)
@@ -116,6 +117,8 @@ def settled_path(scene: dict, case: Case, folder: Path) -> Path:
     inputs = [scene["vessel"]["size"], scene["vessel"]["fill_fraction"],
               scene["vessel"]["top"], scene["particles"]["density"], law.stiffness,
               law.restitution, law.friction]
+    if not scene["contact"]["rotation"]:  # (appended only then: older beds keep their keys)
+        inputs.append("no rotation")
     key = hashlib.sha1(json.dumps(inputs).encode()).hexdigest()[:10]
     return folder / f"settled_{case.diameter * 1e3:g}mm_{key}.npz"
 

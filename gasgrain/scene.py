@@ -115,6 +115,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "stiffness": Key(float, 1.0e4, "N/m", "normal spring k (Eq. 6)", positive),
         "restitution": Key(float, 0.5, "", "coefficient of restitution e", restitution),
         "friction": Key(float, 0.1, "", "Coulomb friction mu (Eq. 7)", non_negative),
+        "rotation": Key(bool, True, "", "with friction, the particles spin (torques "
+                        "integrated); false: they slide without rolling (cheaper)"),
         "scale_contacts": Key(bool, False, "", "coarse grain: scale k (and so the damping) "
                               "by kappa = s^3 (Eq. 16, 20); the paper kept them unchanged"),
         "dt_fraction": Key(float, 20.0, "", "DEM time step = t_c / dt_fraction",

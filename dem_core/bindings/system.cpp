@@ -155,6 +155,8 @@ void bind_system(py::module_& m) {
              return s.wall_loads().transpose();  // a copy, (walls, 3)
            })
       .def_property_readonly("friction_on", &DemSystem::friction_on)
+      .def_property("rotation", &DemSystem::rotation_on, &DemSystem::set_rotation,
+                    "particles spin (only with friction); off zeroes omega and torque")
       .def("contact_energy", &DemSystem::contact_energy)
       .def("enable_gas", [](DemSystem& s, int law, double rho, double eta,
                             bool pressure_gradient, bool hold) {

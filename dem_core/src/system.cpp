@@ -533,7 +533,7 @@ Index DemSystem::remove_particles(std::vector<Index> rows) {
 void DemSystem::kick(double h) {
   const Index n = p_.n_owned;
   for (Index i = 0; i < n; ++i) p_.v.col(i) += (h * p_.inv_mass[i]) * p_.force.col(i);
-  if (friction_on())
+  if (rotation_on())
     for (Index i = 0; i < n; ++i)
       p_.omega.col(i) += (h * p_.inv_inertia[i]) * p_.torque.col(i);
 }
@@ -566,20 +566,35 @@ void DemSystem::compute_forces(bool advance_history) {
   n_contacts_ = 0;
   worst_overlap_ = 0.0;
   worst_row_ = -1;
-  const bool monitor = overlap_limit_ > 0.0;  // pair overlaps tracked only when watched
   const double hist_dt = advance_history ? dt_ : 0.0;
-  if (friction_on()) {
+  if (rotation_on()) {
     p_.torque.setZero();
-    monitor ? pair_forces<true, true>(hist_dt) : pair_forces<true, false>(hist_dt);
-    if (!planes_.empty() || !meshes_.empty()) wall_forces<true>(hist_dt);
+    contact_forces<true, true>(hist_dt);
+  } else if (friction_on()) {
+    contact_forces<true, false>(hist_dt);
   } else {
-    monitor ? pair_forces<false, true>(hist_dt) : pair_forces<false, false>(hist_dt);
-    if (!planes_.empty() || !meshes_.empty()) wall_forces<false>(hist_dt);
+    contact_forces<false, false>(hist_dt);
   }
   if (gas_on_) gas_forces();
 }
 
-template <bool Friction, bool Monitor>
+template <bool Friction, bool Rotation>
+void DemSystem::contact_forces(double hist_dt) {
+  // pair overlaps tracked only when watched
+  overlap_limit_ > 0.0 ? pair_forces<Friction, Rotation, true>(hist_dt)
+                       : pair_forces<Friction, Rotation, false>(hist_dt);
+  if (!planes_.empty() || !meshes_.empty()) wall_forces<Friction, Rotation>(hist_dt);
+}
+
+void DemSystem::set_rotation(bool on) {
+  rotation_ = on;
+  if (!on) {
+    p_.omega.setZero();
+    p_.torque.setZero();
+  }
+}
+
+template <bool Friction, bool Rotation, bool Monitor>
 void DemSystem::pair_forces(double hist_dt) {
   const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
   const double ct_ratio = contact_.tangential_damping_ratio;
@@ -615,20 +630,23 @@ void DemSystem::pair_forces(double hist_dt) {
       Vec3 fij = fn * nrm;
       if constexpr (Friction) {
         const double rj = p_.radius[j];
-        const Vec3 wsum = ri * Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]) +
-                          rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
         // contact-point velocity of i relative to j, tangential part
-        const Vec3 vc = vij - wsum.cross(nrm);
+        Vec3 vc = vij;
+        if constexpr (Rotation)
+          vc -= (ri * Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]) +
+                 rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2])).cross(nrm);
         const Vec3 vt = vc - vc.dot(nrm) * nrm;
         Vec3 s = shear_.col(k);
         const Vec3 ft = tangential_force(s, nrm, vt, hist_dt, kt, ct_ratio * cn, mu, fn);
         shear_.col(k) = s;
         fij += ft;
-        const Vec3 arm = nrm.cross(ft);  // torque = (-r n) x ft on both bodies
-        ti -= ri * arm;
-        t[3 * j] -= rj * arm[0];
-        t[3 * j + 1] -= rj * arm[1];
-        t[3 * j + 2] -= rj * arm[2];
+        if constexpr (Rotation) {
+          const Vec3 arm = nrm.cross(ft);  // torque = (-r n) x ft on both bodies
+          ti -= ri * arm;
+          t[3 * j] -= rj * arm[0];
+          t[3 * j + 1] -= rj * arm[1];
+          t[3 * j + 2] -= rj * arm[2];
+        }
       }
       fi += fij;
       f[3 * j] -= fij[0];
@@ -638,7 +656,7 @@ void DemSystem::pair_forces(double hist_dt) {
     f[3 * i] += fi[0];
     f[3 * i + 1] += fi[1];
     f[3 * i + 2] += fi[2];
-    if constexpr (Friction) {
+    if constexpr (Rotation) {
       t[3 * i] += ti[0];
       t[3 * i + 1] += ti[1];
       t[3 * i + 2] += ti[2];
@@ -647,7 +665,7 @@ void DemSystem::pair_forces(double hist_dt) {
   n_contacts_ += touching;
 }
 
-template <bool Friction>
+template <bool Friction, bool Rotation>
 void DemSystem::wall_forces(double hist_dt) {
   const double kn = contact_.kn, kt = contact_.kt, mu = contact_.friction;
   const double ct_ratio = contact_.tangential_damping_ratio;
@@ -686,7 +704,8 @@ void DemSystem::wall_forces(double hist_dt) {
       note_overlap(c.overlap, 2.0 * ri, i);
       Vec3 fw = fn * c.normal;
       if constexpr (Friction) {
-        const Vec3 vc = vi - (ri * p_.omega.col(i)).cross(c.normal);
+        Vec3 vc = vi;
+        if constexpr (Rotation) vc -= (ri * p_.omega.col(i)).cross(c.normal);
         const Vec3 vt = vc - vc.dot(c.normal) * c.normal;
         Vec3 s = Vec3::Zero();
         const Index base = i * kWallSlots;
@@ -700,7 +719,7 @@ void DemSystem::wall_forces(double hist_dt) {
         if (match >= 0) s = wall_shear_.col(base + match);
         const Vec3 ft = tangential_force(s, c.normal, vt, hist_dt, kt, ct_ratio * cn, mu, fn);
         fw += ft;
-        ti -= ri * c.normal.cross(ft);
+        if constexpr (Rotation) ti -= ri * c.normal.cross(ft);
         if (used < kWallSlots) {
           new_shear[used] = s;
           new_key[used] = c.key;
@@ -712,8 +731,8 @@ void DemSystem::wall_forces(double hist_dt) {
       wall_load_.col(c.key >> 32) -= fw;
     }
     p_.force.col(i) += fi;
+    if constexpr (Rotation) p_.torque.col(i) += ti;
     if constexpr (Friction) {
-      p_.torque.col(i) += ti;
       const Index base = i * kWallSlots;
       for (int q = 0; q < kWallSlots; ++q) {
         keys[q] = q < used ? new_key[q] : -1;

@@ -21,6 +21,6 @@ def pytest_collection_modifyitems(config, items):
 
 
 def make_sim(restitution=0.5, friction=0.0, gravity=(0.0, 0.0, 0.0), dt=None,
-             overlap_limit=0.25, **kw):
+             overlap_limit=0.25, rotation=True, **kw):
     return Simulation(ContactLaw(stiffness=1.0e4, restitution=restitution, friction=friction, **kw),
-                      gravity=gravity, dt=dt, overlap_limit=overlap_limit)
+                      gravity=gravity, dt=dt, overlap_limit=overlap_limit, rotation=rotation)

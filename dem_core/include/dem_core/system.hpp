@@ -13,7 +13,9 @@ namespace dem {
 /// Velocity Verlet ("kick-drift-kick", second order): half kick with F(t), drift,
 /// forces at t + dt from the drifted positions and half-kicked velocities, half kick.
 /// Friction off (mu = 0) means no torque, so neither tangential history nor rotation
-/// is stored or integrated.
+/// is stored or integrated. With friction, rotation can be switched off on its own
+/// (set_rotation(false)): the particles then slide without spinning (no torques are
+/// summed or integrated, and the contact point moves with the centre).
 class DemSystem {
  public:
   DemSystem(const ContactParams& contact, const Vec3& gravity, double dt, double skin);
@@ -116,6 +118,10 @@ class DemSystem {
   Index n_pairs() const { return nl_.n_pairs(); }
   const Vec3& gravity() const { return gravity_; }
   bool friction_on() const { return contact_.friction > 0.0; }
+  /// Particles spin (integrate torques) only with friction and rotation on (default).
+  /// Switching it off zeroes the angular velocities and torques.
+  void set_rotation(bool on);
+  bool rotation_on() const { return friction_on() && rotation_; }
 
   /// Elastic energy stored in the normal and tangential springs of current contacts.
   double contact_energy() const;
@@ -175,8 +181,9 @@ class DemSystem {
   void refresh_list();
   void place_pending_springs();
   void compute_forces(bool advance_history);
-  template <bool Friction, bool Monitor> void pair_forces(double hist_dt);
-  template <bool Friction> void wall_forces(double hist_dt);
+  template <bool Friction, bool Rotation> void contact_forces(double hist_dt);
+  template <bool Friction, bool Rotation, bool Monitor> void pair_forces(double hist_dt);
+  template <bool Friction, bool Rotation> void wall_forces(double hist_dt);
   void gas_forces();
   void evaluate_gas_forces();
   void size_gas_arrays();
@@ -219,6 +226,7 @@ class DemSystem {
   Index worst_row_ = -1;
   bool overlap_exceeded_ = false;
   bool forces_valid_ = false, list_valid_ = false;
+  bool rotation_ = true;
 };
 
 }  // namespace dem

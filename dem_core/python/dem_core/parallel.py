@@ -55,9 +55,9 @@ class DistributedSimulation(Simulation):
     """
 
     def __init__(self, partition, contact=None, gravity=(0.0, -9.81, 0.0), dt=None,
-                 skin=None, overlap_limit=None) -> None:
+                 skin=None, overlap_limit=None, rotation=True) -> None:
         kwargs = {} if overlap_limit is None else {"overlap_limit": overlap_limit}
-        super().__init__(contact, gravity, dt, skin, **kwargs)
+        super().__init__(contact, gravity, dt, skin, rotation=rotation, **kwargs)
         self.partition = partition
         self.comm: MPI.Comm = partition.comm
         self.cells = np.zeros(0, dtype=np.int64)

@@ -59,12 +59,15 @@ class Simulation:
     skin: Verlet skin [m]; None picks 0.1 x the largest diameter.
     overlap_limit: the stability monitor stops a step whose largest overlap exceeds
         this fraction of the smaller diameter (InstabilityError; 0 turns it off).
+    rotation: with friction, whether the particles spin (torques integrated; the
+        default). Off, they slide without rolling, and the torque work is skipped.
+        Without friction there is no torque and nothing spins either way.
     """
 
     def __init__(self, contact: ContactLaw | None = None,
                  gravity=(0.0, -9.81, 0.0), dt: float | None = None,
                  skin: float | None = None,
-                 overlap_limit: float = OVERLAP_LIMIT_DEFAULT) -> None:
+                 overlap_limit: float = OVERLAP_LIMIT_DEFAULT, rotation: bool = True) -> None:
         self.contact = contact or ContactLaw()
         g = np.asarray(gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
@@ -78,6 +81,7 @@ class Simulation:
             raise ValueError(f"overlap_limit must lie in [0, 1) (fraction of a diameter; "
                              f"0: off), got {overlap_limit}")
         self._core.overlap_limit = float(overlap_limit)
+        self._core.rotation = bool(rotation)
         self._planes: list[tuple[np.ndarray, np.ndarray]] = []  # (point, unit normal)
         self._checked_n = -1
 
@@ -396,6 +400,11 @@ class Simulation:
     @property
     def overlap_limit(self) -> float:
         return self._core.overlap_limit
+
+    @property
+    def rotation(self) -> bool:
+        """Whether the particles spin (friction on and rotation not switched off)."""
+        return self._core.rotation
 
     @property
     def dt(self) -> float:
