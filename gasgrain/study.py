@@ -34,14 +34,32 @@ from gasgrain.progress import Progress
 from gasgrain.scene import SceneError, validate
 
 
+_progress = None  # in a pool worker: the queue to the study's progress bar
+
+
+def _init_worker(study_pid: int, progress) -> None:
+    """Pool initializer: keep the progress queue, and exit within a second once the
+    study's process is gone (killed rather than interrupted) instead of running on,
+    orphaned, on a core nobody watches."""
+    global _progress
+    _progress = progress
+
+    def watch():
+        while os.getppid() == study_pid:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _settle_task(scene, case, cache):
     return settled_bed(scene, case, cache)["packing"]
 
 
-def _run_task(scene, case, inflow, cache, out, queue):
+def _run_task(scene, case, inflow, cache, out):
     bed = settled_bed(scene, case, cache)
     return run_inflow(scene, case, bed, inflow, out,
-                      report=lambda dt, steps: queue.put((dt, steps)), run_dir=out / "runs")
+                      report=lambda dt, steps: _progress.put((dt, steps)), run_dir=out / "runs")
 
 
 class NotAStudyFolder(ValueError):
@@ -134,27 +152,26 @@ def _run_in_pool(scene, beds, todo, cache, out, jobs, finished) -> dict:
     """Settle the beds, then run `todo` side by side in `jobs` processes; returns the
     beds' packing figures."""
     ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    queue = ctx.Queue()
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+                             initargs=(os.getpid(), queue)) as pool:
         futures = {pool.submit(_settle_task, scene, c, cache): k for k, c in beds.items()}
         packing = {futures[f]: f.result() for f in as_completed(futures)}
-        with ctx.Manager() as manager:
-            queue = manager.Queue()
-            bar = Progress(_simulated(scene, todo), f"{len(todo)} coupled runs")
-            drain = threading.Thread(target=bar.follow, args=(queue,), daemon=True)
-            drain.start()
-            futures = {pool.submit(_run_task, scene, c, u, cache, out, queue): (c, u)
-                       for c, u in todo}
-            try:
-                for f in as_completed(futures):
-                    finished(*futures[f], f.result())
-            except BaseException:
-                for f in futures:  # a failed run ends the study: start no more
-                    f.cancel()
-                raise
-            finally:  # the bar's thread ends before the queue's manager goes
-                queue.put(None)
-                drain.join()
-                bar.close()
+        bar = Progress(_simulated(scene, todo), f"{len(todo)} coupled runs")
+        drain = threading.Thread(target=bar.follow, args=(queue,), daemon=True)
+        drain.start()
+        futures = {pool.submit(_run_task, scene, c, u, cache, out): (c, u) for c, u in todo}
+        try:
+            for f in as_completed(futures):
+                finished(*futures[f], f.result())
+        except BaseException:
+            for f in futures:  # a failed run ends the study: start no more
+                f.cancel()
+            raise
+        finally:  # the bar's thread ends with the study
+            queue.put(None)
+            drain.join()
+            bar.close()
     return packing
 
 

@@ -11,9 +11,11 @@ are taken again, not duplicated.
 """
 
 import json
+import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -25,7 +27,7 @@ SCENE = ["run", str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
          "--set", "cases.sample_after=0.05", "--set", "output.checkpoint_every=0.05",
          "--set", "output.snapshot=false", "--jobs", "1"]
 PHYSICS = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left",
-           "kinetic_energy", "n_particles")
+           "kinetic_energy", "rise_velocity", "n_particles")
 
 
 def records(folder: Path) -> dict:
@@ -78,3 +80,42 @@ def test_resume_validates_the_folders_scene(tmp_path):
                          text=True, timeout=120, cwd=tmp_path)
     assert out.returncode == 2 and "Traceback" not in out.stderr
     assert "not a scene this version can run" in out.stderr and "gas.drag" in out.stderr
+
+
+def stat_fields(pid: int) -> list[str] | None:
+    """State, parent, ... of a process (from /proc); None when it is gone."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
+def alive(pid: int) -> bool:
+    fields = stat_fields(pid)
+    return fields is not None and fields[0] != "Z"  # a zombie has exited
+
+
+def children(pid: int) -> list[int]:
+    return [int(p.name) for p in Path("/proc").iterdir()
+            if p.name.isdigit() and (stat_fields(int(p.name)) or [None, None])[1] == str(pid)]
+
+
+def test_killed_study_leaves_no_worker_running(tmp_path):
+    """SIGKILL to the study's own process only (as `kill -9 PID` does; a scheduler
+    or Ctrl-C reaches the whole group): its pool workers notice their parent is gone
+    and exit within about a second, instead of running on orphaned."""
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(GASGRAIN + SCENE + ["-o", str(out), "--cache", str(tmp_path)],
+                            cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    first = out / "runs" / "resolved_6mm_U0.6.ckpt.npz"
+    deadline = time.monotonic() + 120
+    while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    workers = children(proc.pid)
+    assert first.exists() and workers
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not [w for w in workers if alive(w)]
