@@ -62,8 +62,9 @@ class BedMeasures:
             sim.n_particles, float(sim.positions[:, 1].sum()), float(sim.masses.sum()),
             sim.kinetic_energy(), float(sim.masses @ sim.velocities[:, 1]))
         if not n:
-            return Particles(0, float("nan"), 0.0, kinetic, float("nan"))
-        return Particles(int(n), y_sum / n, mass * G, kinetic, momentum / mass)
+            return Particles(0, float("nan"), 0.0, float(kinetic), float("nan"))
+        return Particles(int(n), float(y_sum / n), float(mass * G), float(kinetic),
+                         float(momentum / mass))
 
     def vertical_wall_load(self) -> float:
         """Upward load of the particles on all walls at the last force evaluation [N]

@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+from gasgrain.fluidised_bed import SERIES
+
 ROOT = Path(__file__).resolve().parents[2]
 GASGRAIN = [sys.executable, "-m", "gasgrain.cli"]
 SCENE = ["run", str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
@@ -58,6 +60,8 @@ def test_killed_study_resumes_to_the_same_result(tmp_path, kill_after):
     assert len(records(out)) == 2
     series = (out / "runs" / "resolved_6mm_U0.6.series.csv").read_text().splitlines()
     assert len(series) == 1 + len(records(out)["resolved_6mm_U0.6.json"]["times"])
+    assert series[0].split(",") == list(SERIES)
+    assert all(len([float(v) for v in row.split(",")]) == len(SERIES) for row in series[1:])
 
 
 def test_resume_refuses_a_folder_without_a_study(tmp_path):
