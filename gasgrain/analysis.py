@@ -59,7 +59,7 @@ def regime(expansion: float, walls: float) -> str:
 def inertia_share(run) -> float | None:
     """M dv/dt over the run's sampled window, as a fraction of the bed weight (None for
     a run recorded without the centre of mass's velocity)."""
-    t, v = run.times, getattr(run, "rise_velocity", [])
+    t, v = run.times, run.rise_velocity
     if len(v) != len(t) or len(t) < 2 or not (math.isfinite(v[0]) and math.isfinite(v[-1])):
         return None
     return (v[-1] - v[0]) / (G * (t[-1] - t[0]))
