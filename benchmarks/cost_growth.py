@@ -4,9 +4,13 @@ particle from 10^3 to 3 x 10^5 particles, and gas time per step against unknowns
 DEM scene: 3 mm spheres on a simple cubic lattice at a pitch of one diameter (each
 touching its six neighbours, a bed at rest under gravity) in a box of six planes
 sized to N (a square footprint, about twice as tall as wide, two diameters of
-headroom), Table 1's contact law, dt = t_c/20, skin 0.1 d. Each size is timed over
-enough steps for ~3 x 10^7 particle-steps (at least 60), after an untimed first
-step (list build); the sizes are interleaved `repeats` times, the fastest kept.
+headroom), Table 1's contact law, dt = t_c/20, skin 0.1 d. Every size is timed over
+the same STEPS steps after the same WARMUP untimed ones (list build, the lattice's
+first compression), so that each is measured in the same state: the step's cost
+follows the contacts per particle, and these change as the lattice starts to move
+(an earlier version ran ~3 x 10^7 particle-steps per size, i.e. 100 steps of the
+largest bed against 30,000 of the smallest, and so compared different states). The
+sizes are interleaved `repeats` times, the fastest kept.
 Gas: benchmarks/gas_step.py's packed-bed problem on the paper's box at refined
 grids, equal order with the lagged LU, each grid in its own serial process.
 """
@@ -22,6 +26,7 @@ from dem_core import ContactLaw, Simulation
 LAW = ContactLaw(stiffness=1.0e4, restitution=0.5, friction=0.1)
 D = 0.003
 SIZES = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000)
+WARMUP, STEPS = 200, 200
 GAS_GRIDS = ((4, 12, 4), (6, 18, 6), (10, 30, 10), (14, 42, 14), (20, 60, 20))
 
 
@@ -40,8 +45,8 @@ def time_dem(n: int) -> dict:
     sim = Simulation(LAW, skin=0.1 * D)
     sim.add_box(np.zeros(3), hi)
     sim.add_particles(x, 0.5 * D, 1000.0)
-    sim.step(0)
-    steps = max(60, int(3e7 / n))
+    sim.step(WARMUP)
+    steps = STEPS
     t0 = time.perf_counter()
     sim.step(steps)
     wall = time.perf_counter() - t0
@@ -50,7 +55,7 @@ def time_dem(n: int) -> dict:
                 neighbor_builds=sim.neighbor_list_builds)
 
 
-def dem_growth(sizes=SIZES, repeats: int = 2) -> dict:
+def dem_growth(sizes=SIZES, repeats: int = 3) -> dict:
     runs = {n: [] for n in sizes}
     for _ in range(repeats):
         for n in sizes:
