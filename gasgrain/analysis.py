@@ -81,9 +81,9 @@ def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
     line = liftoff_gradient(void, rho_p, rho_g)
     expansion = np.array([np.mean(r.expansion) for r in runs])
     regimes = [regime(e, w) for e, w in zip(expansion, walls)]
-    lifted = expansion > FLUIDISED_ABOVE
-    packed = ~lifted
-    fluid = np.array([r == "fluidised" for r in regimes], dtype=bool)
+    packed, fluid = (np.array([r == name for r in regimes], dtype=bool)
+                     for name in ("packed", "fluidised"))
+    lifted = ~packed
     c = (float(np.sum(mean[packed] * ergun[packed]) / np.sum(ergun[packed] ** 2))
          if packed.any() else None)
 
