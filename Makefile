@@ -50,6 +50,7 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.dt_stability
 	$(PY) -m benchmarks.time_vs_error
 	$(PY) -m benchmarks.features
+	$(PY) -m benchmarks.coarse_grain_speedup
 	$(PY) -m benchmarks.parallel
 
 validate: $(BUILD_STAMP)

@@ -26,6 +26,8 @@ Eq. 30's RK4 solution (largest relative error over 1.5 s) at dt in {3e-6, 3e-5,
 3e-4} s, fine and s = 3, and at 3e-6 s with the drag held over 2 and 4 ms; two-way, the terminal velocity against the far field in
 an upflow at U = v_t against the ODE's v_t, at 3, 5, 7 cells across and gas steps of
 2 and 4 ms.
+Contact (benchmarks/contact_rebound.py): the rebound of a head-on impact against the
+law's e at t_c/10, t_c/20, t_c/50, priced by the DEM step of the settled 6 mm bed.
 Cost growth: benchmarks/cost_growth.py.
 Writes benchmarks/results/time_vs_error.json and results/time_vs_error_<error>.png.
 """
@@ -252,8 +254,8 @@ def points_markdown(points: list[dict], errors) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--parts", default="bed,falling,growth",
-                    help="comma-separated subset of bed, falling, growth; the others are "
+    ap.add_argument("--parts", default="bed,falling,contact,growth",
+                    help="comma-separated subset of bed, falling, contact, growth; the others are "
                          "kept from the existing JSON ('' only redraws the plots and tables)")
     ap.add_argument("--only", default="", help="bed: rerun only the sweeps of these "
                     "comma-separated labels (e.g. '9 cells across'), keep the others' points")
@@ -269,6 +271,10 @@ def main() -> None:
         res["bed"] = dict(scene=BASE, d_f=D_F, points=kept + run_bed(args.quick, only))
     if "falling" in parts:
         res["falling"] = dict(points=run_falling(args.quick))
+    if "contact" in parts:
+        from benchmarks.contact_rebound import run_contact
+
+        res["contact"] = dict(points=run_contact(args.quick))
     if "growth" in parts:
         from benchmarks import cost_growth
 
@@ -294,6 +300,14 @@ def main() -> None:
                     "falling particle:\nvelocity vs Eq. 30 (one-way), terminal shift (two-way)")
         print(points_markdown(pts, ("terminal",)))
         print(markdown(res["falling"]["recommendations"]))
+    if "contact" in res:
+        pts = res["contact"]["points"]
+        res["contact"]["recommendations"] = recommend(pts, ("rebound",))
+        pareto.plot(HERE / "results" / f"time_vs_error{tag}_rebound.png", pts, "rebound",
+                    "head-on impact, e = 0.5: rebound vs e (worst onset),\n"
+                    "seconds: DEM step of the settled 6 mm bed")
+        print(points_markdown(pts, ("rebound",)))
+        print(markdown(res["contact"]["recommendations"]))
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps(res, indent=1))
     print(f"wrote {path}")
