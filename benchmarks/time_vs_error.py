@@ -15,7 +15,8 @@ s = 3, 4, 6 also run in a 0.12 x 0.24 x 0.12 m box with 30 mm cells (its lift-of
 against the sub-box's resolved run mixes two boxes). Then one knob at a time at
 s = 2: DEM dt t_c/10 and t_c/50 (t_c/20 the default), gas step (so n_c) 1 and 4 ms
 (2 ms), 6 and 9 gas cells across (3), the Gidaspow and Beetstra drag laws (Di
-Felice), the gas forces held over each gas step instead of re-evaluated at every
+Felice), Taylor-Hood gas elements (Q2/Q1, also at s = 1; equal order), the gas
+forces held over each gas step instead of re-evaluated at every
 DEM step (also at s = 1), and without the pressure-gradient force; t_c/10 and 6
 cells across also at s = 1, 9 cells across (8.9 mm, near the demo's 10.2 mm) at
 s = 1, 1.5, 2 (t_c/50 at s = 1 would cost ~15 min).
@@ -86,6 +87,7 @@ def sweeps(quick: bool) -> list[tuple[str, str, tuple, dict]]:
     out += [("gas cells", "6 cells across", (1.0, 2.0), {"vessel": {"cells": [6, 12, 6]}}),
             ("gas cells", "9 cells across", (1.0, 1.5, 2.0), {"vessel": {"cells": [9, 18, 9]}})]
     out += [("drag law", law, (2.0,), {"gas": {"drag": law}}) for law in ("gidaspow", "beetstra")]
+    out += [("gas elements", "Taylor-Hood", (1.0, 2.0), {"gas": {"discretisation": "taylor-hood"}})]
     out += [("gas forces", "held over gas_dt", (1.0, 2.0), {"gas": {"hold_forces": True}}),
             ("gas forces", "no grad p force", (2.0,), {"gas": {"pressure_gradient_force": False}})]
     return out

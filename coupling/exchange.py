@@ -4,17 +4,22 @@
   interpolate u, eps and grad p back to the particles.
 
 The drag is split as the gas solver wants it. Each particle's drag is written
-F_p = K_p (u(x_p) - v_p), with K_p = |F_p| / |u_r| from the DEM's own drag law
-(coarse grain included) at the gas state interpolated at its current position. The
-nodal sums D_a = sum_p K_p N_a(x_p) and sum_p K_p v_p N_a(x_p) give
-beta_a = D_a / V_a and v_s,a = sum_p K_p v_p N_a / D_a, and the gas solver applies
-beta (u - v_s) with vertex quadrature (weights V_a). The gas then receives
+F_p = K_p (u_p - v_p), with K_p = |F_p| / |u_r| from the DEM's own drag law
+(coarse grain included) at the gas state interpolated at its current position, and
+u_p the gas velocity it sees there. With the P1 shape functions N_a the nodal sums
+D_a = sum_p K_p N_a(x_p) and m_a = sum_p K_p v_p N_a(x_p) give beta_a = D_a / V_a
+(V_a = int N_a, by vertex quadrature) and v_s,a = m_a / int(beta N_a), the integral
+on the measure of the solver's drag term (fem_gas.forms.drag_measure). The gas
+receives int beta (u - v_s) and the particles sum_p K_p (u_p - v_p); the second
+terms agree, int beta v_s = sum_a v_s,a int(beta N_a) = sum_p K_p v_p, and the
+first agree when the particles see
 
-    sum_a V_a beta_a (u_a - v_s,a) = sum_p K_p (sum_a N_a(x_p) u_a - v_p)
-                                   = sum_p K_p (u(x_p) - v_p),
+    u_p = sum_a N_a(x_p) ubar_a,   ubar_a = int(N_a u) / V_a,
 
-exactly the particles' drag with the opposite sign: momentum is conserved to
-round-off (drag_on_gas / drag_on_particles check it).
+since then sum_p K_p u_p = sum_a D_a ubar_a = int beta u. Equal order (P1 u, vertex
+quadrature): ubar is u itself. Taylor-Hood: ubar is the quadratic velocity averaged
+over each node's cells, one assembly per exchange. Either way momentum is conserved
+to round-off (drag_on_gas / drag_on_particles check it).
 """
 
 from __future__ import annotations
@@ -22,25 +27,27 @@ from __future__ import annotations
 import dolfinx_solver  # noqa: F401
 import numpy as np
 import ufl
-from dolfinx import fem
+from dolfinx import fem, la
 from mpi4py import MPI
 
 from coupling.locate import ParticleLocator
 from coupling.operators import FieldOperators
 from dem_core import Simulation
+from fem_gas.forms import drag_measure
 from fem_gas.solver import GasSolver
 
 
 class GasParticleExchange:
     """Exchange operators between one DEM simulation (gas forces enabled) and one gas
-    solver with P1 fields (the equal-order discretisation). filter_length: see
-    coupling.smoothing (None: particle-centroid solid fraction)."""
+    solver whose given fields (eps, beta, v_s) are P1: equal order, or Taylor-Hood
+    with field_degree=1. filter_length: see coupling.smoothing (None:
+    particle-centroid solid fraction)."""
 
     def __init__(self, sim: Simulation, gas: GasSolver,
                  filter_length: float | None = None) -> None:
         if gas.E.element.basix_element.degree != 1:
-            raise ValueError("the exchange needs the gas fields in P1 "
-                             "(GasSolver(discretisation='equal-order'))")
+            raise ValueError("the exchange needs the gas fields in P1: GasSolver(..., "
+                             "field_degree=1) (the default of equal order)")
         self.sim, self.gas = sim, gas
         self.locator = ParticleLocator(gas.gas_mesh)
         self.ops = FieldOperators(self.locator, filter_length)
@@ -48,9 +55,15 @@ class GasParticleExchange:
         self._check_inside()
         self._vs = fem.Function(gas.S)
         self.drag_coefficient = np.zeros(sim.n_particles)  # K_p of the last to_gas
-        vertex_dx = ufl.dx(domain=gas.mesh, scheme="vertex", degree=1)
-        self._gas_drag = [fem.form((gas.beta * (gas.u - gas.solid_velocity))[i] * vertex_dx)
+        dx = drag_measure(gas.discretisation, gas.mesh)
+        self._gas_drag = [fem.form((gas.beta * (gas.u - gas.solid_velocity))[i] * dx)
                           for i in range(3)]
+        self._drag_weight = fem.form(gas.beta * ufl.TestFunction(gas.E) * dx)  # int beta N_a
+        # the velocity the particles see: u itself, or its nodal averages ubar
+        self._seen = gas.u
+        if gas.u.function_space.element.basix_element.degree != 1:
+            self._seen = fem.Function(gas.S, name="u_seen")
+            self._u_moments = fem.form(ufl.inner(gas.u, ufl.TestFunction(gas.S)) * dx)
 
     def _check_inside(self) -> None:
         outside = np.flatnonzero(self.cells < 0)
@@ -88,11 +101,28 @@ class GasParticleExchange:
         # a particle on a cell face can get shape functions of -1e-17: clip that
         summed = np.maximum(ops.deposit(sim.positions, self.cells, k), 0.0)
         momentum = ops.deposit(sim.positions, self.cells, k[:, None] * sim.velocities)
-        vs = np.divide(momentum, summed[:, None], out=np.zeros_like(momentum),
-                       where=summed[:, None] > 0)
+        self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume)
+        weight = self._assembled(self._drag_weight, self.gas.E)
+        vs = np.divide(momentum, weight[:, None], out=np.zeros_like(momentum),
+                       where=weight[:, None] > 0)
         self._vs.x.array[:] = vs.ravel()
-        self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume,
-                            solid_velocity=self._vs)
+        self.gas.set_fields(solid_velocity=self._vs)
+
+    def _assembled(self, form, space) -> np.ndarray:
+        """A vector form's values at the owned and ghost dofs, as a (dofs, bs) or (dofs,) array."""
+        f = fem.Function(space)
+        fem.assemble_vector(f.x.array, form)
+        f.x.scatter_reverse(la.InsertMode.add)
+        f.x.scatter_forward()
+        bs = space.dofmap.index_map_bs
+        return f.x.array if bs == 1 else f.x.array.reshape(-1, bs)
+
+    def seen_velocity(self) -> fem.Function:
+        """The P1 gas velocity the particles see (u itself for equal order)."""
+        if self._seen is not self.gas.u:
+            moments = self._assembled(self._u_moments, self.gas.S)
+            self._seen.x.array[:] = (moments / self.ops.nodal_volume[:, None]).ravel()
+        return self._seen
 
     def to_particles(self) -> None:
         """Interpolate u, eps and grad p of the gas at the particle centres; the
@@ -103,7 +133,7 @@ class GasParticleExchange:
         sim, ops, gas = self.sim, self.ops, self.gas
         gas.u.x.scatter_forward()
         gas.p.x.scatter_forward()
-        sim.gas_velocity[:] = ops.interpolate(gas.u, sim.positions, self.cells)
+        sim.gas_velocity[:] = ops.interpolate(self.seen_velocity(), sim.positions, self.cells)
         sim.gas_fraction[:] = ops.interpolate(gas.eps, sim.positions, self.cells)
         if sim.pressure_gradient_force:  # else it stays zero, as particle_drag() needs
             sim.pressure_gradient[:] = ops.gradient(gas.p, sim.positions, self.cells)
@@ -124,16 +154,17 @@ class GasParticleExchange:
 
     # -- momentum balance -------------------------------------------------------------
     def drag_on_gas(self) -> np.ndarray:
-        """Total drag force the gas equations apply to the gas, -int beta (u - v_s),
-        over all ranks (3,)."""
+        """Total drag force the gas equations apply to the gas, -int beta (u - v_s) on
+        the solver's drag measure, over all ranks (3,)."""
         comm = self.gas.mesh.comm
         return -np.array([comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
                           for f in self._gas_drag])
 
     def drag_on_particles(self) -> np.ndarray:
         """Total drag on the particles, with each particle's K_p of the last to_gas
-        and the current gas velocity at it: sum_p K_p (u(x_p) - v_p), all ranks (3,)."""
+        and the current gas velocity it sees: sum_p K_p (u_p - v_p), all ranks (3,)."""
         sim = self.sim
-        u = self.ops.interpolate(self.gas.u, sim.positions, self.cells)
+        self.gas.u.x.scatter_forward()
+        u = self.ops.interpolate(self.seen_velocity(), sim.positions, self.cells)
         local = (self.drag_coefficient[:, None] * (u - sim.velocities)).sum(axis=0)
         return self.gas.mesh.comm.allreduce(local, op=MPI.SUM)

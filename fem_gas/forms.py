@@ -48,6 +48,17 @@ class FormFields:
     viscosity: float
 
 
+def drag_measure(discretisation: str, domain=None):
+    """The measure of the drag terms beta (u - v_s). Equal order: the vertices (a
+    lumped, diagonal drag matrix); Taylor-Hood: the cells' quadrature, which
+    integrates the P1 beta times the quadratic u exactly. The exchange
+    (coupling.exchange) builds its deposits on this same measure, so that the gas
+    feels exactly minus the particles' drag, sum K_p (u(x_p) - v_p), either way."""
+    if discretisation == "equal-order":
+        return ufl.dx(domain=domain, scheme="vertex", degree=1)
+    return ufl.dx(domain=domain, metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
+
+
 def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
                mass_source=None, slip=(), weak_walls=(), outlets=()):
     """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p]. `slip` and
@@ -76,11 +87,7 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
         eps * ufl.grad(u) * w + 0.5 * u * ufl.div(eps * w) - 0.5 * dt_eps * u)
     given = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
              + f.body_force + rho * eps * f.gravity)
-    # Equal order: the drag's Galerkin term at the vertices (a lumped, diagonal drag
-    # matrix). With beta and v_s deposited at the nodes from the particles, the gas
-    # then feels exactly minus the sum of K_p (u(x_p) - v_p) over the particles: the
-    # exchange conserves momentum to round-off (coupling.exchange).
-    dx_drag = ufl.dx(scheme="vertex", degree=1) if discretisation == "equal-order" else dx
+    dx_drag = drag_measure(discretisation)
     a_uu = ((ufl.inner(inertia, v) + eps * ufl.inner(tau_visc(u), ufl.grad(v))) * dx
             + ufl.inner(f.beta * u, v) * dx_drag)
     L_u = ufl.inner(given, v) * dx + ufl.inner(f.beta * f.solid_velocity, v) * dx_drag

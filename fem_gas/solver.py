@@ -163,6 +163,9 @@ class GasSolver:
         self.eps = fem.Function(self.E, name="eps")
         self.eps.x.array[:] = 1.0
         self._eps_n, self._eps_nm1 = fem.Function(self.E), fem.Function(self.E)
+        # eps at the velocity's nodes, for the inlet's superficial -> interstitial
+        self._eps_at_u = self.eps if kf == self._degree_u else fem.Function(
+            fem.functionspace(mesh, element("Lagrange", cell, self._degree_u)))
         self._eps_n.x.array[:] = 1.0
         self._eps_nm1.x.array[:] = 1.0
         self.beta = fem.Function(self.E, name="beta")
@@ -227,7 +230,9 @@ class GasSolver:
         for g, cond in self._bc_values:
             if isinstance(cond, Inlet):  # superficial U -> interstitial U / eps
                 g.interpolate(lambda x: vector_values(cond.velocity, x))
-                g.x.array.reshape(-1, 3)[:] /= self.eps.x.array[:, None]
+                if self._eps_at_u is not self.eps:
+                    self._eps_at_u.interpolate(self.eps)
+                g.x.array.reshape(-1, 3)[:] /= self._eps_at_u.x.array[:, None]
             elif isinstance(cond, Velocity):
                 if isinstance(cond.value, ufl.core.expr.Expr):
                     g.interpolate(fem.Expression(cond.value, self.V.element.interpolation_points))

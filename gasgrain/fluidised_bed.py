@@ -250,6 +250,7 @@ def _gas_solver(scene: dict, inflow: float, gm=None):
     walls = Wall(weak=True) if g_scene["walls"] == "wall" else "slip"
     return GasSolver(gm, GasProperties(g_scene["density"], g_scene["viscosity"], (0.0, -G, 0.0)),
                      {"inlet": Inlet((0.0, inflow, 0.0)), "outlet": "outlet", "walls": walls},
+                     discretisation=g_scene["discretisation"], field_degree=1,
                      petsc_options=options,
                      refactor_every=g_scene["refactor_every"] if lagged else 1)
 

@@ -132,6 +132,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gas_dt": Key(float, 2.0e-3, "s", "gas time step (rounded to whole DEM steps)",
                       positive),
         "walls": Key(str, "wall", "", "gas condition on the side walls", choices=("wall", "slip")),
+        "discretisation": Key(str, "equal-order", "", "gas elements: 'equal-order' (Q1/Q1 "
+                              "with PSPG/SUPG) or 'taylor-hood' (Q2/Q1, the fields eps, beta, "
+                              "v_s in Q1; ~16x dearer per step on the paper's grid)",
+                              choices=("equal-order", "taylor-hood")),
         "pressure_gradient_force": Key(bool, True, "", "apply the pressure-gradient force "
                                        "-V grad p on the particles (Eq. 9)"),
         "hold_forces": Key(bool, False, "", "hold each particle's gas force from one "

@@ -1,6 +1,7 @@
 """Exchange conservation on 1 or more MPI ranks: random particles in the paper's box
 (each rank keeps those whose centres lie in its owned cells), a non-uniform gas
-velocity, random particle velocities; one deposit. Prints global totals as JSON.
+velocity, random particle velocities; one deposit. Arguments: hex|tet, then
+optionally a filter length [m] and "taylor-hood". Prints global totals as JSON.
 Run serially and under mpiexec by test_exchange_balance.py."""
 
 import json
@@ -15,7 +16,8 @@ from dem_core import ContactLaw, Simulation
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
 
 hexahedra = sys.argv[1] == "hex"
-filter_length = float(sys.argv[2]) if len(sys.argv) > 2 else None
+filter_length = next((float(a) for a in sys.argv[2:] if a[0].isdigit()), None)
+discretisation = "taylor-hood" if "taylor-hood" in sys.argv else "equal-order"
 gm = box_mesh(cells=(5, 15, 5), hexahedra=hexahedra)
 comm = gm.mesh.comm
 rng = np.random.default_rng(7)
@@ -32,7 +34,8 @@ sim.add_particles(x[mine], radii[mine], 1000.0, velocities=velocities[mine],
                   ids=np.flatnonzero(mine))
 sim.enable_gas("di_felice", density=1.2, viscosity=1.8e-5)
 gas = GasSolver(gm, GasProperties(), {"inlet": Inlet((0, 1.0, 0)), "outlet": "outlet",
-                                      "walls": "slip"})
+                                      "walls": "slip"},
+                discretisation=discretisation, field_degree=1)
 gas.set_initial_velocity(lambda p: np.vstack([0.2 * np.sin(30 * p[1]), 1.0 + 5 * p[0],
                                               0.1 * np.cos(40 * p[2])]))
 ex = GasParticleExchange(sim, gas, filter_length)

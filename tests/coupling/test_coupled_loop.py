@@ -5,7 +5,7 @@ References: (1) the two clocks agree: gas time = DEM time = steps x n_c x dt_DEM
 (1e-12 relative); (2) after every coupled step the gas's drag equals minus the
 particles' drag, each particle's K_p (u(x_p) - v_p) at the solved gas velocity, to
 1e-10 relative (the exchange's exact balance, coupling.exchange, now wired through
-the loop's deposits and solves); (3) the default gas step is DEFAULT_GAS_DT to within one
+the loop's deposits and solves), for the equal-order and the Taylor-Hood gas; (3) the default gas step is DEFAULT_GAS_DT to within one
 DEM step.
 """
 
@@ -21,19 +21,21 @@ from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
 SIZE = (0.04, 0.08, 0.04)
 
 
-def small_bed():
+def small_bed(discretisation="equal-order"):
     sim = Simulation(ContactLaw(stiffness=1e4, restitution=0.5, friction=0.1))
     sim.add_box((0, 0, 0), SIZE)
     g = np.arange(0.003, 0.038, 0.0045)
     x = np.array([[a, b, c] for a in g for b in np.arange(0.01, 0.05, 0.0045) for c in g])
     sim.add_particles(x, 0.0015, 1000.0)
     gas = GasSolver(box_mesh(size=SIZE, cells=(4, 8, 4)), GasProperties(),
-                    {"inlet": Inlet((0, 0.3, 0)), "outlet": "outlet", "walls": Wall(weak=True)})
+                    {"inlet": Inlet((0, 0.3, 0)), "outlet": "outlet", "walls": Wall(weak=True)},
+                    discretisation=discretisation, field_degree=1)
     return sim, gas
 
 
-def test_loop_keeps_clocks_and_momentum_balance():
-    sim, gas = small_bed()
+@pytest.mark.parametrize("discretisation", ["equal-order", "taylor-hood"])
+def test_loop_keeps_clocks_and_momentum_balance(discretisation):
+    sim, gas = small_bed(discretisation)
     run = CoupledSimulation(sim, gas)
     assert abs(run.gas_dt - DEFAULT_GAS_DT) <= sim.dt
     for _ in range(20):

@@ -1,12 +1,15 @@
 """Conservation of the particle-gas exchange, serial and on 2 MPI ranks.
 
 References (the issue's targets, both from the partition of unity of the P1 shape
-functions and the vertex-quadrature drag of fem_gas.forms, see coupling.exchange):
+functions and deposits built on the drag term's own measure, fem_gas.forms.
+drag_measure, see coupling.exchange):
   * deposited solid volume = total particle volume, 1e-12 relative (centroid and
     Helmholtz-smoothed deposition);
   * drag on the gas + drag on the particles = 0, 1e-10 relative to the sum of the
     drag magnitudes, with the particles' drag as the DEM's drag law computes it;
-  * 2 ranks give the serial totals (the same particles, split by owned cells).
+  * 2 ranks give the serial totals (the same particles, split by owned cells);
+  * the same with Taylor-Hood, whose quadratic velocity the particles see as its
+    nodal averages (the drag integrated by the cells' quadrature, not at vertices).
 """
 
 from pathlib import Path
@@ -34,4 +37,13 @@ def test_exchange_conserves_serial_and_two_ranks(run_case, mesh, smoothing):
     for r in (serial, parallel):
         check_balance(r)
     for key in ("deposited_volume", "dem_drag", "drag_on_gas"):
+        assert np.allclose(parallel[key], serial[key], rtol=1e-10, atol=0), key
+
+
+@pytest.mark.parametrize("mesh", ["hex", "tet"])
+def test_taylor_hood_exchange_conserves(run_case, mesh):
+    serial, parallel = (run_case(CASE, n, mesh, "taylor-hood") for n in (1, 2))
+    for r in (serial, parallel):
+        check_balance(r)
+    for key in ("dem_drag", "drag_on_gas"):
         assert np.allclose(parallel[key], serial[key], rtol=1e-10, atol=0), key

@@ -7,7 +7,9 @@ bed's mean deposited void fraction in the region where the gradient is measured
 resolved by 10.2 mm cells). (2) Momentum balance with free-slip walls (no wall
 shear): the pressure drop over the box minus the weight of the gas in it,
 (p_in - p_out) A - rho_g g int(eps) dx, equals the total gas force on the particles
-(drag plus pressure-gradient force), within 1 %.
+(drag plus pressure-gradient force), within 1 %. Both for the equal-order gas on the
+paper's 10.2 mm cells and for Taylor-Hood (Q2/Q1, the exchange's fields in Q1) on
+20.4 mm cells (5 x 15 x 5: 12k unknowns, about the equal-order grid's 15k).
 """
 
 import dolfinx_solver  # noqa: F401
@@ -38,12 +40,15 @@ def ergun(void, u):
             + 1.75 * RHO * (1 - void) * u ** 2 / (void ** 3 * D))
 
 
-@pytest.mark.parametrize("u_in", [0.2, 0.4, 0.6])
-def test_pressure_gradient_and_momentum_balance(frozen_bed, u_in):
+@pytest.mark.parametrize("u_in, discretisation, cells", [
+    (0.2, "equal-order", 10), (0.4, "equal-order", 10), (0.6, "equal-order", 10),
+    (0.4, "taylor-hood", 5)])
+def test_pressure_gradient_and_momentum_balance(frozen_bed, u_in, discretisation, cells):
     sim = frozen_bed
-    gm = box_mesh(cells=(10, 30, 10))
+    gm = box_mesh(cells=(cells, 3 * cells, cells))
     gas = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, u_in, 0)),
-                                                  "outlet": "outlet", "walls": "slip"})
+                                                  "outlet": "outlet", "walls": "slip"},
+                    discretisation=discretisation, field_degree=1)
     ex = GasParticleExchange(sim, gas)
     y = gas.Q.tabulate_dof_coordinates()[:, 1]
     inside = (y > LO) & (y < HI)
