@@ -14,8 +14,9 @@ resolved 2 mm bed would take ~2.7 core-hours to rain-fill and settle (the 4 mm
 bed's 422 s x 8 times the particles x 2.8 times the steps), so it is built instead
 from the settled 4 mm bed at half scale, tiled 2 x 2 x 2 in the same box: the same
 packing (the seams between tiles aside) and the same contacts per particle, which
-is what the time per step depends on; its springs start empty. It is a bed for
-timing, not for the pressure drop.
+is what the time per step depends on (compare dem_ns_per_particle_step with the
+4 mm bed's); its springs start empty. It is a bed for timing, not for the pressure
+drop.
 Writes benchmarks/results/coarse_grain_speedup.json.
 """
 
@@ -77,13 +78,15 @@ def time_run(scene: dict, case, bed: dict) -> dict:
                 seconds_per_simulated_s=loop / simulated, cpu_s=t["cpu_s"], loop_s=loop,
                 wall_s=res.wall_s, dem_s=t["dem_s"], gas_s=t["gas_s"],
                 exchange_s=t["exchange_s"], particle_steps=t["particle_steps"],
+                dem_ns_per_particle_step=1e9 * t["dem_s"] / t["particle_steps"],
                 gas_steps=t["gas_steps"])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time", type=float, default=0.02, help="simulated s per run")
-    ap.add_argument("--fine", default="0.004,0.003,0.002", help="fine diameters [m]")
+    ap.add_argument("--fine", default="0.004,0.003,0.002",
+                    help="fine diameters [m] (the JSON keeps the rows of others)")
     args = ap.parse_args()
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
@@ -101,7 +104,8 @@ def main() -> None:
             bed = settled_bed(scene, fine, CACHE)
         resolved = time_run(scene, fine, bed)
         coarse = time_run(scene, Case(COARSE, d_f), coarse_bed)
-        row = dict(d_f=d_f, s=COARSE / d_f, resolved=resolved, coarse=coarse,
+        row = dict(d_f=d_f, s=COARSE / d_f, simulated_s=args.time, resolved=resolved,
+                   coarse=coarse,
                    tiled_bed=d_f == 0.002, paper=PAPER.get(d_f),
                    T_over_T_cgm=resolved["loop_s"] / coarse["loop_s"],
                    T_over_T_cgm_cpu=resolved["cpu_s"] / coarse["cpu_s"],
@@ -113,7 +117,12 @@ def main() -> None:
               f"T/T^CGM {row['T_over_T_cgm']:.2f} (CPU {row['T_over_T_cgm_cpu']:.2f}, "
               f"paper {row['paper']})", flush=True)
     out = HERE / "results" / "coarse_grain_speedup.json"
-    out.write_text(json.dumps(dict(inflow=INFLOW, simulated_s=args.time, rows=rows), indent=1))
+    # rows of other fine diameters (an earlier --fine) are kept
+    done = {r["d_f"] for r in rows}
+    kept = [r for r in json.loads(out.read_text())["rows"] if r["d_f"] not in done] \
+        if out.exists() else []
+    rows = sorted(kept + rows, key=lambda r: -r["d_f"])
+    out.write_text(json.dumps(dict(inflow=INFLOW, rows=rows), indent=1))
     print(f"wrote {out}")
 
 

@@ -7,7 +7,8 @@ and the drag law is Di Felice's, not Ergun's; measured: +0.2 % here), and the be
 pressure drop per settled height lies below it (the loose top layer: -8 %); the
 bed stays put (mean height within 0.2 %), and its momentum balance closes: the gas
 drop per height plus the walls' share (the floor's, mostly) equals the bed weight
-within 1 % (measured: 0.05 % at 0.4 m/s in the demo). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
+within 1 % (measured: 0.05 % at 0.4 m/s in the demo). The same with the Taylor-Hood
+gas on cells of 3.4 diameters (12k unknowns). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
 bed lifts: its mean height rises by more than 1 % within 0.06 s. (3) The run leaves
 ParaView files and a cross-section picture. (4) The study path writes every table,
 figure and run record.
@@ -37,13 +38,15 @@ def bed(settled_6mm_bed):
             "packing": {"n": pk.n, "bed": pk.bed, "bulk": pk.bulk, "height": pk.height}}
 
 
-def short_scene():
+def short_scene(*overrides):
     return load(SCENE, ["cases.duration=0.06", "cases.sample_after=0.03",
-                        "cases.resolved=[0.006]", "cases.coarse_grain=[]"])
+                        "cases.resolved=[0.006]", "cases.coarse_grain=[]", *overrides])
 
 
-def test_packed_bed_follows_ergun(bed, tmp_path):
-    scene = short_scene()
+@pytest.mark.parametrize("gas", [(), ('gas.discretisation="taylor-hood"', "vessel.cells=[5,15,5]")],
+                         ids=["equal-order", "taylor-hood"])
+def test_packed_bed_follows_ergun(bed, tmp_path, gas):
+    scene = short_scene(*gas)
     (case,) = cases_of(scene)
     r = run_inflow(scene, case, bed, 0.6, tmp_path)
     ergun = ergun_gradient(1 - bed["packing"]["bulk"], 0.6, 0.006, 1.2, 1.8e-5)
