@@ -58,6 +58,8 @@ SCALES = (1.0, 1.5, 2.0, 3.0, 4.0)
 LARGE_BOX = {"vessel": {"size": [0.12, 0.24, 0.12], "cells": [4, 8, 4]}}
 BASE = {"vessel": {"size": [0.08, 0.16, 0.08], "cells": [3, 6, 3], "fill_fraction": 0.5},
         "output": {"snapshot": False, "checkpoint_every": 10.0},
+        # the sweep's reference re-evaluates the gas forces (its held variant is a knob)
+        "gas": {"hold_forces": False},
         "cases": {"inflow": [round(f * U_LIFT, 3) for f in (0.5, 0.8, 1.25, 1.6)],
                   "duration": 0.3, "sample_after": 0.1}}
 BED_ERRORS = {  # point key -> plot title

@@ -138,9 +138,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                               choices=("equal-order", "taylor-hood")),
         "pressure_gradient_force": Key(bool, True, "", "apply the pressure-gradient force "
                                        "-V grad p on the particles (Eq. 9)"),
-        "hold_forces": Key(bool, False, "", "hold each particle's gas force from one "
-                           "coupling to the next instead of re-evaluating the drag with "
-                           "its velocity at every DEM step (cheaper, explicit over gas_dt)"),
+        "hold_forces": Key(bool, True, "", "hold each particle's gas force from one "
+                           "coupling to the next (false: re-evaluate the drag with its "
+                           "velocity at every DEM step; the same bed errors to 0.01 points "
+                           "in benchmarks/time_vs_error, at ~1.5x the DEM step's cost)"),
         "filter_length": Key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
                              "fraction; 0: particle-centroid deposition", non_negative),
         "solver": Key(str, "lagged_lu", "", "linear solver: 'lu' (MUMPS every step) or "
