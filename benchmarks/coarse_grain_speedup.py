@@ -6,7 +6,9 @@ For each fine diameter d_f (4, 3, 2 mm) the resolved bed of d_f and its coarse g
 same simulated time from their settled beds. T is the coupled loop's time per
 simulated second (DEM, exchange and gas; the set-up of mesh, forms and bed is left
 out, a full run pays it once); its CPU time is recorded beside the wall time, as the
-ratio of CPU times does not move when the other core is busy.
+ratio of CPU times does not move when the other core is busy. The scene file's
+settings (gas forces held over each gas step); --set gas.hold_forces=false gives the
+re-evaluating runs the studies before session 7 made, to compare with their Table 3.
 
 Beds: the demo's settled beds (gasgrain.fluidised_bed.settled_bed, kept in
 results/checkpoints; a fresh machine settles them: 4 mm ~7 min, 3 mm ~26 min). The
@@ -38,10 +40,10 @@ COARSE = 0.006
 PAPER = {0.004: 4.22, 0.003: None, 0.002: 68.64}  # Table 3 (d_f = 3 mm: not in it)
 
 
-def scene_for(duration: float) -> dict:
+def scene_for(duration: float, overrides=()) -> dict:
     from gasgrain.scene import load
 
-    scene = load(SCENE_FILE)
+    scene = load(SCENE_FILE, list(overrides))
     scene["cases"].update(inflow=[INFLOW], duration=duration, sample_after=duration / 2)
     scene["output"]["snapshot"] = False
     return scene
@@ -87,12 +89,14 @@ def main() -> None:
     ap.add_argument("--time", type=float, default=0.02, help="simulated s per run")
     ap.add_argument("--fine", default="0.004,0.003,0.002",
                     help="fine diameters [m] (the JSON keeps the rows of others)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scene override, e.g. gas.hold_forces=false")
     args = ap.parse_args()
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
     from gasgrain.fluidised_bed import Case, settled_bed
 
-    scene = scene_for(args.time)
+    scene = scene_for(args.time, args.set)
     size = np.asarray(scene["vessel"]["size"], float)
     coarse_bed = settled_bed(scene, Case(COARSE, COARSE), CACHE)
     rows = []
@@ -104,8 +108,8 @@ def main() -> None:
             bed = settled_bed(scene, fine, CACHE)
         resolved = time_run(scene, fine, bed)
         coarse = time_run(scene, Case(COARSE, d_f), coarse_bed)
-        row = dict(d_f=d_f, s=COARSE / d_f, simulated_s=args.time, resolved=resolved,
-                   coarse=coarse,
+        row = dict(d_f=d_f, s=COARSE / d_f, simulated_s=args.time,
+                   hold_forces=scene["gas"]["hold_forces"], resolved=resolved, coarse=coarse,
                    tiled_bed=d_f == 0.002, paper=PAPER.get(d_f),
                    T_over_T_cgm=resolved["loop_s"] / coarse["loop_s"],
                    T_over_T_cgm_cpu=resolved["cpu_s"] / coarse["cpu_s"],
@@ -117,11 +121,12 @@ def main() -> None:
               f"T/T^CGM {row['T_over_T_cgm']:.2f} (CPU {row['T_over_T_cgm_cpu']:.2f}, "
               f"paper {row['paper']})", flush=True)
     out = HERE / "results" / "coarse_grain_speedup.json"
-    # rows of other fine diameters (an earlier --fine) are kept
-    done = {r["d_f"] for r in rows}
-    kept = [r for r in json.loads(out.read_text())["rows"] if r["d_f"] not in done] \
+    # rows of other fine diameters or settings (an earlier --fine, --set) are kept
+    key = lambda r: (r["d_f"], r["hold_forces"])  # noqa: E731
+    done = {key(r) for r in rows}
+    kept = [r for r in json.loads(out.read_text())["rows"] if key(r) not in done] \
         if out.exists() else []
-    rows = sorted(kept + rows, key=lambda r: -r["d_f"])
+    rows = sorted(kept + rows, key=lambda r: (-r["d_f"], not r["hold_forces"]))
     out.write_text(json.dumps(dict(inflow=INFLOW, rows=rows), indent=1))
     print(f"wrote {out}")
 
