@@ -17,7 +17,7 @@ first agree when the particles see
     u_p = sum_a N_a(x_p) ubar_a,   ubar_a = int(N_a u) / V_a,
 
 since then sum_p K_p u_p = sum_a D_a ubar_a = int beta u. Equal order (P1 u, vertex
-quadrature): ubar is u itself. Taylor-Hood: ubar is the quadratic velocity averaged
+quadrature): ubar is u itself and int(beta N_a) = D_a, so nothing is assembled. Taylor-Hood: ubar is the quadratic velocity averaged
 over each node's cells, one assembly per exchange. Either way momentum is conserved
 to round-off (drag_on_gas / drag_on_particles check it).
 """
@@ -58,7 +58,10 @@ class GasParticleExchange:
         dx = drag_measure(gas.discretisation, gas.mesh)
         self._gas_drag = [fem.form((gas.beta * (gas.u - gas.solid_velocity))[i] * dx)
                           for i in range(3)]
-        self._drag_weight = fem.form(gas.beta * ufl.TestFunction(gas.E) * dx)  # int beta N_a
+        # int beta N_a: with the drag lumped at the vertices (equal order) it is the
+        # deposited sum itself, and nothing is assembled
+        self._drag_weight = (None if gas.discretisation == "equal-order"
+                             else fem.form(gas.beta * ufl.TestFunction(gas.E) * dx))
         # the velocity the particles see: u itself, or its nodal averages ubar
         self._seen = gas.u
         if gas.u.function_space.element.basix_element.degree != 1:
@@ -102,7 +105,8 @@ class GasParticleExchange:
         summed = np.maximum(ops.deposit(sim.positions, self.cells, k), 0.0)
         momentum = ops.deposit(sim.positions, self.cells, k[:, None] * sim.velocities)
         self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume)
-        weight = self._assembled(self._drag_weight, self.gas.E)
+        weight = (summed if self._drag_weight is None
+                  else self._assembled(self._drag_weight, self.gas.E))
         vs = np.divide(momentum, weight[:, None], out=np.zeros_like(momentum),
                        where=weight[:, None] > 0)
         self._vs.x.array[:] = vs.ravel()

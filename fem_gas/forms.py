@@ -53,7 +53,7 @@ def drag_measure(discretisation: str, domain=None):
     lumped, diagonal drag matrix); Taylor-Hood: the cells' quadrature, which
     integrates the P1 beta times the quadratic u exactly. The exchange
     (coupling.exchange) builds its deposits on this same measure, so that the gas
-    feels exactly minus the particles' drag, sum K_p (u(x_p) - v_p), either way."""
+    feels exactly minus the particles' drag, sum K_p (u_p - v_p), either way."""
     if discretisation == "equal-order":
         return ufl.dx(domain=domain, scheme="vertex", degree=1)
     return ufl.dx(domain=domain, metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
