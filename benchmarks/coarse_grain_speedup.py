@@ -37,7 +37,6 @@ SCENE_FILE = ROOT / "demos" / "scenes" / "fluidised_bed.toml"
 CACHE = ROOT / "results" / "checkpoints"
 INFLOW = 0.4
 COARSE = 0.006
-PAPER = {0.004: 4.22, 0.003: None, 0.002: 68.64}  # Table 3 (d_f = 3 mm: not in it)
 
 
 def scene_for(duration: float, overrides=()) -> dict:
@@ -95,6 +94,7 @@ def main() -> None:
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
     from gasgrain.fluidised_bed import Case, settled_bed
+    from gasgrain.paper import TABLE3
 
     scene = scene_for(args.time, args.set)
     size = np.asarray(scene["vessel"]["size"], float)
@@ -110,7 +110,7 @@ def main() -> None:
         coarse = time_run(scene, Case(COARSE, d_f), coarse_bed)
         row = dict(d_f=d_f, s=COARSE / d_f, simulated_s=args.time,
                    hold_forces=scene["gas"]["hold_forces"], resolved=resolved, coarse=coarse,
-                   tiled_bed=d_f == 0.002, paper=PAPER.get(d_f),
+                   tiled_bed=d_f == 0.002, paper=TABLE3[d_f][1],
                    T_over_T_cgm=resolved["loop_s"] / coarse["loop_s"],
                    T_over_T_cgm_cpu=resolved["cpu_s"] / coarse["cpu_s"],
                    particle_steps_ratio=resolved["particle_steps"] / coarse["particle_steps"])
