@@ -7,8 +7,8 @@ same simulated time from their settled beds. T is the coupled loop's time per
 simulated second (DEM, exchange and gas; the set-up of mesh, forms and bed is left
 out, a full run pays it once); its CPU time is recorded beside the wall time, as the
 ratio of CPU times does not move when the other core is busy. The scene file's
-settings (gas forces held over each gas step); --set gas.hold_forces=false gives the
-re-evaluating runs the studies before session 7 made, to compare with their Table 3.
+settings (the drag re-evaluated at every DEM step); --set gas.hold_forces=true gives
+the runs with the gas forces held over each gas step (rows keep both).
 
 Beds: the demo's settled beds (gasgrain.fluidised_bed.settled_bed, kept in
 results/checkpoints; a fresh machine settles them: 4 mm ~7 min, 3 mm ~26 min). The
@@ -88,7 +88,7 @@ def main() -> None:
     ap.add_argument("--fine", default="0.004,0.003,0.002",
                     help="fine diameters [m] (the JSON keeps the rows of others)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="scene override, e.g. gas.hold_forces=false")
+                    help="scene override, e.g. gas.hold_forces=true")
     args = ap.parse_args()
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 

@@ -138,10 +138,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
                               choices=("equal-order", "taylor-hood")),
         "pressure_gradient_force": Key(bool, True, "", "apply the pressure-gradient force "
                                        "-V grad p on the particles (Eq. 9)"),
-        "hold_forces": Key(bool, True, "", "hold each particle's gas force from one "
-                           "coupling to the next (false: re-evaluate the drag with its "
-                           "velocity at every DEM step; the same bed errors to 0.01 points "
-                           "in benchmarks/time_vs_error, at ~1.5x the DEM step's cost)"),
+        "hold_forces": Key(bool, False, "", "hold each particle's gas force from one "
+                           "coupling to the next instead of re-evaluating the drag with its "
+                           "velocity at every DEM step: the same bed errors in the paper's "
+                           "bed at ~2/3 of the DEM step's cost, but explicit over gas_dt, "
+                           "so only where gas_dt is far below the particles' drag response "
+                           "time (fine coarse grains near it go unstable)"),
         "filter_length": Key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
                              "fraction; 0: particle-centroid deposition", non_negative),
         "solver": Key(str, "lagged_lu", "", "linear solver: 'lu' (MUMPS every step) or "
