@@ -27,11 +27,11 @@ from __future__ import annotations
 import dolfinx_solver  # noqa: F401
 import numpy as np
 import ufl
-from dolfinx import fem, la
+from dolfinx import fem
 from mpi4py import MPI
 
 from coupling.locate import ParticleLocator
-from coupling.operators import FieldOperators
+from coupling.operators import FieldOperators, assembled
 from dem_core import Simulation
 from fem_gas.forms import drag_measure
 from fem_gas.solver import GasSolver
@@ -58,15 +58,14 @@ class GasParticleExchange:
         dx = drag_measure(gas.discretisation, gas.mesh)
         self._gas_drag = [fem.form((gas.beta * (gas.u - gas.solid_velocity))[i] * dx)
                           for i in range(3)]
-        # int beta N_a: with the drag lumped at the vertices (equal order) it is the
-        # deposited sum itself, and nothing is assembled
-        self._drag_weight = (None if gas.discretisation == "equal-order"
-                             else fem.form(gas.beta * ufl.TestFunction(gas.E) * dx))
-        # the velocity the particles see: u itself, or its nodal averages ubar
-        self._seen = gas.u
-        if gas.u.function_space.element.basix_element.degree != 1:
-            self._seen = fem.Function(gas.S, name="u_seen")
+        # With the drag lumped at the vertices (equal order) int beta N_a is the
+        # deposited sum and the particles see u itself: nothing is assembled. Else
+        # the weights and the nodal averages ubar of u are (see the module docstring).
+        self._lumped = gas.discretisation == "equal-order"
+        if not self._lumped:
+            self._drag_weight = fem.form(gas.beta * ufl.TestFunction(gas.E) * dx)
             self._u_moments = fem.form(ufl.inner(gas.u, ufl.TestFunction(gas.S)) * dx)
+            self._seen = fem.Function(gas.S, name="u_seen")
 
     def _check_inside(self) -> None:
         outside = np.flatnonzero(self.cells < 0)
@@ -105,27 +104,18 @@ class GasParticleExchange:
         summed = np.maximum(ops.deposit(sim.positions, self.cells, k), 0.0)
         momentum = ops.deposit(sim.positions, self.cells, k[:, None] * sim.velocities)
         self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume)
-        weight = (summed if self._drag_weight is None
-                  else self._assembled(self._drag_weight, self.gas.E))
+        weight = summed if self._lumped else assembled(self._drag_weight, self.gas.E)
         vs = np.divide(momentum, weight[:, None], out=np.zeros_like(momentum),
                        where=weight[:, None] > 0)
         self._vs.x.array[:] = vs.ravel()
         self.gas.set_fields(solid_velocity=self._vs)
 
-    def _assembled(self, form, space) -> np.ndarray:
-        """A vector form's values at the owned and ghost dofs, as a (dofs, bs) or (dofs,) array."""
-        f = fem.Function(space)
-        fem.assemble_vector(f.x.array, form)
-        f.x.scatter_reverse(la.InsertMode.add)
-        f.x.scatter_forward()
-        bs = space.dofmap.index_map_bs
-        return f.x.array if bs == 1 else f.x.array.reshape(-1, bs)
-
     def seen_velocity(self) -> fem.Function:
         """The P1 gas velocity the particles see (u itself for equal order)."""
-        if self._seen is not self.gas.u:
-            moments = self._assembled(self._u_moments, self.gas.S)
-            self._seen.x.array[:] = (moments / self.ops.nodal_volume[:, None]).ravel()
+        if self._lumped:
+            return self.gas.u
+        moments = assembled(self._u_moments, self.gas.S)
+        self._seen.x.array[:] = (moments / self.ops.nodal_volume[:, None]).ravel()
         return self._seen
 
     def to_particles(self) -> None:

@@ -27,6 +27,17 @@ from coupling.smoothing import HelmholtzFilter
 MAX_SOLID_FRACTION = 0.9
 
 
+def assembled(form, space) -> np.ndarray:
+    """A linear form's values at the owned and ghost dofs of `space` (summed over the
+    ranks that share them), (dofs,) or (dofs, bs)."""
+    f = fem.Function(space)
+    fem.assemble_vector(f.x.array, form)
+    f.x.scatter_reverse(la.InsertMode.add)
+    f.x.scatter_forward()
+    bs = space.dofmap.index_map_bs
+    return f.x.array.copy() if bs == 1 else f.x.array.reshape(-1, bs).copy()
+
+
 class FieldOperators:
     """Deposition and interpolation between particles and scalar/vector P1 fields.
     filter_length: None for the particle-centroid solid fraction, else the length L
@@ -45,14 +56,11 @@ class FieldOperators:
         # geometry node -> P1 dof: both follow the reference cell's vertex order
         self.node_to_dof = np.empty(locator.n_vertices, dtype=np.int64)
         self.node_to_dof[geom.ravel()] = dofs.ravel()
-        lumped = fem.Function(self.P1)
         # the node's share of the volume by vertex quadrature: the same weights the gas
         # solver's lumped drag uses, so that deposited densities integrate back exactly
         vertex_dx = ufl.dx(domain=mesh, scheme="vertex", degree=1)
-        fem.assemble_vector(lumped.x.array, fem.form(ufl.TestFunction(self.P1) * vertex_dx))
-        lumped.x.scatter_reverse(la.InsertMode.add)
-        lumped.x.scatter_forward()
-        self.nodal_volume = lumped.x.array.copy()  # per dof
+        self.nodal_volume = assembled(fem.form(ufl.TestFunction(self.P1) * vertex_dx),
+                                      self.P1)  # per dof
         self.clamped_nodes = 0
         self.filter = None if filter_length is None else HelmholtzFilter(self.P1, filter_length)
 
