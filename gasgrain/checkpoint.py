@@ -26,6 +26,21 @@ def write(path: Path, arrays: dict[str, np.ndarray], record: dict) -> None:
     os.replace(tmp, path)
 
 
+def previous(path: Path) -> Path:
+    """Where write_keeping_previous keeps the checkpoint before path's."""
+    return path.with_name(path.stem + ".prev" + path.suffix)
+
+
+def write_keeping_previous(path: Path, arrays: dict[str, np.ndarray], record: dict) -> None:
+    """write(), keeping the checkpoint it replaces as previous(path) until the next one.
+    Ranks that each write their own checkpoint are not written in one instant: a run
+    killed between two ranks' writes leaves them one checkpoint apart, and the previous
+    one lets the ahead ranks step back to the checkpoint all of them hold."""
+    if path.exists():
+        os.replace(path, previous(path))
+    write(path, arrays, record)
+
+
 def read(path: Path) -> tuple[dict[str, np.ndarray], dict]:
     try:
         with np.load(path) as data:

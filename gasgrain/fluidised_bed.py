@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -279,19 +280,42 @@ def checkpoint_path(run_dir: Path, name: str, comm) -> Path:
 
 def _read_checkpoint(run_dir: Path | None, name: str, comm):
     """(state, record) of this run's checkpoint for this rank count, (None, {}) if there
-    is none; a checkpoint written on another number of ranks is refused by name."""
+    is none; a checkpoint written on another number of ranks is refused by name. Every
+    rank resumes from the same step: the newest one all ranks hold."""
     if run_dir is None:
         return None, {}
     path = checkpoint_path(run_dir, name, comm)
-    if comm.allreduce(int(path.exists()), op=MPI.MIN):
-        return checkpoint.read(path)
-    others = sorted(p.name for p in run_dir.glob(f"{name}.ckpt*.npz") if p.name != path.name)
+    held = [p for p in (path, checkpoint.previous(path)) if p.exists()]  # newest first
+    if comm.allreduce(int(bool(held)), op=MPI.MIN):
+        state, record = checkpoint.read(held[0])
+        common = comm.allreduce(_steps(state), op=MPI.MIN)
+        if _steps(state) > common and len(held) > 1:
+            state, record = checkpoint.read(held[1])
+        if not comm.allreduce(int(_steps(state) == common), op=MPI.MIN):
+            raise checkpoint.CheckpointError(
+                f"the checkpoints of run {name} on its {comm.size} ranks hold no common "
+                f"step (this rank's: {held[0]}); delete {name}.ckpt* in {run_dir} to "
+                f"start that run afresh")
+        return state, record
+    others = sorted(p.name for p in run_dir.glob(f"{name}.ckpt*.npz")
+                    if _ranks_written_on(p.name) != comm.size)
     if others:
         raise checkpoint.CheckpointError(
             f"run {name} was checkpointed on another number of MPI ranks ({others[0]}); "
             f"resume it with that many ranks, or delete its checkpoint files to start "
             f"that run afresh")
     return None, {}
+
+
+def _ranks_written_on(checkpoint_name: str) -> int:
+    """n of a checkpoint file named as checkpoint_path names it (...rank<r>of<n>...)."""
+    found = re.search(r"\.rank\d+of(\d+)\.", checkpoint_name)
+    return int(found.group(1)) if found else 1
+
+
+def _steps(state: dict) -> int:
+    """The coupled steps a checkpoint's state has run (CoupledSimulation.capture_state)."""
+    return int(state["coupling_counts"][0])
 
 
 def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
@@ -358,7 +382,8 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
 
     def save_checkpoint():
         res.wall_s = time.perf_counter() - t0
-        checkpoint.write(checkpoint_path(run_dir, name, comm), run.capture_state(), {
+        checkpoint.write_keeping_previous(checkpoint_path(run_dir, name, comm),
+                                          run.capture_state(), {
             "result": asdict(res), "cpu_s": time.process_time() - c0,
             "next_sample": next_sample, "walls_sum": walls_sum,
             "walls_n": walls_n, "y_mean0": y_mean0, "loop_timing": asdict(run.timing),
@@ -389,6 +414,9 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
                 series.append(res)
         if run_dir is not None and (run.steps % ckpt_steps == 0 or run.steps == steps):
             save_checkpoint()
+    if run_dir is not None:
+        comm.barrier()  # every rank holds the final checkpoint: the previous ones can go
+        checkpoint.previous(checkpoint_path(run_dir, name, comm)).unlink(missing_ok=True)
     if series is not None:
         series.close()
     res.wall_s = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
