@@ -7,8 +7,9 @@ same simulated time from their settled beds. T is the coupled loop's time per
 simulated second (DEM, exchange and gas; the set-up of mesh, forms and bed is left
 out, a full run pays it once); its CPU time is recorded beside the wall time, as the
 ratio of CPU times does not move when the other core is busy. The scene file's
-settings (the drag re-evaluated at every DEM step); --set gas.hold_forces=true gives
-the runs with the gas forces held over each gas step (rows keep both).
+settings (gas forces "auto": held over each gas step in all of these beds); --set
+gas.hold_forces=false gives the runs with the drag re-evaluated at every DEM step
+(rows keep both).
 
 Beds: the demo's settled beds (gasgrain.fluidised_bed.settled_bed, kept in
 results/checkpoints; a fresh machine settles them: 4 mm ~7 min, 3 mm ~26 min). The
@@ -79,7 +80,7 @@ def time_run(scene: dict, case, bed: dict) -> dict:
                 wall_s=res.wall_s, dem_s=t["dem_s"], gas_s=t["gas_s"],
                 exchange_s=t["exchange_s"], particle_steps=t["particle_steps"],
                 dem_ns_per_particle_step=1e9 * t["dem_s"] / t["particle_steps"],
-                gas_steps=t["gas_steps"])
+                gas_steps=t["gas_steps"], hold_forces=t["hold_forces"])
 
 
 def main() -> None:
@@ -88,7 +89,7 @@ def main() -> None:
     ap.add_argument("--fine", default="0.004,0.003,0.002",
                     help="fine diameters [m] (the JSON keeps the rows of others)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="scene override, e.g. gas.hold_forces=true")
+                    help="scene override, e.g. gas.hold_forces=false")
     args = ap.parse_args()
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
@@ -108,7 +109,8 @@ def main() -> None:
         resolved = time_run(scene, fine, bed)
         coarse = time_run(scene, Case(COARSE, d_f), coarse_bed)
         row = dict(d_f=d_f, s=COARSE / d_f, simulated_s=args.time,
-                   hold_forces=scene["gas"]["hold_forces"], resolved=resolved, coarse=coarse,
+                   hold_forces=resolved["hold_forces"] if resolved["hold_forces"] ==
+                   coarse["hold_forces"] else "mixed", resolved=resolved, coarse=coarse,
                    tiled_bed=d_f == 0.002, paper=TABLE3[d_f][1],
                    T_over_T_cgm=resolved["loop_s"] / coarse["loop_s"],
                    T_over_T_cgm_cpu=resolved["cpu_s"] / coarse["cpu_s"],

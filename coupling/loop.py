@@ -36,6 +36,18 @@ when it cannot relax fully. Stable while gas_dt < -tau_p ln(1 - eps/(1 - eps))
 d_f = 50 um in 3 mm (tau_p = 0.76 ms at lift-off) at 3x lift-off: 0.5 ms steps
 stable (plateau -0.2 % from the bed weight), 2 ms steps blew up within 8 steps.
 stable_gas_dt() therefore caps the step at half the response time.
+
+Held gas forces (enable_gas(hold_forces=True): the force of the exchange applied
+unchanged over the gas step) make the particles' drag explicit over gas_dt: with the
+same column feedback the slip mode is an explicit Euler step at rate 1/(eps tau_p),
+stable only while gas_dt < 2 eps tau_p (0.84 tau_p at eps = 0.42), and the held force
+lags the particle by up to gas_dt/tau_p of its slip (tests/dem_core/
+test_gas_force_options.py). tau_p also falls in a fluidised bed below its lift-off
+estimate: 0.28 ms against 0.76 ms in the s = 60 coarse grain above, which went
+unstable held at tau_p/2 and ran stably re-evaluated. can_hold_forces() therefore
+holds them only where gas_dt <= HOLD_TAU_FRACTION tau_p: the paper's beds (2 ms
+against tau_p = 0.41-0.87 s: 0.2-0.5 %), where holding gives the re-evaluated run's
+errors to 0.01 points at 0.75-0.83x its time (benchmarks/README.md).
 """
 
 from __future__ import annotations
@@ -97,6 +109,17 @@ def response_time(drag: str, diameter: float, fine_diameter: float, density: flo
 def stable_gas_dt(gas_dt: float, tau: float) -> float:
     """gas_dt, capped at TAU_FRACTION x the drag response time tau."""
     return min(gas_dt, TAU_FRACTION * tau)
+
+
+#: Gas forces may be held over gas_dt <= this x the drag response time (see above):
+#: even a tau_p 2.7x below its estimate leaves gas_dt at 5 % of it, 14x inside the
+#: held forces' stability limit, with a lag error under 2 % of the slip.
+HOLD_TAU_FRACTION = 0.02
+
+
+def can_hold_forces(gas_dt: float, tau: float) -> bool:
+    """Whether the gas forces may be held over gas_dt for drag response time tau."""
+    return bool(gas_dt <= HOLD_TAU_FRACTION * tau)
 
 
 def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:

@@ -256,19 +256,36 @@ def _gas_solver(scene: dict, inflow: float, gm=None):
                      refactor_every=g_scene["refactor_every"] if lagged else 1)
 
 
-def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
-    """gas.gas_dt, capped at half the drag response time of the bed's particles at
-    their Ergun/Eq. 34 lift-off (coupling.loop: the coupling's stability limit)."""
-    from coupling.loop import response_time, stable_gas_dt
+def lift_off_response_time(scene: dict, case: Case, bed: dict) -> float:
+    """The drag response time of the bed's particles at their Ergun/Eq. 34 lift-off [s]."""
+    from coupling.loop import response_time
 
     g = scene["gas"]
     void = 1.0 - bed["packing"]["bulk"]
     u_lift = ergun_liftoff_velocity(void, case.fine_diameter, scene["particles"]["density"],
                                     g["density"], g["viscosity"])
-    tau = response_time(g["drag"], case.diameter, case.fine_diameter,
-                        scene["particles"]["density"], void, u_lift / void, g["density"],
-                        g["viscosity"])
-    return stable_gas_dt(g["gas_dt"], tau)
+    return response_time(g["drag"], case.diameter, case.fine_diameter,
+                         scene["particles"]["density"], void, u_lift / void, g["density"],
+                         g["viscosity"])
+
+
+def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
+    """gas.gas_dt, capped at half the drag response time of the bed's particles at
+    their Ergun/Eq. 34 lift-off (coupling.loop: the coupling's stability limit)."""
+    from coupling.loop import stable_gas_dt
+
+    return stable_gas_dt(scene["gas"]["gas_dt"], lift_off_response_time(scene, case, bed))
+
+
+def holds_gas_forces(scene: dict, case: Case, bed: dict) -> bool:
+    """gas.hold_forces, with "auto" resolved: held where the gas step is short against
+    the lift-off response time (coupling.loop.can_hold_forces)."""
+    from coupling.loop import can_hold_forces
+
+    setting = scene["gas"]["hold_forces"]
+    if setting != "auto":
+        return setting
+    return can_hold_forces(gas_dt_for(scene, case, bed), lift_off_response_time(scene, case, bed))
 
 
 def checkpoint_path(run_dir: Path, name: str, comm) -> Path:
@@ -338,8 +355,9 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     comm = gm.mesh.comm
     restart, record = _read_checkpoint(run_dir, name, comm)
     sim = new_simulation(scene, case, MeshPartition(gm) if comm.size > 1 else None)
+    held = holds_gas_forces(scene, case, bed)
     sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"],
-                   g_scene["pressure_gradient_force"], g_scene["hold_forces"])
+                   g_scene["pressure_gradient_force"], held)
     if restart is None:
         # decomposed: every rank passes the whole bed and keeps the particles in its cells
         sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"],
@@ -423,7 +441,8 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     res.timing = dict(asdict(run.timing), gas_steps=run.steps,
                       cpu_s=comm.allreduce(time.process_time() - c0, op=MPI.SUM),
                       gas_assemble_s=gas.timing.assemble_s, gas_solve_s=gas.timing.solve_s,
-                      krylov_iterations=gas.timing.iterations, ranks=comm.size)
+                      krylov_iterations=gas.timing.iterations, ranks=comm.size,
+                      hold_forces=held)
     if out is not None and scene["output"]["snapshot"]:
         from gasgrain.snapshots import write_snapshot
         write_snapshot(out / name, sim, gas, size)

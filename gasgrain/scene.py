@@ -138,12 +138,13 @@ SCHEMA: dict[str, dict[str, Key]] = {
                               choices=("equal-order", "taylor-hood")),
         "pressure_gradient_force": Key(bool, True, "", "apply the pressure-gradient force "
                                        "-V grad p on the particles (Eq. 9)"),
-        "hold_forces": Key(bool, False, "", "hold each particle's gas force from one "
-                           "coupling to the next instead of re-evaluating the drag with its "
-                           "velocity at every DEM step: the same bed errors in the paper's "
-                           "bed at ~2/3 of the DEM step's cost, but explicit over gas_dt, "
-                           "so only where gas_dt is far below the particles' drag response "
-                           "time (fine coarse grains near it go unstable)"),
+        "hold_forces": Key((bool, str), "auto", "", "true: hold each particle's gas force "
+                           "from one coupling to the next instead of re-evaluating the drag "
+                           "with its velocity at every DEM step (the same bed errors in the "
+                           "paper's bed at ~0.8x the run time, but explicit over gas_dt); "
+                           "'auto': held where gas_dt <= 2 % of the particles' drag response "
+                           "time at lift-off (all of the paper's beds), re-evaluated elsewhere "
+                           "(fine coarse grains)", choices=(True, False, "auto")),
         "filter_length": Key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
                              "fraction; 0: particle-centroid deposition", non_negative),
         "solver": Key(str, "lagged_lu", "", "linear solver: 'lu' (MUMPS every step) or "
@@ -210,7 +211,9 @@ def _check_value(where: str, key: Key, value):
                                            not all(_is_number(x) for x in value)):
             raise SceneError(f"{where} = {value!r}: expected a list of numbers")
     elif not isinstance(value, key.kind):
-        raise SceneError(f"{where} = {value!r}: expected {key.kind.__name__}")
+        expected = (" or ".join(map(repr, key.choices)) if key.choices
+                    else key.kind.__name__)
+        raise SceneError(f"{where} = {value!r}: expected {expected}")
     if key.choices and value not in key.choices:
         raise SceneError(f"{where} = {value!r}: must be one of {', '.join(map(repr, key.choices))}")
     problem = key.check(value) if key.check else None

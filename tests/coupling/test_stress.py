@@ -4,9 +4,10 @@ References: (1) fine particles whose drag response time is below the scene's gas
 step: a coarse grain of d_f = 50 um in 3 mm particles (s = 60; tau_p = 0.76 ms at
 lift-off against the 2 ms gas step) at 3x its Ergun/Eq. 34 lift-off velocity. At
 2 ms the coupling is unstable (it blew up within 8 steps: coupling.loop explains
-why), so the run caps the gas step at tau_p / 2; it must then stay bounded and its
-fluidised bed's time-mean pressure drop carry its weight: the plateau within 5 % of
-W / (A H) (measured +3.7 % over 0.1 s; the bed does not reach the lid).
+why), so the run caps the gas step at tau_p / 2 and re-evaluates the drag at every
+DEM step (hold_forces "auto": held forces, explicit over the gas step, went unstable
+here at tau_p / 2); it must then stay bounded and its fluidised bed's time-mean
+pressure drop carry its weight: the plateau within 5 % of W / (A H) (measured +3.7 % over 0.1 s; the bed does not reach the lid).
 (2) A dense frozen bed at gas fraction 0.30 filling the column (an FCC lattice
 commensurate with the 10 mm cells, so every node but the box's 8 corners sees
 eps = 0.30): the gas marches to a steady state whose gradient is the uniform-bed
@@ -36,7 +37,8 @@ from dem_core import Simulation
 from dem_core.simulation import fine_drag
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
 from gasgrain.correlations import ergun_liftoff_velocity
-from gasgrain.fluidised_bed import cases_of, gas_dt_for, run_inflow, settled_bed
+from gasgrain.fluidised_bed import (cases_of, gas_dt_for, holds_gas_forces, run_inflow,
+                                    settled_bed)
 from gasgrain.scene import load
 
 SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
@@ -53,6 +55,7 @@ def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
     bed = settled_bed(scene, case, tmp_path)
     dt = gas_dt_for(scene, case, bed)
     assert dt < 0.5 * scene["gas"]["gas_dt"]  # tau_p < gas_dt: capped
+    assert not holds_gas_forces(scene, case, bed)  # "auto": re-evaluated at tau_p / 2
     with warnings.catch_warnings():
         warnings.simplefilter("error", CouplingWarning)  # the capped step stays below tau_p
         r = run_inflow(scene, case, bed, 3.0 * u_lift, None)

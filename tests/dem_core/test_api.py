@@ -53,11 +53,30 @@ def test_large_dt_warns():
     sim.add_particles([[0, 0, 0]], RADIUS, DENSITY)
     with pytest.warns(TimeStepWarning, match="t_c/10"):
         sim.step(1)
-    ok = make_sim(dt=0.09 * sim.contact_time())
+    ok = make_sim(dt=0.05 * sim.contact_time())
     ok.add_particles([[0, 0, 0]], RADIUS, DENSITY)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         ok.step(1)
+
+
+@pytest.mark.parametrize("restitution, fraction, warns", [
+    (0.5, 20, False), (0.5, 12, True), (0.1, 20, True), (0.1, 90, False)])
+def test_a_step_too_coarse_for_the_rebound_warns(restitution, fraction, warns):
+    """The worst rebound error is ~0.42 (dt/t_c)/e (benchmarks/contact_rebound.py):
+    at e = 0.5, t_c/20 keeps it at 4.2 % and t_c/12 does not (7 %); e = 0.1 needs
+    t_c/84 for 5 %, and the warning says so."""
+    probe = make_sim(restitution=restitution)
+    probe.add_particles([[0, 0, 0]], RADIUS, DENSITY)
+    sim = make_sim(restitution=restitution, dt=probe.contact_time() / fraction)
+    sim.add_particles([[0, 0, 0]], RADIUS, DENSITY)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sim.step(1)
+    messages = [str(w.message) for w in caught if issubclass(w.category, TimeStepWarning)]
+    assert bool(messages) == warns, messages
+    if warns and restitution == 0.1:
+        assert "t_c/84" in messages[0]
 
 
 def test_arrays_are_views_of_the_core():

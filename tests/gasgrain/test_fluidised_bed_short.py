@@ -52,6 +52,7 @@ def test_packed_bed_follows_ergun(bed, tmp_path, gas):
     ergun = ergun_gradient(1 - bed["packing"]["bulk"], 0.6, 0.006, 1.2, 1.8e-5)
     print(f"\n0.6 m/s: in-bed {r.band_mean:.0f}, bed drop {r.mean:.0f} Pa/m, Ergun "
           f"{ergun:.0f}, expansion {r.expansion[-1]:+.4f}, wall {r.wall_s:.1f} s")
+    assert r.timing["hold_forces"]  # "auto" on the paper's bed: gas_dt = 0.2 % of tau_p
     assert r.band_mean == pytest.approx(ergun, rel=0.10)
     assert 0.85 * r.band_mean < r.mean < r.band_mean
     assert abs(r.expansion[-1]) < 0.002

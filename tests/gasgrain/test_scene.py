@@ -67,6 +67,8 @@ def test_overrides_and_presets():
     ("[vessel]\ncells = [20, 60, 20]", ["vessel.cells", "5.1 mm", "cut-off 6.6 mm"]),
     ("[output]\ncheckpoint_every = 0", ["output.checkpoint_every", "> 0"]),
     ("[gas]\npetsc_options = 3", ["gas.petsc_options", "expected dict"]),
+    ("[gas]\nhold_forces = 'sometimes'", ["gas.hold_forces", "'auto'"]),
+    ("[gas]\nhold_forces = 1", ["gas.hold_forces", "expected True or False or 'auto'"]),
 ])
 def test_bad_values_name_the_field_and_the_fix(tmp_path, text, words):
     with pytest.raises(SceneError) as err:

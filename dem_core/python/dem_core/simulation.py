@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import Callable
 
@@ -38,6 +39,12 @@ class InstabilityError(RuntimeError):
 #: Default time step as a fraction of the contact time, and the warning threshold.
 DT_FRACTION_DEFAULT = 20.0
 DT_FRACTION_WARN = 10.0
+#: The worst head-on rebound error over contact-onset phases is about this x
+#: (dt / t_c) / e (fit to benchmarks/contact_rebound.py: 0.38-0.41 at e = 0.1 and 0.5
+#: for t_c/10 ... t_c/50, 0.09 at e = 0.9), so the t_c/20 default keeps e = 0.5 within
+#: 4.2 % but leaves e = 0.1 at 19 %. A step predicted beyond REBOUND_TOLERANCE warns.
+REBOUND_ERROR_PER_STEP = 0.42
+REBOUND_TOLERANCE = 0.05
 #: Default Verlet skin as a fraction of the largest diameter.
 SKIN_FRACTION_DEFAULT = 0.1
 #: Default stability monitor: stop when an overlap exceeds this fraction of the
@@ -55,7 +62,8 @@ class Simulation:
     stable global identifiers.
 
     dt: time step [s]; None picks t_c / 20 for the lightest particle pair when the
-        first step runs. A dt above t_c / 10 warns (TimeStepWarning).
+        first step runs. A dt above t_c / 10 warns (TimeStepWarning), and so does one
+        whose rebounds may be off by over 5 % at the contacts' restitution.
     skin: Verlet skin [m]; None picks 0.1 x the largest diameter.
     overlap_limit: the stability monitor stops a step whose largest overlap exceeds
         this fraction of the smaller diameter (InstabilityError; 0 turns it off).
@@ -268,14 +276,24 @@ class Simulation:
 
     def _set_dt_and_skin(self, tc: float, r_max: float) -> None:
         """The automatic dt (t_c / 20) and skin (0.1 d_max), or a warning about a dt
-        beyond t_c / 10, for contact time tc and largest radius r_max."""
+        beyond t_c / 10 or one whose rebounds are off by more than REBOUND_TOLERANCE,
+        for contact time tc and largest radius r_max."""
         if self._dt_auto:
             self._core.dt = tc / DT_FRACTION_DEFAULT
-        elif self.dt > tc / DT_FRACTION_WARN:
+        e = self.contact.restitution
+        rebound_error = REBOUND_ERROR_PER_STEP * self.dt / tc / e
+        if self.dt > tc / DT_FRACTION_WARN:
             warnings.warn(f"dt = {self.dt:.3g} s exceeds t_c/{DT_FRACTION_WARN:g} = "
                           f"{tc / DT_FRACTION_WARN:.3g} s (t_c = {tc:.3g} s): contacts are "
                           f"under-resolved; use dt <= t_c/{DT_FRACTION_DEFAULT:g}",
                           TimeStepWarning, stacklevel=3)
+        elif rebound_error > REBOUND_TOLERANCE:
+            needed = math.ceil(REBOUND_ERROR_PER_STEP / (REBOUND_TOLERANCE * e))
+            warnings.warn(f"dt = t_c/{tc / self.dt:.3g} with restitution {e:g}: a rebound "
+                          f"may be off by up to {100 * rebound_error:.0f} % (about "
+                          f"{REBOUND_ERROR_PER_STEP:g} (dt/t_c)/e, benchmarks/"
+                          f"contact_rebound.py); for {100 * REBOUND_TOLERANCE:.0f} % use "
+                          f"dt <= t_c/{needed}", TimeStepWarning, stacklevel=3)
         if self._skin_auto:
             self._core.skin = SKIN_FRACTION_DEFAULT * 2.0 * r_max
 
