@@ -112,8 +112,9 @@ def stable_gas_dt(gas_dt: float, tau: float) -> float:
 
 
 #: Gas forces may be held over gas_dt <= this x the drag response time (see above):
-#: even a tau_p 2.7x below its estimate leaves gas_dt at 5 % of it, 14x inside the
-#: held forces' stability limit, with a lag error under 2 % of the slip.
+#: even a tau_p 2.7x below its estimate leaves gas_dt at 5.4 % of it, 13-16x inside
+#: the held forces' stability limit (eps 0.35-0.42), and the lag bound gas_dt/tau_p
+#: is 2 % of the slip at the estimate.
 HOLD_TAU_FRACTION = 0.02
 
 
