@@ -68,3 +68,23 @@ def test_held_drag_is_first_order_in_the_coupling_interval(falling_demo):
         assert errors[n] <= n * dt / tau_p * v_t
     assert errors[400] / errors[200] == pytest.approx(2.0, abs=0.2)
     assert errors[0] < errors[200] / 30
+
+
+def test_an_instability_at_a_resolved_step_points_at_the_held_forces():
+    """A held drag that drives a particle into the floor trips the overlap monitor at
+    dt = t_c/20: the message must not ask for the step it already has but name the
+    forces, and the held gas forces among them."""
+    from dem_core import InstabilityError
+
+    sim = Simulation(ContactLaw(friction=0.0))
+    sim.add_plane((0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    sim.add_particles([[0.0, 0.5 * D, 0.0]], 0.5 * D, RHO_P)
+    sim.enable_gas("di_felice", 1.2, 1.8e-5, hold_forces=True)
+    sim.gas_velocity[:] = [0.0, -5000.0, 0.0]  # ~20 N: a gas jet no bed would see
+    sim.gas_fraction[:] = 0.6
+    sim.refresh_gas_forces()
+    with pytest.raises(InstabilityError) as err:
+        sim.step(2000)
+    message = str(err.value)
+    assert "t_c/20 " in message and "use dt <=" not in message
+    assert "check the forces applied: held gas forces" in message

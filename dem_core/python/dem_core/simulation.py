@@ -351,8 +351,16 @@ class Simulation:
             f"{int(self.ids[row])} at {np.round(self.positions[row], 6).tolist()} overlaps "
             f"{100 * ratio:.0f} % of a diameter (limit {100 * self._core.overlap_limit:.0f} %): "
             f"the run is going unstable. dt = {self.dt:.3g} s = t_c/{tc / self.dt:.3g} "
-            f"(t_c = {tc:.3g} s); use dt <= t_c/{DT_FRACTION_DEFAULT:g}, or check the "
-            f"stiffness and the forces applied")
+            f"(t_c = {tc:.3g} s); {self._unstable_advice(tc)}")
+
+    def _unstable_advice(self, tc: float) -> str:
+        """What to change when a run goes unstable at contact time tc."""
+        if self.dt > tc / DT_FRACTION_DEFAULT:
+            return f"use dt <= t_c/{DT_FRACTION_DEFAULT:g}, or check the stiffness and the forces applied"
+        held = (": held gas forces are explicit over the gas step and go unstable where it "
+                "nears the particles' drag response time (hold them only far below it)"
+                if self.gas_enabled and self.gas_forces_held else "")
+        return f"the step resolves the contacts, so check the forces applied{held}"
 
     def run(self, duration: float, callback: Callable[["Simulation"], object] | None = None,
             every: int = 1000) -> None:
