@@ -51,6 +51,7 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.time_vs_error
 	$(PY) -m benchmarks.features
 	$(PY) -m benchmarks.coarse_grain_speedup
+	$(PY) -m benchmarks.held_forces_limit
 	$(PY) -m benchmarks.parallel
 
 validate: $(BUILD_STAMP)
