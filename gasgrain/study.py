@@ -69,18 +69,33 @@ class NotAStudyFolder(ValueError):
 def resume_study(out: Path, cache: Path, jobs: int | None = None) -> dict:
     """Carry on the study in `out` (its scene.json) where it stopped. The scene is
     validated again, so keys added to the schema since it was written get their
-    defaults."""
+    defaults. Under mpiexec rank 0 reads it and sends it to the others: run_study
+    rewrites the file on rank 0, and a rank reading it meanwhile would find it cut
+    short, stop alone and leave the others waiting for ever."""
+    comm = MPI.COMM_WORLD
+    scene, problem = None, None
+    if comm.rank == 0:
+        try:
+            scene = _saved_scene(out)
+        except NotAStudyFolder as e:
+            problem = str(e)
+    scene, problem = comm.bcast((scene, problem))
+    if problem is not None:
+        raise NotAStudyFolder(problem)
+    return run_study(scene, out, cache, jobs)
+
+
+def _saved_scene(out: Path) -> dict:
     try:
         scene = json.loads((out / "scene.json").read_text())
     except (OSError, ValueError):
         raise NotAStudyFolder(f"{out} holds no study to resume (no readable scene.json); "
                               f"give the folder a `gasgrain run` wrote") from None
     try:
-        scene = validate(scene)
+        return validate(scene)
     except SceneError as e:
         raise NotAStudyFolder(f"{out}/scene.json is not a scene this version can run: "
                               f"{e}") from None
-    return run_study(scene, out, cache, jobs)
 
 
 def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> dict:

@@ -1,4 +1,4 @@
-"""Decomposed runs resume every rank from the same step.
+"""Decomposed runs resume every rank from the same step, and with the same scene.
 
 Ranks write their own checkpoints one after another, so a run killed between two
 ranks' writes (CI once caught one) leaves them a checkpoint apart; resuming them at
@@ -31,3 +31,12 @@ def test_ranks_without_a_common_step_are_refused_on_every_rank(run_case, tmp_pat
 def test_a_serial_run_resumes_from_its_newest_checkpoint(run_case, tmp_path):
     result = run_case(CASE, 1, str(tmp_path), "one_apart")
     assert result["steps"] == [50] and result["tags"] == ["r0s50"]
+
+
+def test_only_rank_0_reads_the_scene_it_rewrites(run_case, tmp_path):
+    """A resumed study rewrites scene.json on rank 0; another rank that read it
+    meanwhile found it cut short, stopped alone and left rank 0 waiting (CI hung on
+    it twice). Rank 0 reads it and every rank gets its scene, or its refusal."""
+    result = run_case(Path(__file__).with_name("resume_scene_case.py"), 2, str(tmp_path))
+    assert len(result["errors"]) == 2 and result["errors"][0] == result["errors"][1]
+    assert "contact.restitution" in result["errors"][0]
