@@ -88,9 +88,16 @@ def main(argv: list[str] | None = None) -> int:
         say(f"gasgrain: resuming {out}", flush=True)
         try:
             summary = resume_study(out, args.cache, args.jobs)
-        except (NotAStudyFolder, CheckpointError) as e:
+        except NotAStudyFolder as e:  # every rank has it (rank 0's verdict)
             say(f"gasgrain: {e}", file=sys.stderr)
             return 2
+        except CheckpointError as e:
+            if comm.size == 1:
+                print(f"gasgrain: {e}", file=sys.stderr)
+                return 2
+            # a rank's own file: the others may be waiting for this one, so stop them all
+            print(f"gasgrain (rank {comm.rank}): {e}", file=sys.stderr, flush=True)
+            comm.Abort(2)
     else:
         # one folder for all ranks: rank 0 picks it before anything is written there
         out = comm.bcast(fresh_folder(args.output or Path("results") / args.scene.stem))

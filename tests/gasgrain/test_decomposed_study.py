@@ -11,6 +11,7 @@ refused, naming the checkpoint.
 """
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -92,3 +93,16 @@ def test_killed_decomposed_study_resumes_on_as_many_ranks(studies, kill_after):
     resumed = run(MPI2 + ["run", "--resume", str(out)] + cache, tmp)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert_same_samples(record(tmp / "ranks2"), record(out))
+
+
+def test_a_checkpoint_one_rank_cannot_read_stops_every_rank(studies, tmp_path):
+    """Only rank 1's checkpoint is unreadable, so only rank 1 raises: the resume must
+    end on every rank (MPI_Abort, exit 2) naming the file, not leave rank 0 waiting."""
+    tmp, cache, _ = studies
+    out = tmp_path / "bad"
+    shutil.copytree(tmp / "ranks2", out)
+    (out / "runs" / f"{RUN}.json").unlink()  # so the run resumes from its checkpoints
+    (out / "runs" / f"{RUN}.ckpt.rank1of2.npz").write_text("not a checkpoint")
+    resumed = run(MPI2 + ["run", "--resume", str(out)] + cache, tmp)
+    assert resumed.returncode == 2 and "Traceback" not in resumed.stderr
+    assert "(rank 1)" in resumed.stderr and "rank1of2.npz cannot be read" in resumed.stderr
