@@ -280,12 +280,13 @@ def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
 def holds_gas_forces(scene: dict, case: Case, bed: dict) -> bool:
     """gas.hold_forces, with "auto" resolved: held where the gas step is short against
     the lift-off response time (coupling.loop.can_hold_forces)."""
-    from coupling.loop import can_hold_forces
+    from coupling.loop import can_hold_forces, stable_gas_dt
 
     setting = scene["gas"]["hold_forces"]
     if setting != "auto":
         return setting
-    return can_hold_forces(gas_dt_for(scene, case, bed), lift_off_response_time(scene, case, bed))
+    tau = lift_off_response_time(scene, case, bed)
+    return can_hold_forces(stable_gas_dt(scene["gas"]["gas_dt"], tau), tau)
 
 
 def checkpoint_path(run_dir: Path, name: str, comm) -> Path:
