@@ -1,4 +1,4 @@
-"""One exchange between the particles and the gas (DESIGN.md, steps 2-5):
+"""One exchange between the particles and the gas (docs/theory/exchange.md):
 
   locate particles -> deposit solid fraction and momentum exchange -> (gas solve) ->
   interpolate u, eps and grad p back to the particles.

@@ -1,53 +1,11 @@
-"""The coupled time loop: DEM sub-cycles inside each gas step (DESIGN.md).
+"""The coupled time loop: DEM sub-cycles inside each gas step.
 
-One coupled step of length dt_gas = n_c dt_DEM:
-  1. the DEM advances n_c steps; each step re-evaluates every particle's drag law
-     with its own current velocity and the gas state held from the last exchange
-     (u, eps, grad p at the particle), so the particle side responds to its drag
-     at the DEM's time step, however short its response time;
-  2. the particles are located, and eps, beta = sum K_p N_a / V_a and v_s are
-     deposited at the gas nodes (coupling.exchange);
-  3. the gas advances dt_gas with the drag beta (u - v_s) implicit in u
-     (semi-implicit: unconditionally stable for any beta);
-  4. u, eps, grad p are interpolated at the particles for the next sub-cycle.
-
-Default coupling interval (see coupling_interval_for): dt_gas = 2 ms, rounded to a
-whole number of DEM steps. Why 2 ms for the paper's bed (10.2 mm cells, 2-6 mm
-particles, inflow up to 2 m/s):
-  * particles move < 0.2 cell per gas step (|v| <~ 1 m/s in the bubbling bed):
-    eps changes smoothly from step to step, so the gas sees no sudden sources;
-  * the gas cell CFL |u| dt_gas / h is ~1 at interstitial speeds of 5 m/s; the
-    backflow-stabilised, skew-symmetric BDF2 scheme (fem_gas.forms) marched the
-    frozen bed stably at CFL 1.5-10;
-  * the held gas velocity lags the particles by dt_gas; the drag response time
-    tau_p = m_p / K_p of a 2 mm particle near lift-off (eps 0.4, slip 1.4 m/s) is
-    0.41 s (6 mm: 0.87 s), so the lag is ~0.5 % of tau_p (checked at run time: a
-    CouplingWarning names the particles' shortest tau_p if dt_gas exceeds it);
-  * the demo's fluidised-bed runs (0.4-2.0 m/s) at 2 ms stay bounded; halving it
-    doubles the gas cost, which is half the coupled run time here.
-
-Stability limit: gas_dt below ~tau_p. The particles relax, within a sub-cycle, to
-the gas velocity held from the last gas step, but the incompressible gas answers a
-rise of the particles with a drop of its own velocity (eps u + (1 - eps) v = U in a
-column): a particle phase that fully relaxes each step feeds back with gain
-(1 - eps)/eps > 1 in a bed (1.4 at eps = 0.42), damped by 1 - exp(-gas_dt/tau_p)
-when it cannot relax fully. Stable while gas_dt < -tau_p ln(1 - eps/(1 - eps))
-(1.27 tau_p at eps = 0.42, 0.77 tau_p at 0.35). Measured on a coarse grain of
-d_f = 50 um in 3 mm (tau_p = 0.76 ms at lift-off) at 3x lift-off: 0.5 ms steps
-stable (plateau -0.2 % from the bed weight), 2 ms steps blew up within 8 steps.
-stable_gas_dt() therefore caps the step at half the response time.
-
-Held gas forces (enable_gas(hold_forces=True): the force of the exchange applied
-unchanged over the gas step) make the particles' drag explicit over gas_dt: with the
-same column feedback the slip mode is an explicit Euler step at rate 1/(eps tau_p),
-stable only while gas_dt < 2 eps tau_p (0.84 tau_p at eps = 0.42), and the held force
-lags the particle by up to gas_dt/tau_p of its slip (tests/dem_core/
-test_gas_force_options.py). tau_p also falls in a fluidised bed below its lift-off
-estimate: 0.28 ms against 0.76 ms in the s = 60 coarse grain above, which went
-unstable held at tau_p/2 and ran stably re-evaluated. can_hold_forces() therefore
-holds them only where gas_dt <= HOLD_TAU_FRACTION tau_p: the paper's beds (2 ms
-against tau_p = 0.41-0.87 s: 0.2-0.5 %), where holding gives the re-evaluated run's
-errors to 0.01 points at 0.75-0.83x its time (benchmarks/README.md).
+One coupled step of length dt_gas = n_c dt_DEM: the DEM advances n_c steps with the
+gas state held from the last exchange, the particles' solid fraction and drag are
+deposited at the gas nodes, the gas advances dt_gas with the drag implicit, and the
+gas state is interpolated back at the particles. The default dt_gas (2 ms), its
+stability limit (TAU_FRACTION) and when gas forces may be held over it
+(HOLD_TAU_FRACTION) are derived in docs/theory/coupling.md.
 """
 
 from __future__ import annotations
@@ -90,7 +48,7 @@ class CouplingError(RuntimeError):
     particles); the message names the step, the quantity and the likely cause."""
 
 
-#: gas_dt <= this x the particles' drag response time (see the module docstring).
+#: gas_dt <= this x the particles' drag response time (docs/theory/coupling.md).
 TAU_FRACTION = 0.5
 
 
@@ -111,7 +69,7 @@ def stable_gas_dt(gas_dt: float, tau: float) -> float:
     return min(gas_dt, TAU_FRACTION * tau)
 
 
-#: Gas forces may be held over gas_dt <= this x the drag response time (see above):
+#: Gas forces may be held over gas_dt <= this x the drag response time:
 #: even a tau_p 2.7x below its estimate leaves gas_dt at 5.4 % of it, 13-16x inside
 #: the held forces' stability limit (eps 0.35-0.42), and the lag bound gas_dt/tau_p
 #: is 2 % of the slip at the estimate.
@@ -134,7 +92,7 @@ def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
 
 def check_cells_hold_contacts(sim: Simulation, gas: GasSolver) -> None:
     """Gas cells no smaller than the contact cut-off (largest diameter + skin): the
-    particle-centroid deposit puts a whole particle into one cell (DESIGN.md)."""
+    particle-centroid deposit puts a whole particle into one cell (docs/theory/exchange.md)."""
     cutoff = 2.0 * float(sim.radii.max(initial=0.0)) + sim.skin
     cutoff = gas.mesh.comm.allreduce(cutoff, op=MPI.MAX)
     h = gas.gas_mesh.smallest_edge()

@@ -1,4 +1,4 @@
-"""The gas mesh's partition as the DEM's domain decomposition (DESIGN.md).
+"""The gas mesh's partition as the DEM's domain decomposition (docs/architecture.md).
 
 A rank owns the particles whose centres lie in its cells (dolfinx partitions without
 ghost cells here, so a rank's cells are its owned cells). Ghosts are chosen

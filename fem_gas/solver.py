@@ -1,23 +1,12 @@
-"""Volume-averaged incompressible gas flow, "model A" (pressure shared by both phases):
+"""Volume-averaged incompressible gas flow, "model A" (pressure shared by both phases),
+for the interstitial velocity u and pressure p given the gas fraction eps, the
+implicit drag coefficient beta, the solid velocity v_s and a body force f:
 
     rho [d(eps u)/dt + div(eps u (x) u)] = -eps grad p + div(eps tau) - beta (u - v_s)
-                                           + f + eps rho g,
-    d(eps)/dt + div(eps u) = 0,              tau = eta (grad u + grad u^T),
+                                           + f + eps rho g,      d(eps)/dt + div(eps u) = 0.
 
-for the interstitial gas velocity u and pressure p, with the gas fraction eps, the
-semi-implicit drag coefficient beta >= 0, the solid velocity v_s and an explicit body
-force f given as fields. eps = 1, beta = 0 is plain incompressible Navier-Stokes.
-
-Discretisation (fem_gas.forms): Taylor-Hood (P2/P1, Q2/Q1) or stabilised equal order
-(P1/P1, Q1/Q1 with PSPG/SUPG); BDF1 for the first step then BDF2; convection
-linearised about the extrapolated velocity (one linear solve per step); the drag
-beta u in the matrix. Galerkin part of the weak form (v, q tests):
-
-    rho (d_t(eps u), v) + rho ((eps w.grad) u + u div(eps w), v) + (eps tau, grad v)
-      - (p, div(eps v)) + (beta u, v) = (beta v_s + f + eps rho g, v)
-    -(q, div(eps u)) = (q, d_t eps)
-
-so that the outlet's natural condition is eps (tau n - p n) = 0.
+Discretisations in fem_gas.forms; the model, its weak form and the solver choices
+are derived in docs/theory/vans.md.
 """
 
 from __future__ import annotations

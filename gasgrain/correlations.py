@@ -1,7 +1,7 @@
 """Packed-bed and fluidisation correlations of the paper, in their physical form.
 
 The paper's Eq. 33-34 are printed with the packing (solid) fraction where the void
-fraction belongs (DESIGN.md). Written with the bed's void fraction
+fraction belongs (docs/theory/equations.md). Written with the bed's void fraction
 eps_v = 1 - phi (phi the bulk solid fraction, Table 2's eps_b), they read
 
   Ergun (Eq. 33):     -dp/dy = 150 eta (1 - eps_v)^2 U / (eps_v^3 d^2)
