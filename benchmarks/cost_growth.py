@@ -8,9 +8,9 @@ headroom), Table 1's contact law, dt = t_c/20, skin 0.1 d. Every size is timed o
 the same STEPS steps after the same WARMUP untimed ones (list build, the lattice's
 first compression), so that each is measured in the same state: the step's cost
 follows the contacts per particle, and these change as the lattice starts to move
-(an earlier version ran ~3 x 10^7 particle-steps per size, i.e. 100 steps of the
-largest bed against 30,000 of the smallest, and so compared different states). The
-sizes are interleaved `repeats` times, the fastest kept.
+(a fixed budget of particle-steps per size would time 100 steps of the largest bed
+against 30,000 of the smallest, i.e. different states). The sizes are interleaved
+`repeats` times, the fastest kept.
 Gas: benchmarks/gas_step.py's packed-bed problem on the paper's box at refined
 grids, equal order with the lagged LU, each grid in its own serial process.
 """

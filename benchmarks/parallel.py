@@ -1,4 +1,4 @@
-"""Parallel speedup on 2 ranks (this 2-core machine): the DEM alone and a coupled run.
+"""Parallel speedup on 2 ranks: the DEM alone and a coupled run.
 
 Scenes:
   dense3    the settled dense 3 mm bed of dem_throughput.py (83,000 spheres, six plane
