@@ -81,34 +81,43 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
         return 2
     say = print if comm.rank == 0 else (lambda *a, **k: None)
+    from coupling.loop import CouplingError
+    from dem_core import InstabilityError
+    from fem_gas.solver import GasSolveError
     from gasgrain.checkpoint import CheckpointError
-    from gasgrain.study import NotAStudyFolder, resume_study, run_study
-    if args.resume is not None:
-        out = args.resume
-        say(f"gasgrain: resuming {out}", flush=True)
-        try:
-            summary = resume_study(out, args.cache, args.jobs)
-        except NotAStudyFolder as e:  # every rank has it (rank 0's verdict)
-            say(f"gasgrain: {e}", file=sys.stderr)
+    from gasgrain.study import NotAStudyFolder
+    try:
+        out, summary = _study(args, scene if args.scene is not None else None, comm, say)
+    except NotAStudyFolder as e:  # every rank has it (rank 0's verdict)
+        say(f"gasgrain: {e}", file=sys.stderr)
+        return 2
+    except (CheckpointError, InstabilityError, CouplingError, GasSolveError) as e:
+        stopped = "" if isinstance(e, CheckpointError) else "a run stopped: "
+        if comm.size == 1:
+            print(f"gasgrain: {stopped}{e}", file=sys.stderr)
             return 2
-        except CheckpointError as e:
-            if comm.size == 1:
-                print(f"gasgrain: {e}", file=sys.stderr)
-                return 2
-            # a rank's own file: the others may be waiting for this one, so stop them all
-            print(f"gasgrain (rank {comm.rank}): {e}", file=sys.stderr, flush=True)
-            comm.Abort(2)
-    else:
-        # one folder for all ranks: rank 0 picks it before anything is written there
-        out = comm.bcast(fresh_folder(args.output or Path("results") / args.scene.stem))
-        ranks = f", each run on {comm.size} MPI ranks" if comm.size > 1 else ""
-        say(f"gasgrain: {args.scene} ({scene['scene']['study']} study{ranks}) -> {out}",
-            flush=True)
-        summary = run_study(scene, out, args.cache, args.jobs)
+        # met on one rank only, perhaps: the others may be waiting for it, so stop them all
+        print(f"gasgrain (rank {comm.rank}): {stopped}{e}", file=sys.stderr, flush=True)
+        comm.Abort(2)
     if comm.rank == 0:
         print_summary(summary)
         print(f"wrote {out}/summary.json, tables, figures and snapshots")
     return 0
+
+
+def _study(args, scene: dict | None, comm, say) -> tuple[Path, dict]:
+    """Run or resume the study of `args`; returns its folder and summary."""
+    from gasgrain.study import resume_study, run_study
+
+    if args.resume is not None:
+        say(f"gasgrain: resuming {args.resume}", flush=True)
+        return args.resume, resume_study(args.resume, args.cache, args.jobs)
+    # one folder for all ranks: rank 0 picks it before anything is written there
+    out = comm.bcast(fresh_folder(args.output or Path("results") / args.scene.stem))
+    ranks = f", each run on {comm.size} MPI ranks" if comm.size > 1 else ""
+    say(f"gasgrain: {args.scene} ({scene['scene']['study']} study{ranks}) -> {out}",
+        flush=True)
+    return out, run_study(scene, out, args.cache, args.jobs)
 
 
 def add_mesh_commands(sub) -> None:

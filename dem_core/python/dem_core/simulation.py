@@ -349,7 +349,7 @@ class Simulation:
         raise InstabilityError(
             f"stopped at step {self.steps} (t = {self.time:.6g} s): particle id "
             f"{int(self.ids[row])} at {np.round(self.positions[row], 6).tolist()} overlaps "
-            f"{100 * ratio:.0f} % of a diameter (limit {100 * self._core.overlap_limit:.0f} %): "
+            f"{100 * ratio:.2g} % of a diameter (limit {100 * self._core.overlap_limit:.2g} %): "
             f"the run is going unstable. dt = {self.dt:.3g} s = t_c/{tc / self.dt:.3g} "
             f"(t_c = {tc:.3g} s); {self._unstable_advice(tc)}")
 
