@@ -4,7 +4,7 @@ A scene is data, never code: it is parsed with tomllib and every value is checke
 against SCHEMA (type, unit, allowed range or choices). Errors name the key, the value
 and the fix; an unknown key gets a "did you mean". `--set section.key=value` on the
 command line overrides a value (parsed as a TOML value) before validation.
-docs/scene.md is generated from SCHEMA (python -m gasgrain.scene > docs/scene.md).
+docs/guide/scenes.md is generated from SCHEMA (python -m gasgrain.scene > docs/guide/scenes.md).
 """
 
 from __future__ import annotations
@@ -356,7 +356,7 @@ def load(path: str | Path, overrides: list[str] = ()) -> dict:
 
 def schema_markdown() -> str:
     lines = ["# Scene files", "", "Generated from `gasgrain.scene.SCHEMA` "
-             "(`python -m gasgrain.scene > docs/scene.md`).", ""]
+             "(`python -m gasgrain.scene > docs/guide/scenes.md`).", ""]
     for section, keys in SCHEMA.items():
         lines += [f"## [{section}]", "", "| key | default | unit | meaning |",
                   "|---|---|---|---|"]

@@ -113,8 +113,8 @@ def test_earlier_output_is_never_overwritten(tmp_path):
 
 
 def test_schema_doc_is_current():
-    """docs/scene.md is generated from the schema; regenerate it after a change."""
-    assert (ROOT / "docs" / "scene.md").read_text() == schema_markdown()
+    """docs/guide/scenes.md is generated from the schema; regenerate it after a change."""
+    assert (ROOT / "docs" / "guide" / "scenes.md").read_text() == schema_markdown()
 
 
 def test_jobs_under_mpiexec_are_refused_before_any_work(tmp_path):
