@@ -1,29 +1,46 @@
-"""A cylindrical fluidised bed: gas through the bottom of a gmsh cylinder, coupled,
-on any number of MPI ranks.
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
 
-The vessel is meshes.cylinder_bed (radius R, height H, tetrahedra ~h): the gas mesh,
-the DEM's decomposition (slabs along x) and, by its tagged facets, the particles'
-walls (gasgrain.vessel_bed). Spheres of d = 4 mm (Table 1 of the paper) fill it from
-a lattice and settle; gas then enters uniformly through the base at 1.5 x the
-Ergun/Eq. 34 lift-off velocity of the settled bed (gasgrain.correlations).
+"""A cylindrical fluidised bed: gas through the bottom of a gmsh cylinder, coupled, on any number of MPI ranks."""
 
-Physics check (the paper's Eq. 34 premise): once fluidised, the bed's time-mean
-pressure drop carries its weight,
+# # A cylindrical fluidised bed, on any number of ranks
+#
+# The fluidised-bed scene runs in a box; any vessel gmsh can mesh works the same
+# way. Here a cylinder: its mesh is the gas mesh, the DEM's domain decomposition
+# and, through its tagged facets, the particles' walls. The bed is fluidised and
+# its pressure drop compared with its weight.
+#
+# ```
+# python demos/cylinder_bed.py [--quick]
+# mpiexec -n 2 python -m mpi4py demos/cylinder_bed.py [--quick]
+# ```
+#
+# `--quick` (0.45 s of gas) takes about 1.5 min serially and 2 min on 2 ranks
+# sharing 2 cores with other work; the full run follows the bed for 2 s.
+# (`python -m mpi4py` makes an exception on one rank stop all of them.) Rank 0
+# prints the figures as `RESULT {json}`.
+#
+# ## The vessel and the bed
+#
+# `meshes.cylinder_bed` meshes a cylinder of radius $R = 3$ cm and height
+# $H = 15$ cm with tetrahedra of about 12 mm, its boundary tagged "inlet" (the
+# base: a distributor the gas passes and the particles do not), "walls" and
+# "outlet" (a lid for the particles). `gasgrain.vessel_bed.vessel` reads it as the
+# gas mesh, cut in slabs along $x$ over the ranks (the DEM's decomposition too),
+# and as a triangle surface for the particles.
+#
+# Spheres of $d = 4$ mm (Table 1: $\rho_p = 1000$ kg/m³, $k = 10^4$ N/m, $e = 0.5$,
+# $\mu = 0.1$) are placed on a jittered lattice of pitch $1.1\,d$ up to 7.5 cm,
+# wherever their centre is a radius from every wall (`inside` below), and settle
+# for 0.25 s without gas (about 2,100 spheres).
 
-    (p_inlet - p_outlet - rho_g g H) A = W,
-
-with A the base's meshed area. Measured: 0.87 (serial) and 0.86 (2 ranks) of the
-weight in the quick run: the side wall of the narrow column carries the rest (its
-friction, as in Janssen's silo). The narrow bed (15 diameters across) slugs: the drop
-swings between ~0.7 and ~1.35 W/A with a period of ~0.2 s, so the mean is taken over
-whole swings, 0.05-0.45 s after the gas is turned on (--quick) or 0.2-2 s. The paper's
-box beds reached it within 10 % (the demo's 6 mm box bed: +6.8 %); here within 15 %
-(two swings, 12 mm tetrahedra for 4 mm spheres).
-
-Run: `python demos/cylinder_bed.py` (or under `mpiexec -n 2`), `--quick` for the
-short version the tests run.
-"""
-
+# +
 from __future__ import annotations
 
 import tempfile
@@ -41,6 +58,7 @@ from meshes import cylinder_bed
 
 D = 0.004
 R, H, CELL = 0.03, 0.15, 0.012
+# -
 
 
 def inside(x: np.ndarray, r: float) -> np.ndarray:
@@ -49,14 +67,45 @@ def inside(x: np.ndarray, r: float) -> np.ndarray:
     return (rho < R - 1.05 * r) & (x[:, 1] > 1.05 * r) & (x[:, 1] < H - 1.05 * r)
 
 
-def main(quick: bool) -> dict:
+# ## The inflow: 1.5 times lift-off
+#
+# The settled bed's height $H_b$ is twice its particles' mean height (a bed of
+# uniform packing from the floor), its void fraction
+# $\varepsilon_v = 1 - N \frac{\pi}{6} d^3 / (\pi R^2 H_b)$. The gas enters
+# uniformly through the base at 1.5 times the Ergun/Eq. 34 lift-off velocity
+# $U_{mf}$ of that bed (`gasgrain.correlations.ergun_liftoff_velocity`), where
+# Ergun's packed-bed gradient reaches the bed's buoyant weight per unit height:
+#
+# $$
+# 150 \frac{\eta (1 - \varepsilon_v)^2 U_{mf}}{\varepsilon_v^3 d^2}
+# + 1.75 \frac{\rho_g (1 - \varepsilon_v) U_{mf}^2}{\varepsilon_v^3 d}
+# = (1 - \varepsilon_v)(\rho_p - \rho_g)\, g .
+# $$
+#
+# ## The measure: does the gas carry the bed?
+#
+# Once fluidised, the bed's time-mean pressure drop carries its weight (the
+# premise of the paper's Eq. 34):
+#
+# $$
+# \left(\bar p_\text{inlet} - \bar p_\text{outlet} - \rho_g g H\right) A = W,
+# $$
+#
+# with $A$ the base's meshed area, the pressures area means over the inlet and
+# the outlet, and $\rho_g g H$ the gas column's own weight. The narrow bed (15
+# diameters across) slugs: the drop swings between about 0.7 and 1.35 $W/A$ with a
+# period of about 0.2 s, so the mean is taken over whole swings, 0.05-0.45 s after
+# the gas is turned on (`--quick`) or 0.2-2 s.
+
+
+def simulate(quick: bool) -> dict:
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(comm.bcast(tmp if comm.rank == 0 else None)) / "cylinder.msh"
         gas_mesh, walls = vessel(cylinder_bed, path, comm, radius=R, height=H, h=CELL)
         comm.Barrier()
-    # 1. fill and settle: ~2,000 spheres from a loose lattice up to 7.5 cm
+    # 1. fill and settle: spheres from a loose lattice up to 7.5 cm
     sim = fill(gas_mesh, walls, inside, (-R, 0.0, -R), (R, 0.075, R), D, settle_s=0.25)
     y = np.concatenate(comm.allgather(sim.positions[:, 1]))
     n = len(y)
@@ -74,12 +123,40 @@ def main(quick: bool) -> dict:
         if step * run.gas_dt > start:
             samples.append(p_in() - p_out() - RHO_G * G * H)
     ratio = float(np.mean(samples)) * area / bed_weight(sim)
-    # 3. the checks
-    assert sim.global_count() == n, "particles lost"
-    assert abs(ratio - 1.0) < 0.15, f"fluidised pressure drop / bed weight = {ratio:.3f}"
-    return {"ranks": comm.size, "n": n, "void": float(void), "u_lift": float(u_lift),
-            "plateau_over_weight": ratio, "samples": len(samples),
+    return {"ranks": comm.size, "n": n, "n_end": sim.global_count(), "void": float(void),
+            "u_lift": float(u_lift), "plateau_over_weight": ratio, "samples": len(samples),
             "wall_s": time.perf_counter() - t0, "migrated": comm.allreduce(sim.migrated)}
+
+
+# ## The checks
+#
+# * The mean pressure drop must carry the bed's weight within 15 %. In the paper's
+#   box beds the project accepts 10 %; this column is narrow, and its side wall
+#   carries part of the weight by friction (as in Janssen's silo), the mean is over
+#   two swings only (`--quick`), and the gas cells (12 mm tetrahedra) are three
+#   diameters. Measured (`--quick`): 0.87 of the weight serially, 0.86 on 2 ranks.
+# * No particle is lost: every rank's particles add up to the fill's.
+# * On several ranks, particles crossed between the ranks' slabs (the
+#   decomposition was exercised: 1,434 migrations in the 2-rank `--quick` run).
+# * The fill reached its size (more than 1,000 spheres; 2,106 measured).
+
+
+def check(result: dict) -> None:
+    assert result["n_end"] == result["n"], f"particles lost: {result}"
+    assert abs(result["plateau_over_weight"] - 1.0) < 0.15, result
+    assert result["n"] > 1000, result
+    if result["ranks"] > 1:
+        assert result["migrated"] > 0, result
+    if MPI.COMM_WORLD.rank == 0:
+        print(f"checks passed: pressure drop x area = {result['plateau_over_weight']:.3f} x "
+              f"bed weight, no particle lost" + (", particles migrated between ranks"
+                                                 if result["ranks"] > 1 else ""))
+
+
+def main(quick: bool) -> dict:
+    result = simulate(quick)
+    check(result)
+    return result
 
 
 if __name__ == "__main__":
