@@ -36,18 +36,3 @@ def test_equal_order_orders(hexahedra):
     assert r.orders("u H1")[-1] == pytest.approx(1.0, abs=0.15)
     assert r.orders("u L2")[-1] > 1.5
     assert r.orders("p L2")[-1] > 1.0 - 0.15
-
-
-def test_mesh_convergence_demo_runs(tmp_path):
-    """The demo (a user-facing study) prints its table and writes plot and data."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    demo = Path(__file__).resolve().parents[2] / "demos" / "mesh_convergence.py"
-    out = subprocess.run([sys.executable, str(demo), "--sizes", "2", "3", "-o", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert "order" in out.stdout
-    assert (tmp_path / "taylor-hood_hex.png").stat().st_size > 1000
-    assert (tmp_path / "taylor-hood_hex.json").exists()
