@@ -22,7 +22,7 @@
 # python demos/falling_particle.py [--quick] [-o results/falling_particle]
 # ```
 #
-# `--quick` (about 15 s) checks the one-way part and the two-way steady state on
+# `--quick` (10-25 s) checks the one-way part and the two-way steady state on
 # the coarsest gas box; the full run (about 1.5 min) adds two finer boxes and
 # checks that the gas deficit grows as the cells shrink. Both write a plot and a
 # JSON file to the output folder.

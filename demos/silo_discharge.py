@@ -20,9 +20,9 @@
 # python demos/silo_discharge.py [--quick]
 # ```
 #
-# The full run (5,198 spheres of 4 mm, orifice 24 mm) takes about 10 min;
-# `--quick` (936 spheres of 5 mm, orifice 30 mm, half a second of discharge) about
-# 30 s.
+# The full run (5,198 spheres of 4 mm, orifice 24 mm, 2.2 s of discharge) takes
+# 10-12 min; `--quick` (936 spheres of 5 mm, orifice 30 mm, 0.5 s of discharge)
+# about 30 s.
 #
 # ## The vessel
 #
@@ -181,7 +181,8 @@ def run(radius=0.04, height=0.15, orifice_radius=0.012, d=0.004, fill_height=0.1
 #   18-48 g/s, 8 % above the upper end at $C = 0.58$ (grains this slippery,
 #   $\mu = 0.1$, flow faster than those Beverloo fitted), inside it at $C = 0.65$.
 # * *Constant rate* (full run): the rates over 20-40 % and 40-60 % of the fill
-#   gone must agree within 15 %, as a rate independent of the fill height must.
+#   gone must agree within 15 %, as a rate independent of the fill height must
+#   (measured: 53.3 g/s, then 49.4 g/s).
 #   Beverloo's law holds while the fill stands higher than about the orifice's
 #   width; the `--quick` fill, 50 mm over a 30 mm orifice, drains below that
 #   (measured: 81.8 g/s, then 60.6 g/s), so there it is not checked.
