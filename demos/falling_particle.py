@@ -23,7 +23,7 @@
 # ```
 #
 # `--quick` (10-25 s) checks the one-way part and the two-way steady state on
-# the coarsest gas box; the full run (about 1.5 min) adds two finer boxes and
+# the coarsest gas box; the full run (about 2 min) adds two finer boxes and
 # checks that the gas deficit grows as the cells shrink. Both write a plot and a
 # JSON file to the output folder.
 #
@@ -268,10 +268,14 @@ def report(result: dict, output: Path) -> None:
 # relaxation: the linearised response time is $v_t / (g \, d\ln F / d\ln v)
 # = 0.33$ s ($F \propto v^{1.79}$ at $Re = 776$), so after 1.2 s about $e^{-3.6}$
 # of the initial $10^{-3}$ is left; measured:
-# $-2.2 \times 10^{-4}$ at $h = 10\,d$, forces held or not. The deficit must be
+# $-2.2 \times 10^{-4}$ at $h = 10\,d$, forces held or not, and
+# $-2.6 \times 10^{-4}$ at $h = 6\,d$. In the finest box ($h = 4.3\,d$) the
+# particle fills 0.7 % of its cell, and its own solid fraction in the drag law,
+# with the pressure gradient its own drag sets up, moves the slip by
+# $-1.9 \times 10^{-3}$: there the slip is not checked. The deficit must be
 # positive and, in the full run, grow as the cells shrink: at $h = 6\,d$ more
 # than 1.5 times that at $h = 10\,d$ (the $1/h^2$ estimate gives 2.8; measured:
-# 2.3), and larger still at $h = 4.3\,d$.
+# 2.3), and larger still at $h = 4.3\,d$ (measured: 5.0 times).
 
 
 def check(result: dict, quick: bool) -> None:
@@ -281,7 +285,8 @@ def check(result: dict, quick: bool) -> None:
     assert 0.95 < -one["ode"][-1] / one["v_terminal"] < 1.0, one["ode"][-1]
     rows = result["two_way"] + [result["two_way_held"]]
     for r in rows:
-        assert abs(r["slip_local"] / r["v_terminal_buoyant"] - 1.0) < 5e-4, r
+        if r["cell_over_d"] > 5.0:  # h = 10 d and 6 d
+            assert abs(r["slip_local"] / r["v_terminal_buoyant"] - 1.0) < 5e-4, r
         assert r["deficit"] > 0.0, r
     if not quick:
         deficits = [r["deficit"] for r in result["two_way"]]

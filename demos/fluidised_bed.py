@@ -201,7 +201,11 @@ def report(result: dict) -> None:
 # height rose by more than 1 %; measured: 12 % on average over its samples, in
 # 0.06 s), so the bed lifts
 # between the two inflows, and Eq. 33-34's lift-off (1.30 m/s for this bed) lies
-# between them. Full: for each case the plateau of the fluidised runs within 10 %
+# between them. Its plateau is not checked: in 0.06 s the lifting bed still
+# accelerates as one plug, and the gas carries that too (measured: $G$ 22 % above
+# the weight, of which 24 % the bed's acceleration; the momentum balance with it
+# closes to $-2.1$ %, the three samples of the short window). Full: for each case
+# the plateau of the fluidised runs within 10 %
 # of Eq. 34 and the measured lift-off within 15 % of the Ergun/Eq. 34
 # intersection, the project's acceptance bands (measured: plateau $-9.3$ % and
 # $-6.4$ %, most of it the bed's own deceleration over a short window; lift-off
@@ -222,7 +226,7 @@ def check(result: dict, quick: bool) -> None:
         assert lo is not None and lo < row["liftoff_ergun_eq34"] < hi, row["liftoff_bracket"]
         if not quick:
             assert row["plateau_error"] is not None and abs(row["plateau_error"]) < 0.10, row
-            assert abs(row["liftoff_error"]) < 0.15, row["liftoff_error"]
+            assert row["liftoff_error"] is not None and abs(row["liftoff_error"]) < 0.15, row
             for k, r in enumerate(row["regime"]):
                 if r == "fluidised":
                     assert abs(row["momentum_balance_error"][k]) < 0.01, row
