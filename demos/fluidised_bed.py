@@ -211,12 +211,18 @@ def report(result: dict) -> None:
 # $-6.4$ %, most of it the bed's own deceleration over a short window; lift-off
 # $-0.3$ % and $+1.3$ %), and the momentum balance of each fluidised run, with
 # that deceleration, closed within 1 % (measured: $-0.11$ % and $+0.04$ %).
+#
+# The checks are written for the shipped scene and its `--quick` version; with
+# `--set` overrides they still run, and an inflow series without a packed and a
+# lifted run fails them by name.
 
 
 def check(result: dict, quick: bool) -> None:
     for row in result["summary"]["cases"]:
-        eps, eps_b, _ = TABLE2[0.006]  # both cases settle 6 mm particles
-        assert abs(row["eps_bed"] - eps) <= 0.02 and abs(row["eps_bulk"] - eps_b) <= 0.02, row
+        ref = TABLE2.get(round(row["diameter"], 6))  # the settled particles' size
+        if ref is not None:
+            eps, eps_b, _ = ref
+            assert abs(row["eps_bed"] - eps) <= 0.02 and abs(row["eps_bulk"] - eps_b) <= 0.02, row
         packed = [k for k, r in enumerate(row["regime"]) if r == "packed"]
         assert packed, f"{row['case']}: no packed run"
         assert abs(row["ergun_error_prelift"]) < 0.10, row["ergun_error_prelift"]
