@@ -67,7 +67,7 @@ GAS = GasProperties(density=1.2, viscosity=1.8e-5, gravity=(0.0, -G, 0.0))
 
 # ## The reference: Eq. 30 by RK4
 #
-# The drag deceleration $\frac34 C_d \rho_g v^2 / (\rho_p d)$ is written out here
+# The drag deceleration $\frac34 C_d \rho_g v^2 / (\rho_p d)$ is written out below,
 # independently of the C++ core, and the ODE is integrated by classical RK4 at
 # $\Delta t = 10^{-4}$ s (error $\sim 10^{-12}$). The terminal velocity $v_t$, where
 # the drag equals the weight, follows by bisection (the drag grows monotonically
@@ -153,7 +153,7 @@ def dem_velocity(scale: float, times: np.ndarray, dt: float = 3e-6,
 # relative to the far-field gas. Two effects move it off $v_t$:
 #
 # * the gas's pressure gradient adds the buoyancy $\rho_g V g$ (0.12 % of the
-#   weight here, absent from Eq. 30): the slip against the *local* gas,
+#   particle's weight, absent from Eq. 30): the slip against the *local* gas,
 #   $u(x_p) - v_p$, settles at the buoyancy-corrected $v_{t,b}$, 0.07 % below
 #   $v_t$ (both by `terminal_velocity` above);
 # * the coupled loop deposits the particle's drag $F$ into the gas, which slows

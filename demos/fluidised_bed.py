@@ -183,7 +183,7 @@ def report(result: dict) -> None:
 # ## The checks
 #
 # *Packing.* The settled bed's fractions within $\pm 0.02$ of Table 2's 6 mm
-# values (0.619, 0.587), the project's acceptance band. Measured: 0.626 and 0.604
+# values (0.619, 0.587), the project's acceptance band. Measured: 0.627 and 0.604
 # in the paper's box, 0.621 and 0.596 in the half-height box of `--quick`.
 #
 # *Packed runs against Ergun.* The in-bed gradient of the packed runs, on average

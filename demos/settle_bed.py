@@ -127,7 +127,7 @@ def report(sim: Simulation, res: dict, output: Path) -> None:
 # code (LIGGGHTS 3.8.0) on this scene gives 0.613 in the interior and 0.572-0.590
 # in bulk, depending on the bed-height definition. $N$ depends on the fill's
 # stopping rule: within 10 %. Measured at 6 mm: $N$ = 11,172 (paper 10,374),
-# $\varepsilon$ = 0.626 (0.619), $\varepsilon_b$ = 0.604 (0.587).
+# $\varepsilon$ = 0.627 (0.619), $\varepsilon_b$ = 0.604 (0.587).
 #
 # *Other diameters (`--quick`: 10 mm).* Table 2's interior fraction hardly
 # depends on $d$ (0.626 at 2 mm, 0.619 at 6 mm): a 10 mm bed, 10 diameters across,

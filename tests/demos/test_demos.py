@@ -82,7 +82,7 @@ def test_demo_quick_mode(name, ranks, args, tmp_path):
 
 
 def test_every_demo_is_run():
-    """Each demos/*.py has a quick run here, and an entry in the tutorials' index."""
+    """Each demos/*.py has a quick run in RUNS, and an entry in the tutorials' index."""
     run = {p.values[0] for p in RUNS}
     index = (ROOT / "docs" / "tutorials" / "README.md").read_text()
     for script in sorted(DEMOS.glob("*.py")):
