@@ -1,25 +1,10 @@
-"""Fixtures shared by the test folders."""
-
-import importlib.util
-import json
-import os
-import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
+"""Fixtures shared by the test folders; the helpers they wrap live in tests/support."""
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def load_demo(name: str):
-    """demos/<name>.py as a module (demos are scripts, not a package)."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "demos" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+from dem_core.packing import measure_packing
+from tests.support import processes
+from tests.support.demos import load_demo
 
 
 @pytest.fixture(scope="session")
@@ -39,38 +24,22 @@ def settled_6mm_bed(settle_demo):
 
 
 @pytest.fixture(scope="session")
+def settled_6mm_record(settled_6mm_bed):
+    """That bed as gasgrain.fluidised_bed's runs take it: positions, radii, contact
+    history and packing."""
+    sim, _ = settled_6mm_bed
+    pk = measure_packing(sim.positions, sim.radii, (0, 0, 0), (0.102, 0.306, 0.102))
+    return {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
+            "packing": {"n": pk.n, "bed": pk.bed, "bulk": pk.bulk, "height": pk.height}}
+
+
+@pytest.fixture(scope="session")
 def run_case():
-    """run_case(script, ranks, *args): runs a case script serially or under mpiexec
-    from the repository root and returns the JSON it prints after 'RESULT '."""
-    mpiexec = Path(sys.executable).with_name("mpiexec")
-
-    def run(script: Path, ranks: int, *args: str) -> dict:
-        cmd = [sys.executable, str(script), *args]
-        if ranks > 1:  # (-m mpi4py: an exception on one rank aborts all, none waits)
-            cmd = [str(mpiexec), "-n", str(ranks), sys.executable, "-m", "mpi4py", str(script),
-                   *args]
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
-        assert out.returncode == 0, out.stderr[-2000:]
-        line = next(l for l in out.stdout.splitlines() if l.startswith("RESULT "))
-        return json.loads(line[len("RESULT "):])
-
-    return run
+    """run_case(script, ranks, *args): tests.support.processes.run_case."""
+    return processes.run_case
 
 
 @pytest.fixture(scope="session")
 def kill_after():
-    """kill_after(cmd, cwd, file, seconds): start cmd in its own process group, wait for
-    `file` to appear (a run's first checkpoint), let it run `seconds` more, then SIGKILL
-    the whole group (mpiexec and its ranks too); returns the process's exit code."""
-
-    def kill(cmd: list, cwd: Path, file: Path, seconds: float) -> int:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL, start_new_session=True)
-        deadline = time.monotonic() + 120
-        while not file.exists() and time.monotonic() < deadline and proc.poll() is None:
-            time.sleep(0.02)
-        time.sleep(seconds)
-        os.killpg(proc.pid, signal.SIGKILL)
-        return proc.wait()
-
-    return kill
+    """kill_after(cmd, cwd, file, seconds): tests.support.processes.kill_after."""
+    return processes.kill_after

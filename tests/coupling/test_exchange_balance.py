@@ -1,23 +1,26 @@
 """Conservation of the particle-gas exchange, serial and on 2 MPI ranks.
 
-References (the issue's targets, both from the partition of unity of the P1 shape
-functions and deposits built on the drag term's own measure, fem_gas.forms.
-drag_measure, see coupling.exchange):
+References (both from the partition of unity of the P1 shape functions and deposits
+built on the drag term's own measure, fem_gas.forms.drag_measure, see
+coupling.exchange; every bound is round-off, with margin for summation orders):
   * deposited solid volume = total particle volume, 1e-12 relative (centroid and
-    Helmholtz-smoothed deposition);
+    Helmholtz-smoothed deposition; measured 9e-16);
   * drag on the gas + drag on the particles = 0, 1e-10 relative to the sum of the
-    drag magnitudes, with the particles' drag as the DEM's drag law computes it;
-  * 2 ranks give the serial totals (the same particles, split by owned cells);
+    drag magnitudes, with the particles' drag as the DEM's drag law computes it
+    (measured 4e-15 at most; the net force is 0.72 of that sum, so a real force is
+    balanced);
+  * 2 ranks give the serial totals (the same particles, split by owned cells;
+    measured 1e-14, bound 1e-10);
   * the same with Taylor-Hood, whose quadratic velocity the particles see as its
     nodal averages (the drag integrated by the cells' quadrature, not at vertices).
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-CASE = Path(__file__).with_name("exchange_case.py")
+from tests.support.processes import CASES
+
+CASE = CASES / "exchange_case.py"
 
 
 def check_balance(r):

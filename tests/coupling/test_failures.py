@@ -17,7 +17,8 @@ from coupling import CoupledSimulation, CouplingError
 from dem_core import InstabilityError
 from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
 from fem_gas.solver import GasSolveError
-from test_coupled_loop import SIZE, small_bed
+from tests.support.beds import SIZE, small_bed
+from tests.support.demos import SCENE
 
 
 @pytest.mark.parametrize("error_if_not_converged", [True, False])
@@ -92,14 +93,13 @@ def test_dem_step_longer_than_the_drag_response_time_is_refused():
 
 def test_high_inflow_carries_particles_out_through_an_open_top(tmp_path):
     """Light 6 mm spheres (50 kg/m^3, terminal velocity ~2.7 m/s) under 4 m/s inflow in
-    a box without a lid: most are carried out within 0.2 s; the loop checks
-    inserted = present + left after every step, and the run records the count."""
-    from pathlib import Path
-
+    a box without a lid: they are carried out within 0.2 s (measured: all 272; checked:
+    more than half); the loop checks inserted = present + left after every step, and
+    the run records the count."""
     from gasgrain.fluidised_bed import cases_of, run_inflow, settled_bed
     from gasgrain.scene import load
 
-    scene = load(Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml",
+    scene = load(SCENE,
                  ["vessel.size=[0.03,0.09,0.03]", "vessel.cells=[3,9,3]", "vessel.top=open",
                   "particles.density=50.0", "cases.resolved=[0.006]", "cases.coarse_grain=[]",
                   "cases.duration=0.2", "cases.sample_after=0.01", "output.snapshot=false"])

@@ -3,13 +3,17 @@ box, frozen, with gas entering at 0.2-0.6 m/s (superficial) through the base.
 
 References: (1) Ergun's equation, Eq. 33 written with the void fraction, for the
 bed's mean deposited void fraction in the region where the gradient is measured
-(interior, 3-17 cm), after marching 0.15 s to a steady state: within 10 % (our drag is Di Felice's, not Ergun's, and the bed is
-resolved by 10.2 mm cells). (2) Momentum balance with free-slip walls (no wall
-shear): the pressure drop over the box minus the weight of the gas in it,
-(p_in - p_out) A - rho_g g int(eps) dx, equals the total gas force on the particles
-(drag plus pressure-gradient force), within 1 %. Both for the equal-order gas on the
-paper's 10.2 mm cells and for Taylor-Hood (Q2/Q1, the exchange's fields in Q1) on
-20.4 mm cells (5 x 15 x 5: 12k unknowns, about the equal-order grid's 15k).
+(interior, 3-17 cm), after marching 0.15 s to a steady state: within 10 %, as our
+drag is Di Felice's, not Ergun's, on a bed resolved by 10.2 mm cells (measured:
++4.3, +5.5, +5.7 % at 0.2, 0.4, 0.6 m/s; -1.4 % with Taylor-Hood). (2) Momentum
+balance with free-slip walls (no wall shear): the pressure drop over the box minus
+the weight of the gas in it, (p_in - p_out) A - rho_g g int(eps) dx, equals the
+total gas force on the particles (drag plus pressure-gradient force), within 1 %
+(measured: 0.01-0.13 % equal order, 0.61 % Taylor-Hood). Both for the equal-order
+gas on the paper's 10.2 mm cells and for Taylor-Hood (Q2/Q1, the exchange's fields
+in Q1) on 20.4 mm cells (5 x 15 x 5: 12k unknowns, about the equal-order grid's
+15k). The march must have reached its steady state: the gradient moves by less than
+1e-3 over its last five steps (a hundredth of the Ergun band).
 """
 
 import dolfinx_solver  # noqa: F401

@@ -4,16 +4,17 @@ serial against mpiexec -n 2 and -n 3.
 
 The DEM differs from the serial run only by the summation order of pair forces
 (round-off); the gas is solved with MUMPS LU, whose parallel answer differs from the
-serial one by round-off too (tests/fem_gas/test_parallel.py: 1e-8). So the bed's
+serial one by round-off too (tests/fem_gas/test_parallel.py). So the bed's
 pressure drop, the total drag and the particles' mean height must agree with the
-serial run to 1e-8 relative (the issue's bound), and no particle may be lost.
+serial run to round-off: measured 3e-14 relative, bound 1e-8 (the LU's round-off
+grows with the matrix's condition); no particle may be lost.
 """
-
-from pathlib import Path
 
 import pytest
 
-CASE = Path(__file__).with_name("parallel_bed_case.py")
+from tests.support.processes import CASES
+
+CASE = CASES / "parallel_bed_case.py"
 
 
 @pytest.fixture(scope="module")

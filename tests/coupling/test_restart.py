@@ -1,12 +1,12 @@
 """Checkpoint and restart of a coupled run continue it bit for bit.
 
 Reference: the uninterrupted run itself. A small frictional bed falls into a weak
-upflow (the coupled loop's test scene); its state is captured after 40 gas steps (contacts with history by then),
-written to an .npz and read back into a new simulation and a new gas solver (walls
-only), and both runs go on for 15 more gas steps: positions, velocities, spins and
-the gas's u and p must be identical (np.array_equal, not a tolerance). A control
-restart that recomputes the forces instead of restoring them departs from it, so the
-comparison can fail.
+upflow (the coupled loop's test scene); its state is captured after 40 gas steps
+(contacts with history by then), written to an .npz and read back into a new
+simulation and a new gas solver (walls only), and both runs go on for 15 more gas
+steps: positions, velocities, spins and the gas's u and p must be identical
+(np.array_equal, not a tolerance). A control restart that recomputes the forces
+instead of restoring them departs from it, so the comparison can fail.
 """
 
 import dolfinx_solver  # noqa: F401
@@ -14,7 +14,7 @@ import numpy as np
 
 from coupling import CoupledSimulation
 from dem_core import ContactLaw, Simulation
-from test_coupled_loop import SIZE, small_bed
+from tests.support.beds import SIZE, small_bed
 
 
 def walls_only():

@@ -8,16 +8,18 @@ why), so the run caps the gas step at tau_p / 2 and re-evaluates the drag at eve
 DEM step (hold_forces "auto": held forces, explicit over the gas step, went unstable
 here at tau_p / 2); it must then stay bounded and its fluidised bed's time-mean
 pressure drop carry its weight: the plateau within 5 % of W / (A H) (measured +4.2 %
-over 0.1 s in session 8; the bed does not reach the lid).
+over 0.1 s; the bed does not reach the lid).
 (2) A dense frozen bed at gas fraction 0.30 filling the column (an FCC lattice
 commensurate with the 10 mm cells, so every node but the box's 8 corners sees
 eps = 0.30): the gas marches to a steady state whose gradient is the uniform-bed
 value of the drag law, -dp/dy = n F_d(eps, U/eps) / eps (model A, n the number
 density; Di Felice at eps = 0.3), to 1e-4 (the uniform solution lies in the discrete
-space; the corners' eps, 0.30 +- 0.011, move the fit by 5e-5), and the particles
-carry the pressure drop less the gas's weight to 1e-5 (the drag balances to
-round-off; the particles' -V grad p(x_p) matches the gas's integral of
-(1 - eps) grad p up to the deposit's quadrature: 1e-6).
+space; the corners' eps, 0.30 +- 0.011, move the fit by 5e-5: measured 4.9e-5), and
+the particles carry the pressure drop less the gas's weight to 1e-5 (the drag
+balances to round-off; the particles' -V grad p(x_p) matches the gas's integral of
+(1 - eps) grad p up to the deposit's quadrature: measured 1.2e-6). The march is
+steady to round-off (measured 3e-16 between the last five steps; bound 1e-6), and
+eps = 0.30 to round-off away from the corners (measured 1e-14; bound 1e-9).
 Not covered here, and measured instead (README, "Known limits"): where such a bed ends
 inside the column, the gas fraction jumps 0.3 -> 1 within one cell and the velocity
 near that top is off by up to 35 % on 10 mm cells (equal order; Taylor-Hood
@@ -25,7 +27,6 @@ oscillates there too).
 """
 
 import warnings
-from pathlib import Path
 
 import dolfinx_solver  # noqa: F401
 import numpy as np
@@ -41,8 +42,8 @@ from gasgrain.correlations import ergun_liftoff_velocity
 from gasgrain.fluidised_bed import (cases_of, gas_dt_for, holds_gas_forces, run_inflow,
                                     settled_bed)
 from gasgrain.scene import load
+from tests.support.demos import SCENE
 
-SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
 ETA, RHO = 1.8e-5, 1.2
 
 

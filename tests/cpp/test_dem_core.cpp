@@ -20,6 +20,8 @@ bool close(double a, double b, double rel) { return std::abs(a - b) <= rel * std
 
 int main() {
   using namespace dem;
+  // Tolerances: closed forms compared with closed forms are round-off (1e-14, 1e-12 for
+  // the e -> zeta -> e round trip through a root find); the others say why below.
   // Undamped limit: e = 1, duration pi sqrt(m/k) (harmonic half period).
   check(restitution_for_damping_ratio(0.0) == 1.0, "zeta=0 gives e=1", 1.0, 1.0);
   check(close(contact_duration(2.0, 8.0, 0.0), M_PI * 0.5, 1e-14), "undamped duration",
@@ -27,7 +29,8 @@ int main() {
   // Critical damping: e = exp(-2) from the closed form (t = 2/b).
   check(close(restitution_for_damping_ratio(1.0), std::exp(-2.0), 1e-14), "critical e",
         restitution_for_damping_ratio(1.0), std::exp(-2.0));
-  // e(zeta) is continuous across zeta = 1 and inverts to round-off.
+  // e(zeta) is continuous across zeta = 1 (its branches there differ by O(1e-9) x de/dzeta,
+  // so 1e-6) and inverts to round-off.
   check(close(restitution_for_damping_ratio(1.0 - 1e-9), restitution_for_damping_ratio(1.0 + 1e-9), 1e-6),
         "e continuous at zeta=1");
   for (double e : {0.05, 0.1, 0.5, 0.9, 0.999}) {
@@ -73,7 +76,8 @@ int main() {
     check(got == want, "neighbour list equals brute force", double(got.size()), double(want.size()));
   }
 
-  // Head-on collision of two equal spheres, e = 0.5, mu = 0: relative speed ratio.
+  // Head-on collision of two equal spheres, e = 0.5, mu = 0: relative speed ratio. At
+  // dt = t_c/2000 the contact-onset error is at most 0.42 (dt/t_c)/e = 4.2e-4: bound 1e-3.
   {
     ContactParams cpar;
     cpar.kn = 1e4;

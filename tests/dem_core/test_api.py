@@ -1,12 +1,17 @@
 """The Python facade: clear errors, time-step defaults, zero-copy views, and nothing
-stored for physics a scene does not use."""
+stored for physics a scene does not use.
+
+Tolerances are round-off: the default dt is t_c/20 computed from the same numbers
+(measured: equal to the last bit; 1e-14 allows another order of the product), and a
+free sphere's flight, x + n dt v, is integrated exactly by velocity Verlet (measured
+2.8e-16 relative; bound 1e-12)."""
 
 import warnings
 
 import numpy as np
 import pytest
 
-from conftest import DENSITY, MASS, RADIUS, make_sim
+from tests.support.dem import DENSITY, MASS, RADIUS, make_sim
 from dem_core import ContactLaw, Simulation, TimeStepWarning, TriangleSurface
 
 
@@ -86,7 +91,7 @@ def test_arrays_are_views_of_the_core():
     assert np.shares_memory(x, sim.positions)
     sim.velocities[1] = (1.0, 0, 0)
     sim.step(10)
-    assert sim.positions[1, 0] == pytest.approx(0.1 + 10 * sim.dt)
+    assert sim.positions[1, 0] == pytest.approx(0.1 + 10 * sim.dt, rel=1e-12)
     assert x[1, 0] == sim.positions[1, 0]  # the view follows the state
 
 

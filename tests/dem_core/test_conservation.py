@@ -7,13 +7,16 @@ energy is at most eta_max, which we compute here with an independent 1-D Verlet 
 over 400 entry phases at the test's dt. A run with N_c contacts of duration >= t_c can
 therefore drift by at most N_c * eta_max * E_ref, with N_c <= (contact-steps) dt / t_c
 and E_ref the system's energy above its lowest state (a bound for any collision's
-relative kinetic energy). The drift seen is far below: errors of either sign cancel.
+relative kinetic energy). That bound is loose (here 3.9 E_ref over ~7,900
+collisions); the drift seen is far below it, errors of either sign cancelling: 6.5e-4
+E_ref (measured), checked at 5e-3 E_ref, which leaves room for another build's
+round-off to change which collisions happen in this chaotic gas.
 """
 
 import numpy as np
 import pytest
 
-from conftest import DENSITY, MASS, RADIUS, make_sim
+from tests.support.dem import DENSITY, MASS, RADIUS, make_sim
 
 
 def verlet_collision_error(dt_over_tc: float, phases: int = 400) -> float:
@@ -59,20 +62,27 @@ def test_energy_drift_elastic_box():
     bound = n_collisions * eta * e_ref
     assert n_collisions > 100  # the test exercised contacts
     assert abs(e1 - e0) < bound
-    assert abs(e1 - e0) < 1e-2 * e_ref  # and in practice far below the worst case
+    assert abs(e1 - e0) < 5e-3 * e_ref  # and in practice far below the worst case
 
 
 def test_momentum_conserved_in_collisions():
     """Pair forces are equal and opposite, so total momentum is conserved to round-off
-    (no walls, no gravity), with damping and friction on."""
+    (no walls, no gravity), with damping and friction on: measured 4e-16 of the sum
+    of |m v| over ~1,100 contact-steps; bound 1e-13."""
     rng = np.random.default_rng(5)
     sim = make_sim(restitution=0.5, friction=0.5, overlap_limit=0.0)  # random, overlapping
     x = rng.uniform(0, 0.03, (60, 3))
     sim.add_particles(x, RADIUS, DENSITY, rng.normal(0, 0.3, x.shape))
     p0 = sim.masses @ sim.velocities
     scale = sim.masses @ np.linalg.norm(sim.velocities, axis=1)
-    sim.run(0.05)
-    assert sim.n_contacts >= 0 and sim.steps > 1000
+    contact_steps = 0
+
+    def count(s):
+        nonlocal contact_steps
+        contact_steps += s.n_contacts
+
+    sim.run(0.05, count, every=1)
+    assert contact_steps > 500 and sim.steps > 1000  # the spheres did collide
     p1 = sim.masses @ sim.velocities
     assert np.abs(p1 - p0).max() < 1e-13 * scale
 
@@ -81,7 +91,8 @@ def test_velocity_verlet_is_second_order():
     """A sphere resting on the floor under gravity, released 1.5 x its static overlap
     deep, oscillates harmonically without leaving contact (e = 1): y(t) = y_eq -
     A cos(w t), w = sqrt(k/m). Halving dt must cut the error at t = 3.25 periods (where
-    the O(dt^2) phase error shows fully in y) by 4: order 2, the ratio 4 +- 10 %."""
+    the O(dt^2) phase error shows fully in y) by 4: order 2. The ratios measured are
+4 to within 0.2 % (the O(dt^4) remainder); checked at 2 %."""
     k, g = 1.0e4, 9.81
     w = np.sqrt(k / MASS)
     y_eq = RADIUS - MASS * g / k
@@ -95,4 +106,4 @@ def test_velocity_verlet_is_second_order():
         sim.step(int(3.25 * n))
         errors.append(abs(sim.positions[0, 1] - (y_eq - amp * np.cos(w * sim.time))))
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
-    assert ratios == pytest.approx([4.0, 4.0], rel=0.1)
+    assert ratios == pytest.approx([4.0, 4.0], rel=0.02)

@@ -3,16 +3,16 @@
 Reference: the uninterrupted run itself. A frictional bed (plane side walls, a
 triangulated floor) is re-created in reversed row order with the same ids, and its
 springs are handed over with set_contact_history (and the last step's forces with
-restore_forces): it must then follow the original trajectory to round-off (1e-12 m over 300 steps; rows in another order sum forces in
-another order, nothing else). Without the hand-over the same copy departs by far more
-(> 1e-9 m), so the check can fail.
+restore_forces): it must then follow the original trajectory to round-off: rows in
+another order sum forces in another order, nothing else (measured 5e-17 m over 300
+steps; bound 1e-12 m). Without the hand-over the same copy departs by 1.5e-6 m
+(measured; checked > 1e-9 m), so the check can fail.
 """
 
 import numpy as np
 import pytest
 
-from conftest import DENSITY, RADIUS, make_sim
-from test_triangle_walls import grid_surface
+from tests.support.dem import DENSITY, RADIUS, grid_surface, make_sim
 
 BOX = 0.03
 

@@ -8,8 +8,12 @@ Euler in steps of h = n dt on the falling particle's relaxation dv/dt = -g + F_d
 (Eq. 30): first order, so its largest velocity error over the fall is bounded by
 h / tau_p times the terminal velocity (tau_p = v_t / g, the drag response time at
 terminal velocity; Euler's global error on a relaxation is ~h/(2 e tau) of the
-amplitude), and halving h halves it (ratio within 1.8-2.2; a per-step re-evaluated
-force's error is 30x smaller at these h and does not scale so).
+amplitude), and halving h halves it. Measured: the errors are 0.18 of that bound,
+their ratio is 2.0006 (checked 2 +- 0.02: first order), and the per-step
+re-evaluated force's error is 200x smaller than at h = 200 dt (checked: 30x). The
+other references are exact and checked to round-off (measured 2e-15; bound 1e-12);
+after 50 steps the velocity has changed the drag by 1.4e-4 (measured), so a force
+that was not re-evaluated would fail "not within 1e-6".
 """
 
 import numpy as np
@@ -66,7 +70,7 @@ def test_held_drag_is_first_order_in_the_coupling_interval(falling_demo):
         errors[n] = np.abs(v - ref).max()
     for n in (200, 400):
         assert errors[n] <= n * dt / tau_p * v_t
-    assert errors[400] / errors[200] == pytest.approx(2.0, abs=0.2)
+    assert errors[400] / errors[200] == pytest.approx(2.0, abs=0.02)
     assert errors[0] < errors[200] / 30
 
 

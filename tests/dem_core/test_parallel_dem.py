@@ -6,19 +6,20 @@ evaluated from the same numbers on both ranks, so the only possible difference f
 the serial run is the order in which a particle's pair forces are summed (round-off,
 1e-16 relative per step); over 4,000 steps of frictional collisions, wall impacts,
 rolling and stacks sliding across the boundaries (their pair and floor springs migrate
-with them: dropping the migrants' springs moves them by 2e-5 m), the issue's bound is
+with them: dropping the migrants' springs moves them by 2e-5 m), the bound is
 1e-12 m (measured: 2e-16 m), and 1e-9 rad/s for spins of ~100 rad/s (measured 7e-12).
 Settling: a collapsing bed is chaotic, so runs differ once round-off differs; its
-solid fraction is a statistic, compared with the serial one to 0.01 (the issue's
-bound), and the particle count must be exact.
+solid fraction (0.542 serial) is a statistic of one realisation, compared with the
+serial one to 0.01 (measured: 2.4e-3 on 2 ranks, 4e-5 on 3), and the particle count
+must be exact.
 """
-
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-CASE = Path(__file__).with_name("parallel_case.py")
+from tests.support.processes import CASES
+
+CASE = CASES / "parallel_dem_case.py"
 
 
 @pytest.fixture(scope="module")

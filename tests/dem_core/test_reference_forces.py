@@ -1,11 +1,23 @@
 """Frozen reference forces: a fixed cluster of overlapping spheres (three radii, two
 densities, random velocities and spins) against a plane and a triangle surface, with
-friction, after 5 steps (so tangential springs hold history). Forces and torques must
-match the stored values to 1e-12 relative to the largest force/torque: any change of
-the contact law or its bookkeeping shows here. The stored values come from this code
-once its analytic tests (impacts, incline, conservation) passed; regenerate them only
-for an intended change of the law: `python tests/dem_core/test_reference_forces.py`.
-A single pair is also checked against Eq. 6 computed by hand."""
+friction and k_t = k_n / 2, after 5 steps (so tangential springs hold history).
+Forces and torques must match the stored values to 1e-12 relative to the largest
+force/torque (measured: identical; the bound allows another compiler's round-off):
+any change of the contact law or its bookkeeping shows here. The stored values come
+from this code once its analytic tests passed; regenerate them only for an intended
+change of the law: `python tests/dem_core/test_reference_forces.py`.
+
+This is a regression, not an oracle. The physics it freezes is tested against
+analytic references elsewhere: the normal spring-dashpot for equal and unequal
+(radius, density) pairs and walls by test_impacts.py (the restitution and duration
+of the effective mass); the tangential spring, its stiffness k_t and its Coulomb cap
+by test_incline.py (a block resting at m g sin(theta) / k_t for two k_t, sliding at
+g (sin - mu cos)); the torques and spins by test_incline.py (rolling at 5/7 g sin
+theta with v = -w r); triangle surfaces against the plane they tessellate by
+test_triangle_walls.py; springs carried over steps by test_contact_history.py.
+A single pair is also checked against Eq. 6 written out: k delta - C_n v_n, with C_n
+from the damping ratio of the requested e (the ratio that test_impacts.py shows to
+rebound with e); round-off, measured 0, bound 1e-12."""
 
 import json
 from pathlib import Path

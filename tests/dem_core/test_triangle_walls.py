@@ -4,28 +4,16 @@ Reference: an infinite plane wall with the same contact law. A sphere landing ex
 on a shared edge or a shared vertex must feel one contact (not two or six), so its
 rebound equals the plane's; a sphere rolling with friction across many triangles
 keeps its tangential spring from triangle to triangle, so its motion equals the
-plane's. Both to 1e-9 relative (round-off of different but equivalent geometry).
+plane's. Both to round-off of different but equivalent geometry: measured 4e-16 m/s
+on the rebound velocities, 3e-15 relative on the rolling positions and 3e-13 rad/s
+on spins of over 10 rad/s; bounds 1e-9 relative (1e-12 m/s, 1e-12 m, 1e-9 rad/s
+absolute near zero).
 """
 
 import numpy as np
 import pytest
 
-from conftest import DENSITY, RADIUS, make_sim
-from dem_core import TriangleSurface
-
-
-def grid_surface(n: int, size: float = 0.04) -> TriangleSurface:
-    """The square [-size/2, size/2]^2 of the plane y = 0 as 2 n^2 triangles."""
-    s = np.linspace(-size / 2, size / 2, n + 1)
-    vx, vz = np.meshgrid(s, s, indexing="ij")
-    verts = np.column_stack([vx.ravel(), np.zeros(vx.size), vz.ravel()])
-    idx = lambda i, j: i * (n + 1) + j  # noqa: E731
-    tris = []
-    for i in range(n):
-        for j in range(n):
-            tris += [[idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)],
-                     [idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]]
-    return TriangleSurface(verts, tris)
+from tests.support.dem import DENSITY, RADIUS, grid_surface, make_sim
 
 
 def drop(wall, x0, v0, friction=0.0, duration=0.01, gravity=(0, 0, 0)):

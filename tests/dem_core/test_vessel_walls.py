@@ -4,12 +4,16 @@ across the facets of a cylinder wall gains no energy.
 Reference: energy. The cylinder bed of meshes.cylinder (R = 5 cm, facets of ~1 cm,
 780 triangles on its side) is lying down (gravity along -x), so its curved wall is
 the floor; a 6 mm sphere starts at the bottom moving 0.6 m/s round the
-circumference and swings back and forth to +-52 degrees, across ~9 facets per pass. (1) Elastic and
-frictionless (e = 1, mu = 0): nothing may dissipate, so the mechanical energy
-(kinetic + potential + springs) stays within 1 % of the kinetic energy over 0.5 s
-(measured: 0.04 %; Verlet's own error at t_c/20 is ~0.3 % of the spring energy) — a contact doubled at a facet seam,
-or a normal that jumps as the sphere crosses one, would kick it far beyond that.
-(2) With friction and damping (e = 0.5, mu = 0.5) it only falls.
+circumference and swings back and forth to +-52 degrees, across ~9 facets per pass.
+(1) Elastic and frictionless (e = 1, mu = 0): nothing may dissipate, so the
+mechanical energy (kinetic + potential + springs) stays within 1 % of the kinetic
+energy over 0.5 s (measured: 0.04 %; Verlet's own error at t_c/20 is ~0.3 % of the
+spring energy) — a contact doubled at a facet seam, or a normal that jumps as the
+sphere crosses one, would kick it far beyond that.
+(2) With friction and damping (e = 0.5, mu = 0.5) it only falls, by 9.7e-6 J of its
+3.1e-5 J over 0.5 s, sampled every 250 steps; velocity Verlet's energy is not exactly
+monotone once the damping has all but stopped the sphere (measured: rises of up to
+2.9e-13 J between samples), so a sample may rise by at most 1e-9 |E_0| + 1e-12 J.
 """
 
 import numpy as np

@@ -2,9 +2,11 @@
 
 Reference: static equilibrium. Spheres at rest on the floor of a box (not touching
 each other or the side walls) press on it with exactly their weight, so the floor's
-load is (0, -sum m g, 0) to the decay of the last rebound (1e-9 relative after 0.5 s
-at e = 0.5), and no other wall carries anything. Under a lid, a bed pushed up by a
-body force presses on the lid with that force less its weight.
+load is (0, -sum m g, 0), and no other wall carries anything. Under a lid, spheres
+pushed up by a body force press on it with that force. After 0.5 s at e = 0.5 the
+rebounds have decayed below round-off (measured: both loads equal the weight to the
+last bit, the other walls carry exactly 0); bounds 1e-9 relative, 1e-12 of the
+weight on the other walls and components.
 """
 
 import numpy as np

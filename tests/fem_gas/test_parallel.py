@@ -1,11 +1,12 @@
 """The same gas problem on 1 and 2 MPI ranks gives the same answer to solver
-tolerance (MUMPS LU: round-off, checked at 1e-8 relative)."""
-
-from pathlib import Path
+tolerance (MUMPS LU: round-off, measured 7e-15 relative; checked at 1e-8, as the
+LU's round-off grows with the matrix's condition)."""
 
 import pytest
 
-CASE = Path(__file__).with_name("bed_case.py")
+from tests.support.processes import CASES
+
+CASE = CASES / "gas_bed_case.py"
 
 
 @pytest.mark.parametrize("discretisation", ["equal-order", "taylor-hood"])

@@ -10,7 +10,6 @@ of mass slows by 0.1 g, so the balance closes with the inertia term and misses b
 10 % without it.
 """
 
-from pathlib import Path
 
 import pytest
 
@@ -18,9 +17,9 @@ from gasgrain.analysis import analyse_case, inertia_share
 from gasgrain.correlations import G, ergun_gradient, ergun_liftoff_velocity, liftoff_gradient
 from gasgrain.fluidised_bed import Case, RunResult
 from gasgrain.scene import load
+from tests.support.demos import SCENE
 
 D, VOID = 0.006, 0.4
-SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
 
 
 def run(u, gradient, expansion, walls, rise=(0.0, 0.0)):
@@ -58,5 +57,5 @@ def test_momentum_balance_counts_the_beds_deceleration():
     assert r["momentum_balance_error"][1] == pytest.approx(0.0, abs=1e-12)
     assert r["momentum_balance_error"][0] == pytest.approx(
         ergun_gradient(VOID, 0.3, D, 1.2, 1.8e-5) / line - 0.1, rel=1e-9)
-    old = run(1.6, 0.9 * line, 0.2, 0.0, rise=())  # recorded before runs kept velocities
-    assert inertia_share(old) is None
+    no_rise = run(1.6, 0.9 * line, 0.2, 0.0, rise=())  # a record without rise velocities
+    assert inertia_share(no_rise) is None

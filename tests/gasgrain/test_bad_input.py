@@ -4,14 +4,11 @@ the mesh, the packing or the particles)."""
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from dem_core import ContactLaw, Simulation
 from gasgrain.scene import SceneError, load
-
-ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = ROOT / "demos" / "scenes" / "fluidised_bed.toml"
+from tests.support.demos import SCENE
 
 
 def box_msh(path: Path, size=(0.102, 0.306, 0.102), cells=(10, 30, 10), names=None) -> Path:
@@ -31,7 +28,7 @@ def box_msh(path: Path, size=(0.102, 0.306, 0.102), cells=(10, 30, 10), names=No
 
 
 def test_a_good_mesh_file_is_accepted(tmp_path):
-    scene = load(SHIPPED, [f"vessel.mesh='{box_msh(tmp_path / 'bed.msh')}'"])
+    scene = load(SCENE, [f"vessel.mesh='{box_msh(tmp_path / 'bed.msh')}'"])
     assert scene["vessel"]["mesh"].endswith("bed.msh")
 
 
@@ -53,7 +50,7 @@ def test_bad_mesh_files(tmp_path, case, words):
     elif case == "too fine":
         box_msh(path, cells=(20, 60, 20))
     with pytest.raises(SceneError) as err:
-        load(SHIPPED, [f"vessel.mesh='{path}'"])
+        load(SCENE, [f"vessel.mesh='{path}'"])
     for w in words:
         assert w in str(err.value)
 

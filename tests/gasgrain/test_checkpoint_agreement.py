@@ -1,18 +1,18 @@
 """Decomposed runs resume every rank from the same step, and with the same scene.
 
 Ranks write their own checkpoints one after another, so a run killed between two
-ranks' writes (CI once caught one) leaves them a checkpoint apart; resuming them at
+ranks' writes leaves them a checkpoint apart; resuming them at
 different steps would leave them waiting on each other's collectives for ever. Each
 rank keeps its previous checkpoint, and all resume from the newest step every rank
 holds. Ranks synchronise at every coupled step, so they can never be more than one
 checkpoint apart; a folder that says otherwise is refused on all ranks, by name.
 """
 
-from pathlib import Path
-
 import pytest
 
-CASE = Path(__file__).with_name("checkpoint_agreement_case.py")
+from tests.support.processes import CASES
+
+CASE = CASES / "checkpoint_agreement_case.py"
 
 
 @pytest.mark.parametrize("scenario, step", [("one_apart", 25), ("mid_rotation", 50)])
@@ -34,9 +34,9 @@ def test_a_serial_run_resumes_from_its_newest_checkpoint(run_case, tmp_path):
 
 
 def test_only_rank_0_reads_the_scene_it_rewrites(run_case, tmp_path):
-    """A resumed study rewrites scene.json on rank 0; another rank that read it
-    meanwhile found it cut short, stopped alone and left rank 0 waiting (CI hung on
-    it twice). Rank 0 reads it and every rank gets its scene, or its refusal."""
-    result = run_case(Path(__file__).with_name("resume_scene_case.py"), 2, str(tmp_path))
+    """A resumed study rewrites scene.json on rank 0; another rank reading it meanwhile
+    could find it cut short, stop alone and leave rank 0 waiting. So rank 0 reads it
+    and every rank gets its scene, or its refusal; here the other rank's read fails."""
+    result = run_case(CASES / "resume_scene_case.py", 2, str(tmp_path))
     assert len(result["errors"]) == 2 and result["errors"][0] == result["errors"][1]
     assert "contact.restitution" in result["errors"][0]

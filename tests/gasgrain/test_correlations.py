@@ -1,9 +1,13 @@
 """Packed-bed correlations against values worked by hand (void 0.4, U = 1 m/s,
 d = 6 mm, Table 1's gas and particles), and the lift-off definition of
-gasgrain.analysis on synthetic data where the answer is known."""
+gasgrain.analysis on synthetic data where the answer is known.
+
+The hand values are exact decimals (1e-12: round-off), except Wen & Yu's minimum
+fluidisation velocity, worked to 5 digits (1.3321 m/s: rounding up to 3.8e-5,
+measured 2.9e-5; bound 1e-4). The synthetic runs' answers are exact (1e-12), the
+lift-off found by a 200-step bisection (1e-9)."""
 
 import math
-from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -13,6 +17,7 @@ from gasgrain.correlations import (ergun_gradient, ergun_liftoff_velocity, lifto
                                    wen_yu_velocity)
 from gasgrain.fluidised_bed import Case
 from gasgrain.scene import load
+from tests.support.demos import SCENE
 
 RHO_G, ETA, RHO_P, D = 1.2, 1.8e-5, 1000.0, 0.006
 
@@ -32,7 +37,7 @@ def test_liftoff_definition_on_synthetic_runs():
     """Packed runs (no expansion) at 1.1 x Ergun, fluidised ones (expanded 5 %, the
     walls carrying 1 % of the weight) at 0.95 x the lift-off line: the measured
     lift-off is where 1.1 x Ergun reaches 0.95 x the line."""
-    scene = load(Path(__file__).parents[2] / "demos" / "scenes" / "fluidised_bed.toml")
+    scene = load(SCENE)
     void, case = 0.4, Case(D, D)
     line = liftoff_gradient(void, RHO_P, RHO_G)
     runs = []

@@ -19,12 +19,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.support.demos import SCENE
+
 BIN = Path(sys.executable).parent
 GASGRAIN = [sys.executable, "-m", "gasgrain.cli"]
 MPI2 = [str(BIN / "mpiexec"), "-n", "2"] + GASGRAIN
 RUN = "resolved_6mm_U0.6"
-SCENE = ["run", str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
+STUDY = ["run", str(SCENE),
          "--set", "vessel.size=[0.04,0.09,0.03]", "--set", "vessel.cells=[4,9,3]",
          "--set", "cases.resolved=[0.006]", "--set", "cases.coarse_grain=[]",
          "--set", "cases.inflow=[0.6]", "--set", "cases.duration=0.4",
@@ -52,9 +53,9 @@ def assert_same_samples(a: dict, b: dict) -> None:
 def studies(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("decomposed")
     cache = ["--cache", str(tmp / "cache")]
-    serial = run(GASGRAIN + SCENE + ["--jobs", "1", "-o", "serial"] + cache, tmp)
+    serial = run(GASGRAIN + STUDY + ["--jobs", "1", "-o", "serial"] + cache, tmp)
     assert serial.returncode == 0, serial.stderr[-2000:]
-    ranks2 = run(MPI2 + SCENE + ["-o", "ranks2"] + cache, tmp)
+    ranks2 = run(MPI2 + STUDY + ["-o", "ranks2"] + cache, tmp)
     assert ranks2.returncode == 0, ranks2.stderr[-2000:]
     return tmp, cache, ranks2.stdout
 
@@ -82,7 +83,7 @@ def test_killed_decomposed_study_resumes_on_as_many_ranks(studies, kill_after):
     tmp, cache, _ = studies
     out = tmp / "killed"
     # into the run, past a checkpoint and some samples
-    kill_after(MPI2 + SCENE + ["-o", str(out)] + cache, tmp,
+    kill_after(MPI2 + STUDY + ["-o", str(out)] + cache, tmp,
                out / "runs" / f"{RUN}.ckpt.rank1of2.npz", 1.0)
     assert not (out / "runs" / f"{RUN}.json").exists(), "the run finished before the kill"
 

@@ -2,40 +2,39 @@
 
 References (what a 0.06 s run can afford): (1) below lift-off (0.6 m/s) the in-bed
 pressure gradient is Ergun's (Eq. 33 with the bulk void fraction of this packing)
-within 10 %, the issue's acceptance band (the gas grid is 1.7 particle diameters
-and the drag law is Di Felice's, not Ergun's; measured: +0.2 % here), and the bed's
-pressure drop per settled height lies below it (the loose top layer: -8 %); the
-bed stays put (mean height within 0.2 %), and its momentum balance closes: the gas
-drop per height plus the walls' share (the floor's, mostly) equals the bed weight
-within 1 % (measured: 0.05 % at 0.4 m/s in the demo). The same with the Taylor-Hood
-gas on cells of 3.4 diameters (12k unknowns). (2) At 2.0 m/s, 1.6 x the Ergun/Eq. 34 lift-off velocity, the
-bed lifts: its mean height rises by more than 1 % within 0.06 s. (3) The run leaves
-ParaView files and a cross-section picture. (4) The study path writes every table,
-figure and run record.
+within 10 %, as the gas grid is 1.7 particle diameters and the drag law is Di
+Felice's, not Ergun's (measured: +0.2 %; +1.5 % with Taylor-Hood), and the bed's
+pressure drop per settled height lies below it, by less than 15 % (the loose top
+layer; measured -8 % and -10 %); the bed stays put (mean height within 0.2 %;
+measured 0.01 %), and its momentum balance closes: the gas drop per height plus the
+walls' share (the floor's, mostly) equals the bed weight within 1 % (measured: 0.04 %
+and 0.18 %; the buoyancy, rho_g / rho_p = 0.12 %, is left in it). The same with the
+Taylor-Hood gas on cells of 3.4 diameters (12k unknowns). (2) At 2.0 m/s, 1.6 x the
+Ergun/Eq. 34 lift-off velocity, the bed lifts: its mean height rises by more than 1 %
+within 0.06 s (measured 12.8 %), and the gas then carries its weight, what the walls
+take and its acceleration: within 0.02 of the weight (measured 0.007). (3) The run
+leaves ParaView files and a cross-section picture. (4) The study path writes every
+table, figure and run record.
+The slow tier's test_fluidised_bed_long.py runs the fluidised bed for 0.6 s.
 """
 
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from dem_core.packing import measure_packing
 from gasgrain.analysis import inertia_share
 from gasgrain.correlations import ergun_gradient, liftoff_gradient
 from gasgrain.fluidised_bed import cases_of, run_inflow, save_settled, settled_path
 from gasgrain.scene import load
 from gasgrain.study import run_study
+from tests.support.demos import SCENE
 
-SCENE = Path(__file__).resolve().parents[2] / "demos" / "scenes" / "fluidised_bed.toml"
 
 
 @pytest.fixture(scope="module")
-def bed(settled_6mm_bed):
-    sim, _ = settled_6mm_bed
-    pk = measure_packing(sim.positions, sim.radii, (0, 0, 0), (0.102, 0.306, 0.102))
-    return {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
-            "packing": {"n": pk.n, "bed": pk.bed, "bulk": pk.bulk, "height": pk.height}}
+def bed(settled_6mm_record):
+    return settled_6mm_record
 
 
 def short_scene(*overrides):
@@ -79,7 +78,7 @@ def test_bed_lifts_well_above_liftoff(bed):
           f"walls {walls:+.4f}, inertia {inertia:+.4f}")
     assert r.expansion[-1] > 0.01
     # lifting, the bed is not in balance with its weight: the gas carries it, what the
-    # walls take, and its acceleration (measured: the three close to 0.5 %)
+    # walls take, and its acceleration
     assert gas == pytest.approx(1.0 + walls + inertia, abs=0.02)
 
 

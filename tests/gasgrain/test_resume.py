@@ -19,10 +19,10 @@ import time
 from pathlib import Path
 
 from gasgrain.fluidised_bed import SERIES
+from tests.support.demos import SCENE
 
-ROOT = Path(__file__).resolve().parents[2]
 GASGRAIN = [sys.executable, "-m", "gasgrain.cli"]
-SCENE = ["run", str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
+STUDY = ["run", str(SCENE),
          "--set", "vessel.size=[0.03,0.09,0.03]", "--set", "vessel.cells=[3,9,3]",
          "--set", "cases.resolved=[0.006]", "--set", "cases.coarse_grain=[]",
          "--set", "cases.inflow=[0.6,2.0]", "--set", "cases.duration=0.5",
@@ -39,13 +39,13 @@ def records(folder: Path) -> dict:
 
 def test_killed_study_resumes_to_the_same_result(tmp_path, kill_after):
     cache = ["--cache", str(tmp_path / "cache")]
-    done = subprocess.run(GASGRAIN + SCENE + ["-o", str(tmp_path / "whole")] + cache,
+    done = subprocess.run(GASGRAIN + STUDY + ["-o", str(tmp_path / "whole")] + cache,
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
 
     out = tmp_path / "killed"
     # into the run, past a checkpoint and some samples
-    code = kill_after(GASGRAIN + SCENE + ["-o", str(out)] + cache, tmp_path,
+    code = kill_after(GASGRAIN + STUDY + ["-o", str(out)] + cache, tmp_path,
                       out / "runs" / "resolved_6mm_U0.6.ckpt.npz", 0.3)
     assert code == -signal.SIGKILL
     assert not (out / "summary.json").exists(), "the study finished before it was killed"
@@ -77,7 +77,7 @@ def test_resume_validates_the_folders_scene(tmp_path):
     traceback, before any work."""
     from gasgrain.scene import load
 
-    scene = load(ROOT / "demos" / "scenes" / "fluidised_bed.toml")
+    scene = load(SCENE)
     scene["gas"]["drag"] = "stokes"
     (tmp_path / "scene.json").write_text(json.dumps(scene))
     out = subprocess.run(GASGRAIN + ["run", "--resume", str(tmp_path)], capture_output=True,
@@ -109,7 +109,7 @@ def test_killed_study_leaves_no_worker_running(tmp_path):
     or Ctrl-C reaches the whole group): its pool workers notice their parent is gone
     and exit within about a second, instead of running on orphaned."""
     out = tmp_path / "killed"
-    proc = subprocess.Popen(GASGRAIN + SCENE + ["-o", str(out), "--cache", str(tmp_path)],
+    proc = subprocess.Popen(GASGRAIN + STUDY + ["-o", str(out), "--cache", str(tmp_path)],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     first = out / "runs" / "resolved_6mm_U0.6.ckpt.npz"
     deadline = time.monotonic() + 120

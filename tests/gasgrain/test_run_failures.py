@@ -7,14 +7,13 @@ within the first contacts (measured: step 6,228 of the fill, 2 s in all)."""
 
 import subprocess
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.support.demos import ROOT, SCENE
 
 
 def test_an_unstable_run_stops_with_its_reason_and_no_traceback(tmp_path):
     cmd = [sys.executable, "-m", "gasgrain.cli", "run",
-           str(ROOT / "demos" / "scenes" / "fluidised_bed.toml"),
+           str(SCENE),
            "--set", "vessel.size=[0.03,0.09,0.03]", "--set", "vessel.cells=[3,9,3]",
            "--set", "cases.resolved=[0.006]", "--set", "cases.coarse_grain=[]",
            "--set", "cases.inflow=[0.6]", "--set", "cases.duration=0.1",

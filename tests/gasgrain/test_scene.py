@@ -9,9 +9,7 @@ import pytest
 from gasgrain.cli import fresh_folder, main
 from gasgrain.fluidised_bed import run_duration
 from gasgrain.scene import PRESETS, SceneError, load, parse_override, schema_markdown
-
-ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = ROOT / "demos" / "scenes" / "fluidised_bed.toml"
+from tests.support.demos import ROOT, SCENE
 
 
 def write(tmp_path, text):
@@ -21,7 +19,7 @@ def write(tmp_path, text):
 
 
 def test_shipped_scene_is_the_paper_bed():
-    s = load(SHIPPED)
+    s = load(SCENE)
     assert s["vessel"]["size"] == [0.102, 0.306, 0.102] and s["vessel"]["cells"] == [10, 30, 10]
     assert (s["contact"]["stiffness"], s["contact"]["restitution"], s["contact"]["friction"]) \
         == (1e4, 0.5, 0.1)
@@ -30,14 +28,14 @@ def test_shipped_scene_is_the_paper_bed():
 
 
 def test_overrides_and_presets():
-    s = load(SHIPPED, ["study=full", "gas.gas_dt=1e-3", "cases.inflow=[0.5, 1.0]"])
+    s = load(SCENE, ["study=full", "gas.gas_dt=1e-3", "cases.inflow=[0.5, 1.0]"])
     assert s["scene"]["study"] == "full" and s["gas"]["gas_dt"] == 1e-3
     assert s["cases"]["inflow"] == [0.5, 1.0]
     assert s["cases"]["resolved"] == PRESETS["full"]["resolved"]
     assert parse_override("walls=slip") == (["scene", "walls"], "slip")
-    s = load(SHIPPED, ["cases.inflow=[0.4, 1.6]", "cases.duration=[0.4, 2]"])
+    s = load(SCENE, ["cases.inflow=[0.4, 1.6]", "cases.duration=[0.4, 2]"])
     assert [run_duration(s, u) for u in (0.4, 1.6)] == [0.4, 2.0]
-    assert run_duration(load(SHIPPED), 1.6) == PRESETS["demo"]["duration"]
+    assert run_duration(load(SCENE), 1.6) == PRESETS["demo"]["duration"]
 
 
 @pytest.mark.parametrize("text, words", [
@@ -83,7 +81,7 @@ def test_files_that_cannot_be_read(tmp_path):
     with pytest.raises(SceneError, match="not valid TOML"):
         load(write(tmp_path, "[gas\n"))
     with pytest.raises(SceneError, match="key=value"):
-        load(SHIPPED, ["gas.gas_dt"])
+        load(SCENE, ["gas.gas_dt"])
 
 
 def test_scene_values_are_data_not_code(tmp_path):
@@ -94,7 +92,7 @@ def test_scene_values_are_data_not_code(tmp_path):
     with pytest.raises(SceneError, match="expected a number"):
         load(write(tmp_path, f'[particles]\ndensity = "{code}"'))
     with pytest.raises(SceneError, match="expected a number"):
-        load(SHIPPED, [f"particles.density={code}"])
+        load(SCENE, [f"particles.density={code}"])
     assert not marker.exists()
 
 
@@ -121,7 +119,7 @@ def test_jobs_under_mpiexec_are_refused_before_any_work(tmp_path):
     """Under mpiexec the runs are decomposed one after another: --jobs cannot apply."""
     bin_dir = Path(sys.executable).parent
     out = subprocess.run([str(bin_dir / "mpiexec"), "-n", "2", str(bin_dir / "gasgrain"), "run",
-                          str(SHIPPED), "--jobs", "2", "-o", str(tmp_path / "out")],
+                          str(SCENE), "--jobs", "2", "-o", str(tmp_path / "out")],
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 2
     assert "--jobs does not apply" in out.stderr and out.stderr.count("--jobs") == 1

@@ -2,10 +2,12 @@
 analytic values.
 
 References: the exact volumes and areas of the solids each generator builds (a
-cylinder, a cone frustum under a cylinder, a cylinder with an orifice disk). Flat
-faces and the total volume are meshed to 1 % (tetrahedra of ~h on curved walls: the
-inscribed polygon's deficit is ~(h/R)^2/6 per curved face); the small inlet/orifice
-disk, meshed at a quarter of its radius, to 2 %.
+cylinder, a cone frustum under a cylinder, a cylinder with an orifice disk). Curved
+boundaries are meshed by inscribed polygons, whose area falls short by
+(2 pi / n)^2 / 6 with n = 2 pi R / h sides: 0.67 % for the vessels' circles at
+h = R / 5 and 1.05 % for the small inlet/orifice disk meshed at a quarter of its
+radius. Measured: volumes -0.2 to -0.5 %, flat faces -0.3 to -0.6 %, the small
+disks -0.97 %; bounds 1 % and 2 % (the small disks).
 """
 
 import math

@@ -1,6 +1,7 @@
 """Per-rank checkpoints left as a SIGKILL can leave them, read back by every rank.
 
-Usage: [mpiexec -n 2] python checkpoint_agreement_case.py FOLDER SCENARIO, where
+Usage: [mpiexec -n 2] python tests/support/cases/checkpoint_agreement_case.py FOLDER
+SCENARIO (run by tests/gasgrain/test_checkpoint_agreement.py), where
 SCENARIO names the steps each rank wrote before the kill (rank: written in order;
 a trailing "*" = killed after rotating the newest to .prev and before writing the
 next). Prints RESULT {"steps": [...], "tags": [...]} gathered over the ranks, or

@@ -1,4 +1,4 @@
-"""Case script for test_parallel_coupling.py, run serially and under mpiexec: a
+"""Case script for tests/coupling/test_parallel_coupling.py, run serially and under mpiexec: a
 packed bed of 6 mm spheres (a 17 x 10 x 17 lattice resting on the floor, 2,890
 spheres) in a 0.102 x 0.153 x 0.102 m box of 10 x 15 x 10 cells cut in slabs, gas
 entering at 0.3 m/s (a quarter of lift-off), 10 coupled steps with MUMPS LU. Prints

@@ -2,7 +2,7 @@
 (each rank keeps those whose centres lie in its owned cells), a non-uniform gas
 velocity, random particle velocities; one deposit. Arguments: hex|tet, then
 optionally a filter length [m] and "taylor-hood". Prints global totals as JSON.
-Run serially and under mpiexec by test_exchange_balance.py."""
+Run serially and under mpiexec by tests/coupling/test_exchange_balance.py."""
 
 import json
 import sys
@@ -25,7 +25,8 @@ n = 4000
 x = rng.uniform(0.002, 0.998, (n, 3)) * np.array([0.102, 0.306, 0.102])
 radii = rng.uniform(0.001, 0.002, n)
 velocities = rng.normal(0.0, 0.3, (n, 3))
-# this rank's particles: centres in its owned cells (the parallel model of DESIGN.md)
+# this rank's particles: centres in its owned cells (each rank owns the particles of
+# its own cells, as dem_core.parallel decomposes a run)
 cells = ParticleLocator(gm).initial_cells(x)
 mine = (cells >= 0) & (cells < gm.mesh.topology.index_map(3).size_local)
 

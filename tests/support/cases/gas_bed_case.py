@@ -1,6 +1,6 @@
 """A small coupled-bed-like gas problem (eps 0.4 in the lower two thirds, drag there,
 no-slip walls, uniform inflow), stepped 3 times; prints global results as JSON.
-Run serially and under mpiexec by test_parallel.py."""
+Run serially and under mpiexec by tests/fem_gas/test_parallel.py."""
 
 import json
 import sys

@@ -1,6 +1,7 @@
 """Resume a study folder on every rank, where only rank 0 may read its scene.json.
 
-Usage: [mpiexec -n 2] python resume_scene_case.py FOLDER. The folder's scene.json is
+Usage: [mpiexec -n 2] python tests/support/cases/resume_scene_case.py FOLDER (run by
+tests/gasgrain/test_checkpoint_agreement.py). The folder's scene.json is
 written (by rank 0) with a value no scene may have, so resume_study stops before any
 run; on the other ranks reading the scene fails loudly. Prints RESULT {"errors":
 [...]}, each rank's NotAStudyFolder message.

@@ -1,4 +1,4 @@
-"""Case script for test_parallel_dem.py, run serially and under mpiexec:
+"""Case script for tests/dem_core/test_parallel_dem.py, run serially and under mpiexec:
 
   collision OUT.npy : frictional oblique collisions across the slab boundaries of 2
       and 3 ranks (x = 0.034, 0.051, 0.068 m), and spheres running across them to the
@@ -60,8 +60,8 @@ def collision(out: str) -> dict:
 
 def settle() -> dict:
     sim = simulation(20)
-    # a loose lattice (gaps of 0.4 mm, jittered) just above the floor: it collapses and
-    # comes to rest within the 10^4 steps (0.12 s)
+    # a loose lattice (gaps of 0.4 mm, jittered) just above the floor: it collapses
+    # within the 10^4 steps (0.12 s), a few spheres still moving (up to 0.6 m/s)
     g = np.stack(np.meshgrid(np.arange(15), np.arange(12), np.arange(15), indexing="ij"),
                  -1).reshape(-1, 3)
     rng = np.random.default_rng(3)
