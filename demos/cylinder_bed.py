@@ -22,7 +22,8 @@
 # ```
 #
 # `--quick` (0.45 s of gas) takes about 1.5 min serially and 2 min on 2 ranks
-# sharing 2 cores with other work; the full run follows the bed for 2 s.
+# sharing 2 cores with other work; the full run follows the bed for 2 s (5.5 min
+# serially).
 # (`python -m mpi4py` makes an exception on one rank stop all of them.) Rank 0
 # prints the figures as `RESULT {json}`.
 #
@@ -134,7 +135,8 @@ def simulate(quick: bool) -> dict:
 #   box beds the project accepts 10 %; this column is narrow, and its side wall
 #   carries part of the weight by friction (as in Janssen's silo), the mean is over
 #   two swings only (`--quick`), and the gas cells (12 mm tetrahedra) are three
-#   diameters. Measured (`--quick`): 0.87 of the weight serially, 0.86 on 2 ranks.
+#   diameters. Measured (`--quick`): 0.87 of the weight serially, 0.86 on 2 ranks;
+#   the full run, over 0.2-2 s: 0.93.
 # * No particle is lost: every rank's particles add up to the fill's.
 # * On several ranks, particles crossed between the ranks' slabs (the
 #   decomposition was exercised: 1,434 migrations in the 2-rank `--quick` run).

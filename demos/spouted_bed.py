@@ -23,7 +23,8 @@
 # ```
 #
 # `--quick` (0.2 s of jet) takes about 1.3 min serially and 1.5 min on 2 ranks
-# sharing 2 cores with other work; the full run blows for 1 s. Rank 0 prints the
+# sharing 2 cores with other work; the full run blows for 1 s (4.5 min serially).
+# Rank 0 prints the
 # figures as `RESULT {json}`.
 #
 # ## The vessel and the bed
@@ -134,10 +135,11 @@ def simulate(quick: bool) -> dict:
 # * the core rises on average while the annulus sinks, the two differing by more
 #   than 0.1 m/s. Measured (`--quick`) in seven runs, serial and on 2 ranks: core
 #   +0.098 to +0.17 m/s, annulus $-0.044$ to $-0.096$ m/s, a difference of
-#   0.19-0.21 m/s. Decomposed runs are not bit-reproducible, so the check leaves
+#   0.19-0.21 m/s; the full run, over 0.5-1 s: core +0.11 m/s, annulus
+#   $-0.060$ m/s. Decomposed runs are not bit-reproducible, so the check leaves
 #   room;
 # * the fountain throws particles more than $2d$ above the settled bed (measured:
-#   8-9.5 cm above it; bed top 5.6 cm);
+#   8-9.5 cm above it in `--quick`, 7.6 cm in the full run; bed top 5.6 cm);
 # * no particle is lost; on several ranks, particles migrated between the ranks'
 #   slabs; the fill reached its size (more than 1,000 spheres; 2,326 measured).
 
