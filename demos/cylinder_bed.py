@@ -7,7 +7,7 @@
 #       format_version: '1.5'
 # ---
 
-"""A cylindrical fluidised bed: gas through the bottom of a gmsh cylinder, coupled, on any number of MPI ranks."""
+"""A cylindrical fluidised bed in a gmsh cylinder, coupled, on any number of MPI ranks."""
 
 # # A cylindrical fluidised bed, on any number of ranks
 #

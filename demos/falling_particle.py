@@ -7,7 +7,7 @@
 #       format_version: '1.5'
 # ---
 
-"""The paper's falling particle (Eq. 29-32): resolved, coarse grain and the ODE, then two-way coupled."""
+"""The paper's falling particle (Eq. 29-32): DEM, coarse grain and the ODE; then two-way coupled."""
 
 # # A falling particle: resolved, coarse grain and the ODE
 #

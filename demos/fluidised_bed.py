@@ -24,14 +24,15 @@
 #
 # ```
 # python demos/fluidised_bed.py [--quick] [-o DIR] [--cache results/checkpoints] [--jobs N]
+#        [--set section.key=value ...]
 # mpiexec -n 2 python -m mpi4py demos/fluidised_bed.py [--quick]
 # ```
 #
 # Without `--quick` it is the shipped scene as it stands (two cases, five inflows
-# of 0.4 s each): about 10 min on 2 cores with the settled bed in the cache
-# (`gasgrain run` measured 8 min 38 s on a 2-core Intel Xeon VM), plus a minute or
-# two to settle the bed the first time. `--quick` runs a small version: one case,
-# a box of half the height, two inflows of 0.06 s; about 1 min on 2 cores.
+# of 0.4 s each): 22 min on a 2-core AMD EPYC VM shared with other jobs, settling
+# the bed included (`gasgrain run` took 8 min 38 s on a 2-core Intel Xeon VM
+# with the settled bed in the cache). `--quick` runs a small version: one case, a
+# box of half the height, two inflows of 0.06 s; about 1 min on 2 cores.
 # Serially the runs go side by side to `--jobs` processes (default: the cores);
 # under `mpiexec` each run is decomposed over the ranks, one after another.
 
@@ -182,40 +183,42 @@ def report(result: dict) -> None:
 
 # ## The checks
 #
-# *Packing.* The settled bed's fractions within $\pm 0.02$ of Table 2's 6 mm
-# values (0.619, 0.587), the project's acceptance band. Measured: 0.627 and 0.604
-# in the paper's box, 0.621 and 0.596 in the half-height box of `--quick`.
+# *Packing.* The settled bed's fractions within $\pm 0.02$ of Table 2's 6 mm values
+# (0.619, 0.587), the project's acceptance band. Measured: 0.627 and 0.604 in the
+# paper's box, 0.621 and 0.596 in the half-height box of `--quick`.
 #
 # *Packed runs against Ergun.* The in-bed gradient of the packed runs, on average
-# over them, within 10 % of Eq. 33, the project's acceptance band: the gas grid is 1.7 particle diameters and the drag law is Di Felice's,
-# not Ergun's, so agreement to the digit is not expected. Measured: $-0.1$ %
-# (6 mm) and $-0.3$ % (coarse grain) in the shipped scene; $-3.4$ % in the
-# half-height box at 0.6 m/s.
+# over them, within 10 % of Eq. 33, the project's acceptance band: the gas grid is
+# 1.7 particle diameters and the drag law is Di Felice's, not Ergun's, so agreement
+# to the digit is not expected. Measured: $-0.06$ % (6 mm) and $-0.3$ % (coarse
+# grain) in the shipped scene; $-3.4$ % in the half-height box at 0.6 m/s.
 #
-# *Momentum balance of the packed runs.* The gas drop plus what the floor and
-# walls carry equals the bed's weight within 1 %: the residual is the buoyancy
-# ($\rho_g / \rho_p = 0.12$ %) and the sampling. Measured: $-0.11$ % at 0.6 m/s
-# in `--quick` (the floor carries 80 % of the weight there).
+# *Momentum balance of the packed runs.* The gas drop plus what the floor and walls
+# carry equals the bed's weight within 1 %: the residual is the buoyancy ($\rho_g /
+# \rho_p = 0.12$ %) and the sampling. Measured: $-0.06$ % to $+0.05$ % in the
+# shipped scene; $-0.11$ % at 0.6 m/s in `--quick` (the floor carries 80 % of the
+# weight there).
 #
-# *Lift-off.* `--quick`: the 2.0 m/s run must leave the packed regime (its mean
-# height rose by more than 1 %; measured: 12 % on average over its samples, in
-# 0.06 s), so the bed lifts
-# between the two inflows, and Eq. 33-34's lift-off (1.30 m/s for this bed) lies
-# between them. Its plateau is not checked: in 0.06 s the lifting bed still
-# accelerates as one plug, and the gas carries that too (measured: $G$ 22 % above
-# the weight, of which 24 % the bed's acceleration; the momentum balance with it
-# closes to $-2.1$ %, the three samples of the short window). Full: for each case
-# the plateau of the fluidised runs within 10 %
-# of Eq. 34 and the measured lift-off within 15 % of the Ergun/Eq. 34
-# intersection, the project's acceptance bands (measured: plateau $-9.3$ % and
-# $-6.4$ %, most of it the bed's own deceleration over a short window; lift-off
-# $-0.3$ % and $+1.3$ %), and the momentum balance of each fluidised run, with
-# that deceleration, closed within 1 % (measured: $-0.11$ % and $+0.04$ %).
+# *Lift-off, `--quick`.* The 2.0 m/s run must leave the packed regime (its mean
+# height rose by more than 1 %; measured: 12 % on average over its samples, in 0.06
+# s), so the bed lifts between the two inflows, and Eq. 33-34's lift-off (1.30 m/s
+# for this bed) must lie between them. Its plateau is not checked: in 0.06 s the
+# lifting bed still accelerates as one plug, and the gas carries that too (measured:
+# $G$ 22 % above the weight, of which 24 % the bed's acceleration; the momentum
+# balance with it closes to $-2.1$ % over the three samples of the short window).
+#
+# *Lift-off and plateau, full study.* For each case the plateau of the fluidised
+# runs within 10 % of Eq. 34 and the measured lift-off within 15 % of the Ergun/Eq.
+# 34 intersection, the project's acceptance bands (measured: plateau $-9.4$ % and
+# $-6.4$ %, most of it the bed's own deceleration over the short window, $-7.6$ %
+# and $-4.7$ % of the weight; lift-off $-0.4$ % and $+1.3$ %), and the momentum
+# balance of each fluidised run, with that deceleration, closed within 1 %
+# (measured: $-0.08$ % and $+0.05$ %). The runs held by the lid are not checked: the
+# lid's push, not the gas, sets their pressure drop.
 #
 # The checks are written for the shipped scene and its `--quick` version; with
 # `--set` overrides they still run, and an inflow series without a packed and a
 # lifted run fails them by name.
-
 
 def check(result: dict, quick: bool) -> None:
     for row in result["summary"]["cases"]:

@@ -7,7 +7,7 @@
 #       format_version: '1.5'
 # ---
 
-"""A conical spouted bed: a gas jet through the apex of a cone, coupled, on any number of MPI ranks."""
+"""A conical spouted bed: a gas jet through a cone's apex, coupled, on any number of MPI ranks."""
 
 # # A conical spouted bed, on any number of ranks
 #
