@@ -9,8 +9,9 @@ bubbles pass (the demo's 2 s run at 1.6 m/s: 0.65 % under the weight, +-450 Pa/m
 per sample), and 0.3 s holds only a few bubbles (measured here: -1.0 %, +-323 Pa/m).
 The bed's momentum balance closes too: the gas carries the weight, what the walls
 take and the bed's acceleration, within 0.01 of the weight (measured 0.002). The bed
-is fluidised and below the lid: mean expansion 2-50 % (measured 18 %). About three
-minutes, after the bed's settling.
+is fluidised and below the lid: mean expansion 2-50 % (measured 18 %). About four
+minutes (measured 231 s), after the bed's settling (2 minutes, shared with the fast
+tier's tests in a full run).
 """
 
 import numpy as np
