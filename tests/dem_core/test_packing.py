@@ -29,7 +29,8 @@ def test_six_mm_bed_packing_matches_table2(settle_demo, settled_6mm_bed):
 def test_four_mm_bed_packing_matches_table2(settle_demo):
     """The 4 mm row of Table 2 (eps 0.623, eps_b 0.597, N = 35,640): 3.4 x the
     spheres of the 6 mm bed at a 0.54 x shorter step (t_c ~ d^1.5), about ten
-    minutes (measured 571 s: N = 38,367, eps 0.624, eps_b 0.610, H 0.203 m); the same bounds and their reasons as the 6 mm bed."""
+    minutes (measured 571 s; N = 38,367 (+7.7 %), eps 0.624, eps_b 0.610, H 0.203 m);
+    the same bounds and their reasons as the 6 mm bed."""
     sim, res = settle_demo.settle(0.004, verbose=False)
     eps, eps_b, n = settle_demo.TABLE2[0.004]
     print(f"\nN = {res['n']}, eps = {res['bed']:.4f}, eps_b = {res['bulk']:.4f}, "
