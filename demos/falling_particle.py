@@ -23,7 +23,7 @@
 # ```
 #
 # `--quick` (10-25 s) checks the one-way part and the two-way steady state on
-# the coarsest gas box; the full run (about 2 min) adds two finer boxes and
+# the coarsest gas box; the full run (1-2 min) adds two finer boxes and
 # checks that the gas deficit grows as the cells shrink. Both write a plot and a
 # JSON file to the output folder.
 #
