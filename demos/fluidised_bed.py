@@ -30,7 +30,7 @@
 #
 # Without `--quick` it is the shipped scene as it stands (two cases, five inflows
 # of 0.4 s each): 22 min on a 2-core AMD EPYC VM shared with other jobs, settling
-# the bed included (`gasgrain run` took 8 min 38 s on a 2-core Intel Xeon VM
+# the bed included (`gasgrain run` took 8 min 38 s on a 2-core x86-64 VM
 # with the settled bed in the cache). `--quick` runs a small version: one case, a
 # box of half the height, two inflows of 0.06 s; about 1 min on 2 cores.
 # Serially the runs go side by side to `--jobs` processes (default: the cores);
