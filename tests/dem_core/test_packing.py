@@ -14,15 +14,19 @@ The slow tier settles the 4 mm bed of Table 2 as well.
 import pytest
 
 
-def test_six_mm_bed_packing_matches_table2(settle_demo, settled_6mm_bed):
-    sim, res = settled_6mm_bed
-    eps, eps_b, n = settle_demo.TABLE2[0.006]
+def assert_table2_row(settle_demo, diameter: float, res: dict) -> None:
+    """The settled bed `res` of `diameter` against its row of Table 2."""
+    eps, eps_b, n = settle_demo.TABLE2[diameter]
     print(f"\nN = {res['n']}, eps = {res['bed']:.4f}, eps_b = {res['bulk']:.4f}, "
           f"H = {res['height']:.4f} m, {res['wall_s']:.0f} s wall")
     assert res["bed"] == pytest.approx(eps, abs=0.02)
     assert res["bulk"] == pytest.approx(eps_b, abs=0.02)
     assert res["n"] == pytest.approx(n, rel=0.10)
     assert res["height"] == pytest.approx(2.0 / 3.0 * 0.306, rel=0.05)
+
+
+def test_six_mm_bed_packing_matches_table2(settle_demo, settled_6mm_bed):
+    assert_table2_row(settle_demo, 0.006, settled_6mm_bed[1])
 
 
 @pytest.mark.slow
@@ -31,11 +35,4 @@ def test_four_mm_bed_packing_matches_table2(settle_demo):
     spheres of the 6 mm bed at a 0.54 x shorter step (t_c ~ d^1.5), about ten
     minutes (measured 571 s; N = 38,367 (+7.7 %), eps 0.624, eps_b 0.610, H 0.203 m);
     the same bounds and their reasons as the 6 mm bed."""
-    sim, res = settle_demo.settle(0.004, verbose=False)
-    eps, eps_b, n = settle_demo.TABLE2[0.004]
-    print(f"\nN = {res['n']}, eps = {res['bed']:.4f}, eps_b = {res['bulk']:.4f}, "
-          f"H = {res['height']:.4f} m, {res['wall_s']:.0f} s wall")
-    assert res["bed"] == pytest.approx(eps, abs=0.02)
-    assert res["bulk"] == pytest.approx(eps_b, abs=0.02)
-    assert res["n"] == pytest.approx(n, rel=0.10)
-    assert res["height"] == pytest.approx(2.0 / 3.0 * 0.306, rel=0.05)
+    assert_table2_row(settle_demo, 0.004, settle_demo.settle(0.004, verbose=False)[1])
