@@ -160,11 +160,5 @@ def check(result: dict) -> None:
                                      if result["ranks"] > 1 else ""))
 
 
-def main(quick: bool) -> dict:
-    result = simulate(quick)
-    check(result)
-    return result
-
-
 if __name__ == "__main__":
-    demo_main(main, __doc__)
+    demo_main(simulate, check, __doc__)

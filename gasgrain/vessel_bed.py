@@ -81,11 +81,13 @@ def bed_weight(sim: DistributedSimulation) -> float:
     return sim.comm.allreduce(float(sim.masses.sum()) * G)
 
 
-def demo_main(main: Callable[[bool], dict], doc: str) -> None:
-    """A demo's command line: --quick for the short version; rank 0 prints the result
-    as 'RESULT {json}' (what the tests read)."""
+def demo_main(simulate: Callable[[bool], dict], check: Callable[[dict], None],
+              doc: str) -> None:
+    """A demo's command line: --quick for the short version; runs `simulate`, asserts
+    `check` on its result, and rank 0 prints it as 'RESULT {json}' (what the tests read)."""
     ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the short version (tests)")
-    result = main(ap.parse_args().quick)
+    result = simulate(ap.parse_args().quick)
+    check(result)
     if MPI.COMM_WORLD.rank == 0:
         print("RESULT " + json.dumps(result))
