@@ -62,6 +62,7 @@ def main(argv: list[str] | None = None) -> int:
         print("gasgrain run --resume: the folder's own scene is used; --set and -o do "
               "not apply", file=sys.stderr)
         return 2
+    scene = None
     if args.scene is not None:
         try:
             scene = load(args.scene, args.overrides)
@@ -87,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     from gasgrain.checkpoint import CheckpointError
     from gasgrain.study import NotAStudyFolder
     try:
-        out, summary = _study(args, scene if args.scene is not None else None, comm, say)
+        out, summary = _study(args, scene, comm, say)
     except NotAStudyFolder as e:  # every rank has it (rank 0's verdict)
         say(f"gasgrain: {e}", file=sys.stderr)
         return 2
