@@ -17,11 +17,17 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_library(dem_core_lib STATIC
   dem_core/src/cell_locator.cpp
-  dem_core/src/contact_params.cpp
+  dem_core/src/contact_damping.cpp
+  dem_core/src/contact_materials.cpp
   dem_core/src/particles.cpp
   dem_core/src/neighbor_list.cpp
   dem_core/src/walls.cpp
-  dem_core/src/system.cpp)
+  dem_core/src/system.cpp
+  dem_core/src/system_diagnostics.cpp
+  dem_core/src/system_forces.cpp
+  dem_core/src/system_gas.cpp
+  dem_core/src/system_handover.cpp
+  dem_core/src/system_history.cpp)
 target_include_directories(dem_core_lib PUBLIC dem_core/include)
 target_link_libraries(dem_core_lib PUBLIC Eigen3::Eigen)
 target_compile_options(dem_core_lib PUBLIC -Wall -Wextra -Wpedantic
@@ -37,7 +43,7 @@ if(GASGRAIN_PYTHON)
     dem_core/bindings/cell_locator.cpp
     dem_core/bindings/module.cpp
     dem_core/bindings/particles.cpp
-    dem_core/bindings/contact_params.cpp
+    dem_core/bindings/contact.cpp
     dem_core/bindings/walls.cpp
     dem_core/bindings/system.cpp)
   target_link_libraries(_core PRIVATE dem_core_lib)

@@ -7,7 +7,7 @@ namespace py = pybind11;
 
 void bind_cell_locator(py::module_& m);
 void bind_particles(py::module_& m);
-void bind_contact_params(py::module_& m);
+void bind_contact(py::module_& m);
 void bind_walls(py::module_& m);
 void bind_system(py::module_& m);
 
@@ -16,7 +16,7 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<dem::Unstable>(m, "UnstableError", PyExc_RuntimeError);
   bind_cell_locator(m);
   bind_particles(m);
-  bind_contact_params(m);
+  bind_contact(m);
   bind_walls(m);
   bind_system(m);
 }

@@ -33,6 +33,13 @@ void bind_particles(py::module_& m) {
                                                                 {sizeof(std::int64_t)},
                                                                 p.id.data(), s);
                              })
+      .def_property_readonly("material",
+                             [](py::object s) {
+                               auto& p = s.cast<Particles&>();
+                               return py::array_t<std::int32_t>({p.material.size()},
+                                                                {sizeof(std::int32_t)},
+                                                                p.material.data(), s);
+                             })
       .def_readonly("n_owned", &Particles::n_owned)
       .def("__len__", &Particles::size);
 }

@@ -23,58 +23,59 @@ void require_rows(const py::array& a, py::ssize_t n, py::ssize_t cols, const cha
                                 " has the wrong shape");
 }
 
-py::tuple pairs_to_numpy(const std::vector<dem::PairSpring>& springs) {
-  const py::ssize_t n = static_cast<py::ssize_t>(springs.size());
+py::tuple pairs_to_numpy(const std::vector<dem::PairHistory>& history, int width) {
+  const py::ssize_t n = static_cast<py::ssize_t>(history.size());
   IntArray ids({n, py::ssize_t(2)});
-  RealArray shear({n, py::ssize_t(3)});
+  RealArray values({n, py::ssize_t(width)});
   auto id = ids.mutable_unchecked<2>();
-  auto sh = shear.mutable_unchecked<2>();
+  auto h = values.mutable_unchecked<2>();
   for (py::ssize_t k = 0; k < n; ++k) {
-    id(k, 0) = springs[k].id_a;
-    id(k, 1) = springs[k].id_b;
-    for (int d = 0; d < 3; ++d) sh(k, d) = springs[k].shear[d];
+    id(k, 0) = history[k].id_a;
+    id(k, 1) = history[k].id_b;
+    for (int d = 0; d < width; ++d) h(k, d) = history[k].values[d];
   }
-  return py::make_tuple(ids, shear);
+  return py::make_tuple(ids, values);
 }
 
-std::vector<dem::PairSpring> pairs_from_numpy(IntArray ids, RealArray shear) {
+std::vector<dem::PairHistory> pairs_from_numpy(IntArray ids, RealArray values, int width) {
   const py::ssize_t n = ids.ndim() == 2 ? ids.shape(0) : 0;
   require_rows(ids, n, 2, "pair ids");
-  require_rows(shear, n, 3, "pair springs");
+  require_rows(values, n, width, "pair histories (one column per history value of the law)");
   auto id = ids.unchecked<2>();
-  auto sh = shear.unchecked<2>();
-  std::vector<dem::PairSpring> springs(n);
-  for (py::ssize_t k = 0; k < n; ++k)
-    springs[k] = {id(k, 0), id(k, 1), Vec3(sh(k, 0), sh(k, 1), sh(k, 2))};
-  return springs;
-}
-
-py::tuple walls_to_numpy(const std::vector<dem::WallSpring>& springs) {
-  const py::ssize_t n = static_cast<py::ssize_t>(springs.size());
-  IntArray ids({n}), keys({n});
-  RealArray shear({n, py::ssize_t(3)}), normal({n, py::ssize_t(3)});
+  auto h = values.unchecked<2>();
+  std::vector<dem::PairHistory> history(n);
   for (py::ssize_t k = 0; k < n; ++k) {
-    ids.mutable_at(k) = springs[k].id;
-    keys.mutable_at(k) = springs[k].key;
-    for (int d = 0; d < 3; ++d) {
-      shear.mutable_at(k, d) = springs[k].shear[d];
-      normal.mutable_at(k, d) = springs[k].normal[d];
-    }
+    history[k] = {id(k, 0), id(k, 1), {}};
+    for (int d = 0; d < width; ++d) history[k].values[d] = h(k, d);
   }
-  return py::make_tuple(ids, keys, shear, normal);
+  return history;
 }
 
-std::vector<dem::WallSpring> walls_from_numpy(IntArray ids, IntArray keys, RealArray shear,
-                                              RealArray normal) {
+py::tuple walls_to_numpy(const std::vector<dem::WallHistory>& history, int width) {
+  const py::ssize_t n = static_cast<py::ssize_t>(history.size());
+  IntArray ids({n}), keys({n});
+  RealArray values({n, py::ssize_t(width)}), normal({n, py::ssize_t(3)});
+  for (py::ssize_t k = 0; k < n; ++k) {
+    ids.mutable_at(k) = history[k].id;
+    keys.mutable_at(k) = history[k].key;
+    for (int d = 0; d < width; ++d) values.mutable_at(k, d) = history[k].values[d];
+    for (int d = 0; d < 3; ++d) normal.mutable_at(k, d) = history[k].normal[d];
+  }
+  return py::make_tuple(ids, keys, values, normal);
+}
+
+std::vector<dem::WallHistory> walls_from_numpy(IntArray ids, IntArray keys, RealArray values,
+                                               RealArray normal, int width) {
   const py::ssize_t n = ids.shape(0);
   require_rows(keys, n, 0, "wall keys");
-  require_rows(shear, n, 3, "wall springs");
+  require_rows(values, n, width, "wall histories (one column per history value of the law)");
   require_rows(normal, n, 3, "wall normals");
-  std::vector<dem::WallSpring> springs(n);
-  for (py::ssize_t k = 0; k < n; ++k)
-    springs[k] = {ids.at(k), keys.at(k), Vec3(shear.at(k, 0), shear.at(k, 1), shear.at(k, 2)),
-                  Vec3(normal.at(k, 0), normal.at(k, 1), normal.at(k, 2))};
-  return springs;
+  std::vector<dem::WallHistory> history(n);
+  for (py::ssize_t k = 0; k < n; ++k) {
+    history[k] = {ids.at(k), keys.at(k), {}, Vec3(normal.at(k, 0), normal.at(k, 1), normal.at(k, 2))};
+    for (int d = 0; d < width; ++d) history[k].values[d] = values.at(k, d);
+  }
+  return history;
 }
 
 std::vector<Eigen::Index> to_rows(const IntArray& rows) {
@@ -95,14 +96,17 @@ void bind_system(py::module_& m) {
     return out;
   }, py::arg("a"), py::arg("b"), py::arg("cut"));
   py::class_<DemSystem>(m, "DemSystem")
-      .def(py::init<const dem::ContactParams&, const Vec3&, double, double>(),
+      .def(py::init<const dem::ContactSettings&, const Vec3&, double, double>(),
            py::arg("contact"), py::arg("gravity"), py::arg("dt"), py::arg("skin"))
       .def_property_readonly("particles", py::overload_cast<>(&DemSystem::particles),
                              py::return_value_policy::reference_internal)
       .def("add_particles", &DemSystem::add_particles, py::arg("x"), py::arg("v"),
-           py::arg("radius"), py::arg("density"), py::arg("ids") = std::vector<std::int64_t>{})
-      .def("add_plane", &DemSystem::add_plane, py::arg("point"), py::arg("normal"))
-      .def("add_mesh", &DemSystem::add_mesh, py::arg("mesh"))
+           py::arg("radius"), py::arg("density"), py::arg("ids") = std::vector<std::int64_t>{},
+           py::arg("materials") = std::vector<std::int32_t>{})
+      .def("add_plane", &DemSystem::add_plane, py::arg("point"), py::arg("normal"),
+           py::arg("material") = -1)
+      .def("add_mesh", &DemSystem::add_mesh, py::arg("mesh"), py::arg("material") = -1)
+      .def_property_readonly("history_width", &DemSystem::history_width)
       .def("invalidate", &DemSystem::invalidate)
       .def("set_forces_current", &DemSystem::set_forces_current)
       .def("invalidate_list", &DemSystem::invalidate_list)
@@ -137,10 +141,6 @@ void bind_system(py::module_& m) {
                             ids(arrival_ids), ghosts, ids(ghost_ids));
            }, py::arg("keep"), py::arg("arrivals"), py::arg("arrival_ids"), py::arg("ghosts"),
            py::arg("ghost_ids"))
-      .def_readonly_static("MOTION_COLS", &DemSystem::kMotionCols)
-      .def_readonly_static("GHOST_COLS", &DemSystem::kGhostCols)
-      .def_readonly_static("MIGRANT_COLS", &DemSystem::kMigrantCols)
-      .def_readonly_static("GAS_MIGRANT_COLS", &DemSystem::kGasMigrantCols)
       .def_property("dt", &DemSystem::dt, &DemSystem::set_dt)
       .def_property("skin", &DemSystem::skin, &DemSystem::set_skin)
       .def_property_readonly("gravity", &DemSystem::gravity)
@@ -184,25 +184,39 @@ void bind_system(py::module_& m) {
                                   double eta) {
              return dem::fine_drag(static_cast<dem::DragLaw>(law), ur, eps, d, {rho, eta});
            })
-      .def("pair_springs", [](DemSystem& s) { return pairs_to_numpy(s.pair_springs()); })
-      .def("set_pair_springs", [](DemSystem& s, IntArray ids, RealArray shear) {
-             s.set_pair_springs(pairs_from_numpy(ids, shear));
-           }, py::arg("ids"), py::arg("shear"))
-      .def("wall_springs", [](const DemSystem& s) { return walls_to_numpy(s.wall_springs()); })
-      .def("set_wall_springs", [](DemSystem& s, IntArray ids, IntArray keys, RealArray shear,
+      .def("pair_history", [](DemSystem& s) { return pairs_to_numpy(s.pair_history(), s.history_width()); })
+      .def("set_pair_history", [](DemSystem& s, IntArray ids, RealArray values) {
+             s.set_pair_history(pairs_from_numpy(ids, values, s.history_width()));
+           }, py::arg("ids"), py::arg("values"))
+      .def("wall_history", [](const DemSystem& s) { return walls_to_numpy(s.wall_history(), s.history_width()); })
+      .def("set_wall_history", [](DemSystem& s, IntArray ids, IntArray keys, RealArray values,
                                   RealArray normal) {
-             s.set_wall_springs(walls_from_numpy(ids, keys, shear, normal));
-           }, py::arg("ids"), py::arg("keys"), py::arg("shear"), py::arg("normal"))
-      .def("springs_of", [](DemSystem& s, const IntArray& rows) {
+             s.set_wall_history(walls_from_numpy(ids, keys, values, normal, s.history_width()));
+           }, py::arg("ids"), py::arg("keys"), py::arg("values"), py::arg("normal"))
+      .def("history_of", [](DemSystem& s, const IntArray& rows) {
              const auto r = to_rows(rows);
-             return py::make_tuple(pairs_to_numpy(s.pair_springs_of(r)),
-                                   walls_to_numpy(s.wall_springs_of(r)));
+             const int w = s.history_width();
+             return py::make_tuple(pairs_to_numpy(s.pair_history_of(r), w),
+                                   walls_to_numpy(s.wall_history_of(r), w));
            }, py::arg("rows"))
-      .def("add_springs", [](DemSystem& s, IntArray pair_ids, RealArray pair_shear,
-                             IntArray wall_ids, IntArray wall_keys, RealArray wall_shear,
+      .def("add_history", [](DemSystem& s, IntArray pair_ids, RealArray pair_values,
+                             IntArray wall_ids, IntArray wall_keys, RealArray wall_values,
                              RealArray wall_normal) {
-             s.add_springs(pairs_from_numpy(pair_ids, pair_shear),
-                           walls_from_numpy(wall_ids, wall_keys, wall_shear, wall_normal));
-           }, py::arg("pair_ids"), py::arg("pair_shear"), py::arg("wall_ids"),
-           py::arg("wall_keys"), py::arg("wall_shear"), py::arg("wall_normal"));
+             const int w = s.history_width();
+             s.add_history(pairs_from_numpy(pair_ids, pair_values, w),
+                           walls_from_numpy(wall_ids, wall_keys, wall_values, wall_normal, w));
+           }, py::arg("pair_ids"), py::arg("pair_values"), py::arg("wall_ids"),
+           py::arg("wall_keys"), py::arg("wall_values"), py::arg("wall_normal"));
+  namespace col = dem::handover;
+  py::dict columns;
+  for (const auto& [name, value] : std::initializer_list<std::pair<const char*, Eigen::Index>>{
+           {"x", col::x}, {"v", col::v}, {"omega", col::omega}, {"motion_cols", col::motion_cols},
+           {"radius", col::radius}, {"density", col::density}, {"material", col::material},
+           {"ghost_cols", col::ghost_cols}, {"force", col::force}, {"torque", col::torque},
+           {"migrant_cols", col::migrant_cols}, {"gas_velocity", col::gas_velocity},
+           {"pressure_gradient", col::pressure_gradient}, {"gas_force", col::gas_force},
+           {"fraction", col::fraction}, {"scale", col::scale},
+           {"gas_migrant_cols", col::gas_migrant_cols}})
+    columns[name] = value;
+  m.attr("BLOCK_COLUMNS") = columns;
 }

@@ -103,19 +103,12 @@ std::size_t NeighborList::memory_bytes() const {
   return sizeof(Index) * (start_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
                           cell_items_.capacity()) +
          sizeof(std::int32_t) * j_.capacity() +
-         sizeof(double) * (damping_.capacity() + static_cast<std::size_t>(x_at_build_.size()));
+         sizeof(double) * static_cast<std::size_t>(x_at_build_.size());
 }
 
-void NeighborList::set_damping(const Particles& p, double factor) {
-  damping_.resize(j_.size());
-  for (Index i = 0; i + 1 < static_cast<Index>(start_.size()); ++i)
-    for (Index k = start_[i]; k < start_[i + 1]; ++k)
-      damping_[k] = factor / std::sqrt(p.inv_mass[i] + p.inv_mass[j_[k]]);
-}
-
-void NeighborList::carry_over(const NeighborList& old, const Mat3X& old_data,
-                              Mat3X& data) const {
-  data.setZero(3, n_pairs());
+void NeighborList::carry_over(const NeighborList& old, const Eigen::MatrixXd& old_data,
+                              Eigen::MatrixXd& data) const {
+  data.setZero(old_data.rows(), n_pairs());
   const Index rows = std::min<Index>(static_cast<Index>(start_.size()) - 1,
                                      static_cast<Index>(old.start_.size()) - 1);
   for (Index i = 0; i < rows; ++i) {

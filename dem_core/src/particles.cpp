@@ -8,7 +8,8 @@ namespace dem {
 Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
                      const Eigen::Ref<const Eigen::VectorXd>& rad,
                      const Eigen::Ref<const Eigen::VectorXd>& rho,
-                     const std::vector<std::int64_t>* ids, bool ghosts) {
+                     const std::vector<std::int64_t>* ids, bool ghosts,
+                     const std::vector<std::int32_t>* materials) {
   if (!ghosts && n_owned != size())
     throw std::logic_error("particles: owned rows must be added before the ghosts");
   const Index first = size(), n = pos.cols(), total = first + n;
@@ -29,6 +30,7 @@ Index Particles::add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const 
     inv_inertia[i] = 1.0 / (0.4 * mass[i] * r * r);
     const std::int64_t given = ids ? (*ids)[static_cast<std::size_t>(i - first)] : next_id;
     id.push_back(given);
+    material.push_back(materials ? (*materials)[static_cast<std::size_t>(i - first)] : 0);
     next_id = std::max(next_id, given + 1);
   }
   if (!ghosts) n_owned = total;
@@ -43,6 +45,7 @@ void Particles::compact(const std::vector<char>& keep) {
     for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
       (*a)[out] = (*a)[i];
     id[static_cast<std::size_t>(out)] = id[static_cast<std::size_t>(i)];
+    material[static_cast<std::size_t>(out)] = material[static_cast<std::size_t>(i)];
     owned += i < n_owned;
     ++out;
   }
@@ -50,6 +53,7 @@ void Particles::compact(const std::vector<char>& keep) {
   for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
     a->conservativeResize(out);
   id.resize(static_cast<std::size_t>(out));
+  material.resize(static_cast<std::size_t>(out));
   n_owned = owned;
 }
 

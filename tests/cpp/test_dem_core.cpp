@@ -1,5 +1,6 @@
 // C++ unit tests of dem_core (run by ctest). Each check names its reference.
-#include "dem_core/contact_params.hpp"
+#include "dem_core/contact/damping.hpp"
+#include "dem_core/contact/materials.hpp"
 #include "dem_core/neighbor_list.hpp"
 #include "dem_core/system.hpp"
 #include "dem_core/walls.hpp"
@@ -79,13 +80,13 @@ int main() {
   // Head-on collision of two equal spheres, e = 0.5, mu = 0: relative speed ratio. At
   // dt = t_c/2000 the contact-onset error is at most 0.42 (dt/t_c)/e = 4.2e-4: bound 1e-3.
   {
-    ContactParams cpar;
-    cpar.kn = 1e4;
-    cpar.restitution = 0.5;
-    cpar.friction = 0.0;
+    ContactSettings cpar;
+    cpar.materials[0].stiffness = 1e4;
+    cpar.materials[0].restitution = 0.5;
+    cpar.materials[0].friction = 0.0;
     const double rad = 0.003, rho = 1000.0;
     const double m = rho * 4.0 / 3.0 * M_PI * rad * rad * rad;
-    const double tc = contact_duration(0.5 * m, cpar.kn, cpar.damping_ratio());
+    const double tc = contact_duration(0.5 * m, 1e4, damping_ratio_for_restitution(0.5));
     DemSystem sys(cpar, Vec3::Zero(), tc / 2000.0, 0.0005);
     Mat3X x(3, 2), v(3, 2);
     x << -0.00301, 0.00301, 0, 0, 0, 0;

@@ -17,8 +17,8 @@ from dem_core import ContactLaw, Simulation, TimeStepWarning, TriangleSurface
 
 @pytest.mark.parametrize("kw, field", [
     (dict(restitution=0.0), "restitution"), (dict(restitution=1.5), "restitution"),
-    (dict(stiffness=-1.0), "kn"), (dict(friction=-0.1), "friction"),
-    (dict(tangential_stiffness=0.0), "kt"),
+    (dict(stiffness=-1.0), "stiffness"), (dict(friction=-0.1), "friction"),
+    (dict(tangential_stiffness=0.0), "tangential_stiffness"),
 ])
 def test_bad_contact_law_names_the_field(kw, field):
     with pytest.raises(ValueError, match=field):

@@ -35,19 +35,15 @@ class NeighborList {
   std::size_t memory_bytes() const;
   bool built_for(Index n) const { return static_cast<Index>(start_.size()) == n + 1; }
   const Mat3X& positions_at_build() const { return x_at_build_; }
-  /// Normal damping C_n of pair k, computed at build from the pair's effective mass.
-  double damping(Index k) const { return damping_[k]; }
-  /// Set the per-pair damping for C_n = factor * sqrt(m_eff).
-  void set_damping(const Particles& p, double factor);
-  /// Moves per-pair data (e.g. tangential springs) from `old` to this list: a pair
-  /// present in both keeps its column, a new pair starts at zero.
-  void carry_over(const NeighborList& old, const Mat3X& old_data, Mat3X& data) const;
+  /// Moves per-pair data (contact history, one column per pair) from `old` to this
+  /// list: a pair present in both keeps its column, a new pair starts at zero.
+  void carry_over(const NeighborList& old, const Eigen::MatrixXd& old_data,
+                  Eigen::MatrixXd& data) const;
 
  private:
   double skin_;
   std::vector<Index> start_;
   std::vector<std::int32_t> j_;  // 32-bit partners: half the bytes of the largest array
-  std::vector<double> damping_;
   Mat3X x_at_build_;
   // cell grid scratch, kept to avoid reallocating at each build
   std::vector<Index> cell_of_, cell_start_, cell_items_;

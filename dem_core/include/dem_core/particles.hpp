@@ -25,6 +25,8 @@ struct Particles {
   Mat3X x, v, omega, force, torque;
   Eigen::VectorXd radius, density, mass, inv_mass, inv_inertia;
   std::vector<std::int64_t> id;
+  std::vector<std::int32_t> material;  ///< row of the material table
+
   Index n_owned = 0;
   std::int64_t next_id = 0;
 
@@ -34,10 +36,12 @@ struct Particles {
   /// returns the first new row.
   /// `ids` (optional, one per sphere) keeps the global ids of spheres that existed
   /// before (restart, hand-over from another rank); otherwise new ids are drawn.
+  /// `materials` (optional, one per sphere) indexes the material table (default 0).
   Index add(const Eigen::Ref<const Mat3X>& pos, const Eigen::Ref<const Mat3X>& vel,
             const Eigen::Ref<const Eigen::VectorXd>& rad,
             const Eigen::Ref<const Eigen::VectorXd>& rho,
-            const std::vector<std::int64_t>* ids = nullptr, bool ghosts = false);
+            const std::vector<std::int64_t>* ids = nullptr, bool ghosts = false,
+            const std::vector<std::int32_t>* materials = nullptr);
 
   /// Keep the rows with keep[i] != 0, in order (owned rows stay before ghosts).
   void compact(const std::vector<char>& keep);

@@ -1,8 +1,9 @@
 #pragma once
 // The DEM system: particles, walls, contact law, neighbour list and the time loop.
+#include "dem_core/contact/materials.hpp"
 #include "dem_core/contact_history.hpp"
-#include "dem_core/contact_params.hpp"
 #include "dem_core/drag.hpp"
+#include "dem_core/handover.hpp"
 #include "dem_core/neighbor_list.hpp"
 #include "dem_core/particles.hpp"
 #include "dem_core/walls.hpp"
@@ -12,24 +13,29 @@ namespace dem {
 
 /// Velocity Verlet ("kick-drift-kick", second order): half kick with F(t), drift,
 /// forces at t + dt from the drifted positions and half-kicked velocities, half kick.
-/// Friction off (mu = 0) means no torque, so neither tangential history nor rotation
-/// is stored or integrated. With friction, rotation can be switched off on its own
-/// (set_rotation(false)): the particles then slide without spinning (no torques are
-/// summed or integrated, and the contact point moves with the centre).
+/// The contact law (contact/laws.hpp) is chosen once, from the settings. Without
+/// friction in any material pair there is no torque, so neither tangential history nor
+/// rotation is stored or integrated. With friction, rotation can be switched off on its
+/// own (set_rotation(false), not with a rolling law): the particles then slide without
+/// spinning (no torques are summed or integrated, the contact point moves with the centre).
 class DemSystem {
  public:
-  DemSystem(const ContactParams& contact, const Vec3& gravity, double dt, double skin);
+  DemSystem(const ContactSettings& contact, const Vec3& gravity, double dt, double skin);
 
   Particles& particles() { return p_; }
   const Particles& particles() const { return p_; }
-  const ContactParams& contact() const { return contact_; }
+  const ContactSettings& contact() const { return contact_; }
+  const MaterialTable& materials() const { return table_; }
 
+  /// `materials` (empty: all 0) gives each sphere's row of the material table.
   Index add_particles(const Eigen::Ref<const Mat3X>& x, const Eigen::Ref<const Mat3X>& v,
                       const Eigen::Ref<const Eigen::VectorXd>& radius,
                       const Eigen::Ref<const Eigen::VectorXd>& density,
-                      const std::vector<std::int64_t>& ids = {});
-  void add_plane(const Vec3& point, const Vec3& normal);
-  void add_mesh(TriangleMesh mesh);
+                      const std::vector<std::int64_t>& ids = {},
+                      const std::vector<std::int32_t>& materials = {});
+  /// Walls; material -1 takes the settings' wall material.
+  void add_plane(const Vec3& point, const Vec3& normal, int material = -1);
+  void add_mesh(TriangleMesh mesh, int material = -1);
   /// Call after changing particle state from outside (positions, radii, velocities):
   /// forces, neighbour list and wall bins are rebuilt before the next step.
   void invalidate() { forces_valid_ = false; list_valid_ = false; }
@@ -80,33 +86,30 @@ class DemSystem {
   /// redistribute (0: off, the serial default).
   void set_handover_skin(double skin);
 
-  /// Hand-over blocks for parallel runs, one row per particle (numpy (n, cols)):
-  /// motion = x, v, omega (9 columns; what ghosts need every step); ghost = motion,
-  /// radius, density (11); migrant = ghost, force, torque (17) and, with gas forces
-  /// on, gas velocity, pressure gradient, gas force, fraction, scale (28).
+  /// Hand-over blocks for parallel runs, one row per particle (numpy (n, cols)), with
+  /// the columns of handover.hpp: motion (what ghosts need every step), ghost, migrant
+  /// and, with gas forces on, the migrant with the gas state.
   using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  static constexpr Index kMotionCols = 9, kGhostCols = 11, kMigrantCols = 17,
-                         kGasMigrantCols = 28;
   Block pack(const std::vector<Index>& rows, Index cols) const;
-  /// Overwrite the ghost rows' motion from a (ghosts, 9) block.
+  /// Overwrite the ghost rows' motion from a (ghosts, motion_cols) block.
   void set_ghost_motion(const Eigen::Ref<const Block>& motion);
   /// Replace this rank's particles at a rebuild: keep the owned rows with keep[i],
   /// append `arrivals` (migrant blocks) as owned rows and `ghosts` (ghost blocks) as
-  /// the new ghost rows. Kept rows keep their forces and springs (pair springs by
-  /// ids, placed at the next build: a pair no longer listed ends); arrivals bring
-  /// theirs through add_springs.
+  /// the new ghost rows. Kept rows keep their forces and history (pairs' by ids,
+  /// placed at the next build: a pair no longer listed ends); arrivals bring theirs
+  /// through add_history.
   void redistribute(const std::vector<char>& keep, const Eigen::Ref<const Block>& arrivals,
                     const std::vector<std::int64_t>& arrival_ids,
                     const Eigen::Ref<const Block>& ghosts,
                     const std::vector<std::int64_t>& ghost_ids);
-  /// Springs of the pairs and wall contacts that involve any of `rows` (the history a
+  /// History of the pairs and wall contacts that involve any of `rows` (what a
   /// migrating particle takes along).
-  std::vector<PairSpring> pair_springs_of(const std::vector<Index>& rows);
-  std::vector<WallSpring> wall_springs_of(const std::vector<Index>& rows) const;
-  /// Add springs by ids: pairs are placed at the next list build where listed (others
-  /// are dropped, e.g. those of particles elsewhere), wall springs at once in free
-  /// slots of particles present here.
-  void add_springs(const std::vector<PairSpring>& pairs, const std::vector<WallSpring>& walls);
+  std::vector<PairHistory> pair_history_of(const std::vector<Index>& rows);
+  std::vector<WallHistory> wall_history_of(const std::vector<Index>& rows) const;
+  /// Add history by ids: pairs' is placed at the next list build where listed (others
+  /// are dropped, e.g. those of particles elsewhere), walls' at once in free slots of
+  /// particles present here.
+  void add_history(const std::vector<PairHistory>& pairs, const std::vector<WallHistory>& walls);
 
   double dt() const { return dt_; }
   void set_dt(double dt);
@@ -117,24 +120,26 @@ class DemSystem {
   std::int64_t list_builds() const { return builds_; }
   Index n_pairs() const { return nl_.n_pairs(); }
   const Vec3& gravity() const { return gravity_; }
-  bool friction_on() const { return contact_.friction > 0.0; }
+  bool friction_on() const { return friction_; }
+  /// History values per contact (tangential spring, rolling spring; 0 without friction).
+  int history_width() const { return width_; }
   /// Particles spin (integrate torques) only with friction and rotation on (default).
-  /// Switching it off zeroes the angular velocities and torques.
+  /// Switching it off zeroes the angular velocities and torques; a rolling law refuses it.
   void set_rotation(bool on);
   bool rotation_on() const { return friction_on() && rotation_; }
 
-  /// Elastic energy stored in the normal and tangential springs of current contacts.
+  /// Elastic energy stored in the springs of current contacts.
   double contact_energy() const;
   /// Contacts carrying a normal force (> 0) at the last force evaluation.
   Index n_contacts() const { return n_contacts_; }
-  /// Springs of all contacts holding tangential history, keyed by ids.
-  std::vector<PairSpring> pair_springs();
-  std::vector<WallSpring> wall_springs() const;
-  /// Put springs back (after a restart or a change of rows): pair springs are matched
-  /// to pairs at the next neighbour-list build, wall springs are placed at once.
-  /// Every id must be present; a pair that is no longer listed is dropped.
-  void set_pair_springs(std::vector<PairSpring> springs);
-  void set_wall_springs(const std::vector<WallSpring>& springs);
+  /// History of all contacts that hold some, keyed by ids.
+  std::vector<PairHistory> pair_history();
+  std::vector<WallHistory> wall_history() const;
+  /// Put history back (after a restart or a change of rows): pairs' is matched to
+  /// pairs at the next neighbour-list build, walls' is placed at once. Every id must
+  /// be present; a pair that is no longer listed is dropped.
+  void set_pair_history(std::vector<PairHistory> history);
+  void set_wall_history(const std::vector<WallHistory>& history);
 
   /// Gas forces, for coupled runs. Per particle the coupling sets the gas velocity,
   /// gas fraction and pressure gradient at its centre (held between couplings) and the
@@ -167,8 +172,8 @@ class DemSystem {
 
   /// Heap bytes held by particles, neighbour lists, histories and wall slots.
   std::size_t memory_bytes() const;
-  /// Tangential springs held (per listed pair and per wall slot); 0 without friction.
-  Index history_size() const { return shear_.cols() + wall_shear_.cols(); }
+  /// Contact histories held (per listed pair and per wall slot); 0 without friction.
+  Index history_size() const { return width_ ? history_.cols() + wall_history_.cols() : 0; }
 
  private:
   static constexpr int kWallSlots = 6;
@@ -179,11 +184,16 @@ class DemSystem {
   /// kWallSlots tangential-history slots per particle, only with friction and walls.
   void size_wall_slots();
   void refresh_list();
-  void place_pending_springs();
+  void place_pending_history();
+  /// History of the listed pairs with mark[i] or mark[j] set.
+  std::vector<PairHistory> pair_history_marked(const std::vector<char>& mark);
   void compute_forces(bool advance_history);
-  template <bool Friction, bool Rotation> void contact_forces(double hist_dt);
-  template <bool Friction, bool Rotation, bool Monitor> void pair_forces(double hist_dt);
-  template <bool Friction, bool Rotation> void wall_forces(double hist_dt);
+  template <class Model, bool Rotation, bool Monitor> void pair_forces(double hist_dt);
+  template <class Model, bool Rotation> void wall_forces(double hist_dt);
+  /// Appends the contacts of particle i with every wall to `out`.
+  void find_wall_contacts(Index i, std::vector<WallContact>& out) const;
+  /// Material of wall w (planes in order, then meshes).
+  int wall_material(std::int64_t w) const { return wall_material_[static_cast<std::size_t>(w)]; }
   void gas_forces();
   void evaluate_gas_forces();
   void size_gas_arrays();
@@ -197,20 +207,24 @@ class DemSystem {
   /// Moves particles; true once one has left its neighbour-list skin.
   int drift(double h);
 
-  ContactParams contact_;
-  double zeta_;
+  ContactSettings contact_;
+  MaterialTable table_;
+  bool friction_;
+  int width_;  // history values per contact
   Vec3 gravity_;
   double dt_;
   Particles p_;
   std::vector<PlaneWall> planes_;
   std::vector<TriangleMesh> meshes_;
+  std::vector<int> wall_material_;  // per wall: planes, then meshes
   NeighborList nl_, nl_prev_;
   Mat3X x_at_handover_;  // owned positions at the last redistribute
   double handover_limit2_ = 0.0;  // (hand-over skin / 2)^2, 0: off
-  Mat3X shear_, shear_prev_;  // per pair of nl_, only with friction
-  std::vector<PairSpring> pending_springs_;  // set_pair_springs, until the next build
+  Eigen::MatrixXd history_, history_prev_;  // width_ x pairs of nl_, only with friction
+  std::vector<PairHistory> pending_history_;  // set_pair_history, until the next build
   std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
-  Mat3X wall_shear_, wall_normal_;
+  Eigen::MatrixXd wall_history_;  // width_ x slots
+  Mat3X wall_normal_;
   std::vector<WallContact> scratch_;
   Mat3X wall_load_;
   std::vector<Index> wall_near_;  // rows within reach of some wall at the last build

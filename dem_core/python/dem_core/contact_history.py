@@ -1,5 +1,5 @@
-"""Tangential springs keyed by particle ids: what a checkpoint or a rank hand-over
-must carry so that a restarted or moved particle keeps its contacts' history."""
+"""Contact history keyed by particle ids: what a checkpoint or a rank hand-over must
+carry so that a restarted or moved particle keeps its contacts' springs."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ import numpy as np
 
 @dataclass(frozen=True)
 class ContactHistory:
-    """pair_ids[k] = (a, b): pair_springs[k] is the spring of a relative to b [m].
-    Wall contacts: particle id, wall key, spring [m] and contact normal."""
+    """pair_ids[k] = (a, b): pair_springs[k] holds the history of a relative to b, one
+    row of the law's history width: the tangential spring [m], then (rolling law
+    "epsd") the rolling spring torque [N m]. Wall contacts: particle id, wall key,
+    history row and contact normal."""
 
     pair_ids: np.ndarray
     pair_springs: np.ndarray

@@ -33,7 +33,8 @@ from dem_core import _core
 from dem_core.contact_history import ContactHistory
 from dem_core.simulation import InstabilityError, Simulation
 
-_MOTION, _GHOST = _core.DemSystem.MOTION_COLS, _core.DemSystem.GHOST_COLS
+_COLUMNS = _core.BLOCK_COLUMNS  # the hand-over blocks' layout (dem_core/handover.hpp)
+_MOTION, _GHOST, _X = _COLUMNS["motion_cols"], _COLUMNS["ghost_cols"], _COLUMNS["x"]
 _HANDOVER_STALE = _core.DemSystem.HANDOVER_STALE
 #: Ghosts reach this many skins beyond the neighbour list, so that the ranks
 #: redistribute only every few list rebuilds (each rebuild between them is local).
@@ -74,8 +75,8 @@ class DistributedSimulation(Simulation):
         self.timing = {"halo_s": 0.0, "redistribute_s": 0.0}
 
     # -- the particle set (collective) --------------------------------------------
-    def add_particles(self, positions, radius, density, velocities=None, ids=None,
-                      replicated: bool = False) -> np.ndarray:
+    def add_particles(self, positions, radius, density=None, velocities=None, ids=None,
+                      material=None, replicated: bool = False) -> np.ndarray:
         """Add particles (collective). Each rank passes its own new particles, which
         move to the ranks owning their cells at the next step; or, with
         `replicated=True`, every rank passes the same arrays and keeps the ones in
@@ -83,7 +84,9 @@ class DistributedSimulation(Simulation):
         x = np.atleast_2d(np.asarray(positions, dtype=float)).reshape(-1, 3)
         n = len(x)
         r = np.broadcast_to(np.asarray(radius, dtype=float), (n,))
-        rho = np.broadcast_to(np.asarray(density, dtype=float), (n,))
+        mat = self._material_indices(material, n)
+        rho = np.broadcast_to(np.asarray(self._densities_of(mat) if density is None else density,
+                                         dtype=float), (n,))
         v = np.zeros_like(x) if velocities is None else np.asarray(velocities, dtype=float)
         mine = np.ones(n, dtype=bool)
         cells = np.full(n, -1, dtype=np.int64)
@@ -106,7 +109,8 @@ class DistributedSimulation(Simulation):
         self._next_id = self.comm.allreduce(int(ids.max(initial=self._next_id - 1)) + 1,
                                             op=MPI.MAX)
         self._drop_ghosts()
-        added = super().add_particles(x[mine], r[mine], rho[mine], v[mine], ids=ids[mine])
+        added = super().add_particles(x[mine], r[mine], rho[mine], v[mine], ids=ids[mine],
+                                      material=mat[mine])
         self.cells = np.concatenate([self.cells, cells[mine]])
         self._ledger += (len(added), float(self.masses[-len(added):].sum()) if len(added) else 0.0)
         self._dirty = self._needs_check = True
@@ -202,12 +206,12 @@ class DistributedSimulation(Simulation):
         if errors:
             raise ValueError(errors[0])
 
-    def contact_time(self) -> float:
-        """Contact duration of the lightest particle pair on any rank (collective)."""
-        m_min = self.comm.allreduce(float(self.masses.min(initial=np.inf)), op=MPI.MIN)
-        if m_min == np.inf:
-            raise ValueError("contact_time needs particles")
-        return self.contact.contact_time(0.5 * m_min)
+    def _lightest(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per material, the smallest particle mass and radius on any rank (collective)."""
+        masses, radii = super()._lightest()
+        self.comm.Allreduce(MPI.IN_PLACE, masses, op=MPI.MIN)
+        self.comm.Allreduce(MPI.IN_PLACE, radii, op=MPI.MIN)
+        return masses, radii
 
     def _check_step(self, initial_overlaps: bool = True) -> None:
         if self.comm.size == 1:
@@ -294,19 +298,19 @@ class DistributedSimulation(Simulation):
         for r in np.unique(dest[dest != me]):
             rows = np.flatnonzero(dest == r)
             outbox[r] = (core.pack(rows, migrant_cols), self.ids[rows].copy(),
-                         core.springs_of(rows))
+                         core.history_of(rows))
         inbox = [m for m in comm.alltoall(outbox) if m is not None]
         keep = dest == me
         arrivals = (np.concatenate([m[0] for m in inbox]) if inbox
                     else np.zeros((0, migrant_cols)))
         arrival_ids = np.concatenate([m[1] for m in inbox]) if inbox else np.zeros(0, np.int64)
-        arrival_cells = self.partition.locator.initial_cells(arrivals[:, :3])
+        arrival_cells = self.partition.locator.initial_cells(arrivals[:, _X:_X + 3])
         self.migrated += int((~keep).sum())
         # ghosts, chosen from the particles this rank will own
         kept_rows = np.flatnonzero(keep)
         cells = np.concatenate([self.cells[kept_rows], arrival_cells])
         own_ids = np.concatenate([self.ids[kept_rows], arrival_ids])
-        positions = np.concatenate([self.positions[kept_rows], arrivals[:, :3]])
+        positions = np.concatenate([self.positions[kept_rows], arrivals[:, _X:_X + 3]])
         reach = self._ghost_reach
         candidates = self.partition.ghost_candidates(positions, reach)
         theirs = comm.alltoall([positions[candidates[r]] if r in candidates else None
@@ -340,7 +344,7 @@ class DistributedSimulation(Simulation):
                   (h.wall_ids, h.wall_keys, h.wall_springs, h.wall_normals))
                  for h in self._given_history]
         for pairs, walls in [m[2] for m in inbox] + given:
-            core.add_springs(*pairs, *walls)
+            core.add_history(*pairs, *walls)
         self._given_history = []
         self._check_ledger(int((~keep).sum()), len(arrival_ids))
         self._dirty = False
@@ -349,8 +353,7 @@ class DistributedSimulation(Simulation):
     @property
     def _migrant_cols(self) -> int:
         """Columns of a migrating particle's block (more with gas forces on)."""
-        return (_core.DemSystem.GAS_MIGRANT_COLS if self.gas_enabled
-                else _core.DemSystem.MIGRANT_COLS)
+        return _COLUMNS["gas_migrant_cols" if self.gas_enabled else "migrant_cols"]
 
     def _drop_ghosts(self) -> None:
         """No ghost rows (before own particles are added; they come back at the

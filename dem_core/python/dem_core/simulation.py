@@ -9,7 +9,7 @@ from typing import Callable
 import numpy as np
 
 from dem_core import _core
-from dem_core.contact import ContactLaw
+from dem_core.contact import ContactLaw, ContactModel
 from dem_core.contact_history import ContactHistory
 from dem_core.surfaces import TriangleSurface
 
@@ -39,6 +39,11 @@ class InstabilityError(RuntimeError):
 #: Default time step as a fraction of the contact time, and the warning threshold.
 DT_FRACTION_DEFAULT = 20.0
 DT_FRACTION_WARN = 10.0
+#: Hertz-Mindlin: the default step is also at most this fraction of the Rayleigh time
+#: of the smallest particle (the bound LIGGGHTS and EDEM users apply), and a step
+#: beyond RAYLEIGH_FRACTION_WARN of it warns.
+RAYLEIGH_FRACTION_DEFAULT = 0.2
+RAYLEIGH_FRACTION_WARN = 0.4
 #: The worst head-on rebound error over contact-onset phases is about this x
 #: (dt / t_c) / e (fit to benchmarks/contact_rebound.py: 0.38-0.41 at e = 0.1 and 0.5
 #: for t_c/10 ... t_c/50, 0.09 at e = 0.9), so the t_c/20 default keeps e = 0.5 within
@@ -61,9 +66,14 @@ class Simulation:
     ``invalidate()`` after writing to them. Rows keep insertion order; ``ids`` are the
     stable global identifiers.
 
+    contact: a ContactModel (materials, law, rolling resistance) or a ContactLaw (the
+        paper's linear law for one material); default ContactLaw().
     dt: time step [s]; None picks t_c / 20 for the lightest particle pair when the
-        first step runs. A dt above t_c / 10 warns (TimeStepWarning), and so does one
-        whose rebounds may be off by over 5 % at the contacts' restitution.
+        first step runs (Hertz-Mindlin: t_c at the model's impact velocity, and at most
+        0.2 of the smallest particle's Rayleigh time). A dt above t_c / 10 warns
+        (TimeStepWarning), and so does, for the linear law, one whose rebounds may be
+        off by over 5 % at the contacts' restitution, and for Hertz-Mindlin one above
+        0.4 of the Rayleigh time.
     skin: Verlet skin [m]; None picks 0.1 x the largest diameter.
     overlap_limit: the stability monitor stops a step whose largest overlap exceeds
         this fraction of the smaller diameter (InstabilityError; 0 turns it off).
@@ -72,17 +82,21 @@ class Simulation:
         Without friction there is no torque and nothing spins either way.
     """
 
-    def __init__(self, contact: ContactLaw | None = None,
+    def __init__(self, contact: ContactModel | ContactLaw | None = None,
                  gravity=(0.0, -9.81, 0.0), dt: float | None = None,
                  skin: float | None = None,
                  overlap_limit: float = OVERLAP_LIMIT_DEFAULT, rotation: bool = True) -> None:
         self.contact = contact or ContactLaw()
+        self.contact_model: ContactModel = (self.contact.model() if isinstance(self.contact, ContactLaw)
+                                            else self.contact)
+        if not isinstance(self.contact_model, ContactModel):
+            raise ValueError(f"contact must be a ContactModel or a ContactLaw, got {contact!r}")
         g = np.asarray(gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {gravity!r}")
         self._dt_auto = dt is None
         self._skin_auto = skin is None
-        self._core = _core.DemSystem(self.contact.to_core(), g,
+        self._core = _core.DemSystem(self.contact_model.to_core(), g,
                                      1.0 if dt is None else float(dt),
                                      0.0 if skin is None else float(skin))
         if not 0.0 <= overlap_limit < 1.0:
@@ -94,9 +108,11 @@ class Simulation:
         self._checked_n = -1
 
     # -- building the scene -------------------------------------------------------
-    def add_particles(self, positions, radius, density, velocities=None,
-                      ids=None) -> np.ndarray:
+    def add_particles(self, positions, radius, density=None, velocities=None,
+                      ids=None, material=None) -> np.ndarray:
         """Add spheres; `radius` and `density` are scalars or per-particle arrays.
+        `material` is a material name or index, or one per particle (default: the
+        first material); `density` defaults to each particle's material density.
         `ids` keeps the global ids of spheres re-created from elsewhere (a checkpoint,
         another rank); by default new ids are drawn. Returns the new particles' ids."""
         x = np.atleast_2d(np.asarray(positions, dtype=float))
@@ -107,7 +123,9 @@ class Simulation:
         if v.shape != x.shape:
             raise ValueError(f"velocities must have shape {x.shape}, got {v.shape}")
         r = np.broadcast_to(np.asarray(radius, dtype=float), (n,))
-        rho = np.broadcast_to(np.asarray(density, dtype=float), (n,))
+        mat = self._material_indices(material, n)
+        rho = np.broadcast_to(np.asarray(self._densities_of(mat) if density is None else density,
+                                         dtype=float), (n,))
         for name, a in (("positions", x), ("velocities", v), ("radius", r), ("density", rho)):
             if not np.all(np.isfinite(a)):
                 raise ValueError(f"{name} holds NaN or inf")
@@ -122,8 +140,38 @@ class Simulation:
             if len(np.unique(given)) != n or np.isin(given, self.ids).any():
                 raise ValueError("ids must be unique and not already in the simulation")
         first = self._core.add_particles(x.T, v.T, np.ascontiguousarray(r),
-                                         np.ascontiguousarray(rho), list(given))
+                                         np.ascontiguousarray(rho), list(given), list(mat))
         return self.ids[first:].copy()
+
+    def _material_indices(self, material, n: int) -> np.ndarray:
+        """Material rows for n particles from a name, an index, or one per particle."""
+        model = self.contact_model
+        items = [material] if material is None or np.ndim(material) == 0 else list(material)
+        if len(items) not in (1, n):
+            raise ValueError(f"material must be one name or one per particle ({n}), got {len(items)}")
+        index = {}
+        for item in set(items):
+            if isinstance(item, (int, np.integer)) and not isinstance(item, bool):
+                if not 0 <= item < len(model.materials):
+                    raise ValueError(f"material index {item} is out of range: there are "
+                                     f"{len(model.materials)} materials")
+                index[item] = int(item)
+            else:
+                index[item] = model.material_index(item)
+        return np.broadcast_to(np.array([index[i] for i in items], dtype=np.int32), (n,))
+
+    def _densities_of(self, materials: np.ndarray) -> np.ndarray:
+        """Each particle's material density (add_particles without a density)."""
+        densities = [m.density for m in self.contact_model.materials]
+        missing = sorted({self.contact_model.materials[k].name for k in set(materials.tolist())
+                          if densities[k] is None})
+        if missing:
+            raise ValueError(f"add_particles has no density and material(s) {missing} set none: "
+                             f"give density= or the material's density")
+        return np.array([densities[k] for k in materials], dtype=float)
+
+    def _wall_material(self, material) -> int:
+        return -1 if material is None else self.contact_model.material_index(material)
 
     def remove_particles(self, rows) -> int:
         """Remove particles by row index or boolean mask (e.g. those that left through an
@@ -141,41 +189,42 @@ class Simulation:
         ratio, row = self._core.largest_overlap()
         return float(ratio), int(self.ids[row]) if row >= 0 else -1
 
-    def add_plane(self, point, normal) -> None:
-        """An infinite plane wall; `normal` points to the side the particles are on."""
+    def add_plane(self, point, normal, material: str | None = None) -> None:
+        """An infinite plane wall; `normal` points to the side the particles are on.
+        `material`: the wall's (default: the contact model's wall material)."""
         point, normal = np.asarray(point, float), np.asarray(normal, float)
-        self._core.add_plane(point, normal)
+        self._core.add_plane(point, normal, self._wall_material(material))
         self._planes.append((point, normal / np.linalg.norm(normal)))
 
-    def add_box(self, lo, hi) -> None:
-        """Six planes enclosing the box [lo, hi]."""
+    def add_box(self, lo, hi, material: str | None = None) -> None:
+        """Six planes enclosing the box [lo, hi], all of one material."""
         lo, hi = np.asarray(lo, float), np.asarray(hi, float)
         if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
             raise ValueError(f"box needs lo < hi in every axis, got lo={lo}, hi={hi}")
         for axis in range(3):
             e = np.eye(3)[axis]
-            self.add_plane(lo, e)
-            self.add_plane(hi, -e)
+            self.add_plane(lo, e, material)
+            self.add_plane(hi, -e, material)
 
-    def add_surface(self, surface: TriangleSurface) -> None:
+    def add_surface(self, surface: TriangleSurface, material: str | None = None) -> None:
         """A triangulated wall (see TriangleSurface.from_file for gmsh/meshio files)."""
-        self._core.add_mesh(surface._core)
+        self._core.add_mesh(surface._core, self._wall_material(material))
 
     def invalidate(self) -> None:
         """Recompute forces and neighbours before the next step (after editing arrays)."""
         self._core.invalidate()
 
     def contact_history(self) -> ContactHistory:
-        """The tangential springs of all current contacts, keyed by particle ids."""
-        pair_ids, pair_springs = self._core.pair_springs()
-        return ContactHistory(pair_ids, pair_springs, *self._core.wall_springs())
+        """The springs (tangential, rolling) of all current contacts, keyed by particle ids."""
+        pair_ids, pair_springs = self._core.pair_history()
+        return ContactHistory(pair_ids, pair_springs, *self._core.wall_history())
 
     def set_contact_history(self, history: ContactHistory) -> None:
         """Give contacts their springs back (after a restart, or after particles were
         re-created in another order or on another rank). Pair springs are matched by
         the ids of both particles at the next neighbour-list build."""
-        self._core.set_pair_springs(history.pair_ids, history.pair_springs)
-        self._core.set_wall_springs(history.wall_ids, history.wall_keys,
+        self._core.set_pair_history(history.pair_ids, history.pair_springs)
+        self._core.set_wall_history(history.wall_ids, history.wall_keys,
                                     history.wall_springs, history.wall_normals)
 
     def restore_forces(self, forces, torques) -> None:
@@ -261,11 +310,38 @@ class Simulation:
         return self._gas("force")
 
     # -- time step ------------------------------------------------------------------
+    def _lightest(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per material, the smallest particle mass and radius (inf where none)."""
+        k = len(self.contact_model.materials)
+        mat = self.materials
+        masses = np.array([self.masses[mat == a].min(initial=np.inf) for a in range(k)])
+        radii = np.array([self.radii[mat == a].min(initial=np.inf) for a in range(k)])
+        return masses, radii
+
     def contact_time(self) -> float:
-        """Contact duration of the lightest particle pair (m_eff = m_min / 2)."""
-        if self.n_particles == 0:
+        """The shortest contact duration among the particles' material pairs, each for
+        its lightest pair (two of the lightest particles: m_eff = m_min / 2)."""
+        masses, radii = self._lightest()
+        present = np.flatnonzero(np.isfinite(masses))
+        if len(present) == 0:
             raise ValueError("contact_time needs particles")
-        return self.contact.contact_time(0.5 * float(self.masses.min()))
+        model, names = self.contact_model, [m.name for m in self.contact_model.materials]
+        times = []
+        for a in present:
+            for b in present[present >= a]:
+                ma, mb, ra, rb = masses[a], masses[b], radii[a], radii[b]
+                m_eff = 0.5 * ma if a == b else ma * mb / (ma + mb)
+                times.append(model.contact_time(m_eff, ra * rb / (ra + rb), names[a], names[b]))
+        return min(times)
+
+    def rayleigh_time(self) -> float:
+        """Hertz-Mindlin: the Rayleigh time of the smallest particle of each material
+        (the shortest), the other bound on the time step."""
+        masses, radii = self._lightest()
+        model = self.contact_model
+        return min(model.rayleigh_time(radii[a], 3.0 * masses[a] / (4.0 * np.pi * radii[a] ** 3),
+                                       model.materials[a].name)
+                   for a in np.flatnonzero(np.isfinite(masses)))
 
     def _check_step(self, initial_overlaps: bool = True) -> None:
         if self.n_particles == self._checked_n or self.n_particles == 0:
@@ -278,11 +354,18 @@ class Simulation:
         """The automatic dt (t_c / 20) and skin (0.1 d_max), or a warning about a dt
         beyond t_c / 10 or one whose rebounds are off by more than REBOUND_TOLERANCE,
         for contact time tc and largest radius r_max."""
+        hertz = self.contact_model.law == "hertz_mindlin"
+        t_rayleigh = self.rayleigh_time() if hertz else np.inf
         if self._dt_auto:
-            self._core.dt = tc / DT_FRACTION_DEFAULT
-        e = self.contact.restitution
-        rebound_error = REBOUND_ERROR_PER_STEP * self.dt / tc / e
-        if self.dt > tc / DT_FRACTION_WARN:
+            self._core.dt = min(tc / DT_FRACTION_DEFAULT, RAYLEIGH_FRACTION_DEFAULT * t_rayleigh)
+        e = min(m.restitution for m in self.contact_model.materials)
+        rebound_error = 0.0 if hertz else REBOUND_ERROR_PER_STEP * self.dt / tc / e
+        if self.dt > RAYLEIGH_FRACTION_WARN * t_rayleigh:
+            warnings.warn(f"dt = {self.dt:.3g} s exceeds {RAYLEIGH_FRACTION_WARN:g} of the "
+                          f"Rayleigh time {t_rayleigh:.3g} s of the smallest particle; use dt <= "
+                          f"{RAYLEIGH_FRACTION_DEFAULT * t_rayleigh:.3g} s", TimeStepWarning,
+                          stacklevel=3)
+        elif self.dt > tc / DT_FRACTION_WARN:
             warnings.warn(f"dt = {self.dt:.3g} s exceeds t_c/{DT_FRACTION_WARN:g} = "
                           f"{tc / DT_FRACTION_WARN:.3g} s (t_c = {tc:.3g} s): contacts are "
                           f"under-resolved; use dt <= t_c/{DT_FRACTION_DEFAULT:g}",
@@ -497,6 +580,16 @@ class Simulation:
         return self._core.particles.id[:self.n_particles]
 
     @property
+    def materials(self) -> np.ndarray:
+        """Each particle's row in contact_model.materials."""
+        return self._core.particles.material[:self.n_particles]
+
+    @property
+    def history_width(self) -> int:
+        """History values per contact of the law (3 per spring: tangential, rolling)."""
+        return self._core.history_width
+
+    @property
     def neighbor_list_builds(self) -> int:
         return self._core.list_builds
 
@@ -507,7 +600,7 @@ class Simulation:
 
     @property
     def history_size(self) -> int:
-        """Tangential springs stored (pairs in the list plus wall slots); 0 when mu = 0."""
+        """Contact histories stored (pairs in the list plus wall slots); 0 when mu = 0."""
         return self._core.history_size
 
     @property

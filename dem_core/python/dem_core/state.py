@@ -7,7 +7,8 @@ recomputation cannot reproduce), (b) the contact history keyed by ids, (c) the c
 (d) with gas forces on, the gas state held at each particle, and (e) the neighbour
 list built at the same step from the same positions: capture() therefore asks the
 running simulation to rebuild its list before its next step, as the restarted one will.
-Walls, contact law and gravity are the scene's; the caller re-creates them.
+Walls, contact model (its materials, which the particles' material rows index) and
+gravity are the scene's; the caller re-creates them.
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ import numpy as np
 from dem_core.contact_history import ContactHistory
 from dem_core.simulation import Simulation
 
-_PARTICLE = ("positions", "velocities", "angular_velocities", "radii", "densities", "ids")
+_PARTICLE = ("positions", "velocities", "angular_velocities", "radii", "densities", "ids",
+             "materials")
 _GAS = ("gas_velocity", "gas_fraction", "pressure_gradient", "drag_scale", "gas_force")
 _HISTORY = tuple(ContactHistory.__dataclass_fields__)
 
@@ -46,7 +48,8 @@ def restore(sim: Simulation, state: dict[str, np.ndarray]) -> None:
         raise ValueError("the checkpoint was taken with gas forces "
                          f"{'on' if state['gas_on'][0] else 'off'}; enable_gas() to match")
     sim.add_particles(state["positions"], state["radii"], state["densities"],
-                      state["velocities"], ids=state["ids"])
+                      state["velocities"], ids=state["ids"],
+                      material=state["materials"] if "materials" in state else None)
     sim.angular_velocities[:] = state["angular_velocities"]
     time, dt = state["clock"]
     sim.dt = float(dt)

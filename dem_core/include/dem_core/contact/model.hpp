@@ -1,0 +1,64 @@
+#pragma once
+// A contact law as the composition of one sub-model per physics axis (normal spring,
+// normal damping, tangential force, rolling resistance), chosen once per simulation:
+// stateless inline kernels, resolved at compile time, no virtual call per contact.
+#include "dem_core/contact/damping.hpp"
+#include "dem_core/contact/geometry.hpp"
+#include "dem_core/contact/materials.hpp"
+#include "dem_core/contact/normal.hpp"
+#include "dem_core/contact/rolling.hpp"
+#include "dem_core/contact/tangential.hpp"
+
+namespace dem {
+
+/// Forces of one contact on body i (body j receives the opposite force and rolling
+/// torque; the tangential force's torques are -r_i n x f_t on i and -r_j n x f_t on j).
+struct ContactForces {
+  Vec3 force;           ///< normal plus tangential [N]
+  Vec3 tangential;      ///< tangential part [N]
+  Vec3 rolling_torque;  ///< rolling resistance on i [N m]
+  double fn;            ///< normal force magnitude, >= 0 [N]
+};
+
+template <class Normal, class Damping, class Tangential, class Rolling>
+struct ContactModel {
+  static constexpr int tangential_width = Tangential::width;
+  static constexpr int history_width = Tangential::width + Rolling::width;
+  static constexpr bool friction = Tangential::width > 0;
+  static constexpr bool rolling = Rolling::active;
+
+  /// `history` holds this contact's history_width values (tangential spring, then the
+  /// rolling spring), advanced by hist_dt (0: forces at a state, no time passes); dt is
+  /// the time step.
+  template <bool Rotation>
+  static ContactForces evaluate(const ContactPoint& c, const PairCoefficients& k, double* history,
+                                double hist_dt, double dt) {
+    const NormalResult n = Normal::elastic(c, k);
+    const double cn = Damping::coefficient(c, k, n);
+    // never attractive: a separating, damped contact would otherwise pull the bodies together
+    const double f = n.force - cn * c.vn;
+    ContactForces out;
+    out.fn = f > 0.0 ? f : 0.0;
+    out.force = out.fn * c.normal;
+    if constexpr (friction) {
+      out.tangential = Tangential::template force<Rotation>(c, k, n, cn, out.fn, history, hist_dt);
+      out.force += out.tangential;
+    }
+    if constexpr (rolling)
+      out.rolling_torque = Rolling::torque(c, k, n, out.fn, history + Tangential::width, hist_dt, dt);
+    return out;
+  }
+
+  /// Elastic energy of a contact at `overlap` (<= 0: the normal spring is relaxed) with
+  /// its history.
+  static double energy(double overlap, double r_eff, const PairCoefficients& k, const double* history) {
+    const double d = overlap > 0.0 ? overlap : 0.0;
+    const double secant = d > 0.0 ? Normal::secant(d, r_eff, k) : 0.0;
+    double e = Normal::energy_factor * secant * d * d;
+    if constexpr (friction) e += Tangential::energy(history, d, r_eff, k);
+    if constexpr (Rolling::width > 0) e += Rolling::energy(history + Tangential::width, secant, r_eff, k);
+    return e;
+  }
+};
+
+}  // namespace dem

@@ -1,0 +1,78 @@
+#pragma once
+// Tangential force: an incremental spring k_t sum(v_t dt) with damping C_t v_t, capped by
+// Coulomb friction mu F_n (paper Eq. 7), with the linear law's constant k_t or Mindlin's
+// k_t = 8 G* a (Mindlin 1949; the no-slip form of Di Renzo & Di Maio 2004, Chem. Eng. Sci.
+// 59:525). Both store the spring (3 values per contact).
+#include "dem_core/contact/geometry.hpp"
+#include "dem_core/contact/materials.hpp"
+#include "dem_core/contact/normal.hpp"
+#include <cmath>
+
+namespace dem {
+
+/// Updates the stored spring `s` and returns the tangential force on body i.
+inline Vec3 coulomb_spring(Vec3& s, const Vec3& n, const Vec3& vt, double hist_dt, double kt,
+                           double ct, double mu, double fn) {
+  turn_into_tangent_plane(s, n);
+  s += vt * hist_dt;
+  Vec3 ft = -kt * s - ct * vt;
+  const double cap = mu * fn;
+  const double ft2 = ft.squaredNorm();
+  if (ft2 > cap * cap) {
+    // Sliding: scale the force onto the Coulomb cone and keep the spring consistent
+    // with it, so the contact sticks again without a jump when sliding stops.
+    ft *= cap / std::sqrt(ft2);
+    s = -(ft + ct * vt) / kt;
+  }
+  return ft;
+}
+
+/// No tangential force: frictionless contacts, no history, no torque.
+struct NoTangential {
+  static constexpr int width = 0;
+};
+
+/// Tangential force of a spring with stiffness Stiffness::kt and damping Stiffness::ct.
+template <class Stiffness>
+struct SpringTangential {
+  static constexpr int width = 3;
+  template <bool Rotation>
+  static Vec3 force(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
+                    double cn, double fn, double* history, double hist_dt) {
+    const double kt = Stiffness::kt(k, n);
+    Eigen::Map<Vec3> s(history);
+    Vec3 spring = s;
+    const Vec3 ft = coulomb_spring(spring, c.normal, tangential_velocity<Rotation>(c), hist_dt, kt,
+                                   Stiffness::ct(c, k, kt, cn), k.friction, fn);
+    s = spring;
+    return ft;
+  }
+  /// Elastic energy of the stored spring: k_t |s|^2 / 2.
+  static double energy(const double* history, double overlap, double r_eff, const PairCoefficients& k) {
+    const NormalResult n{0.0, 0.0, std::sqrt(r_eff * overlap)};
+    return 0.5 * Stiffness::kt(k, n) * Eigen::Map<const Vec3>(history).squaredNorm();
+  }
+};
+
+/// Linear law: constant k_t, C_t = ratio x C_n.
+struct LinearTangentialStiffness {
+  static double kt(const PairCoefficients& k, const NormalResult&) { return k.kt; }
+  static double ct(const ContactPoint&, const PairCoefficients& k, double, double cn) {
+    return k.tangential_damping_ratio * cn;
+  }
+};
+
+/// Mindlin: k_t = 8 G* a, C_t = eta sqrt(m* k_t) with the normal law's eta (Tsuji form).
+struct MindlinStiffness {
+  static double kt(const PairCoefficients& k, const NormalResult& n) {
+    return 8.0 * k.g_star * n.contact_radius;
+  }
+  static double ct(const ContactPoint& c, const PairCoefficients& k, double kt, double) {
+    return k.damping * std::sqrt(c.m_eff * kt);
+  }
+};
+
+using IncrementalSpring = SpringTangential<LinearTangentialStiffness>;
+using MindlinSpring = SpringTangential<MindlinStiffness>;
+
+}  // namespace dem
