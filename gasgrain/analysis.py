@@ -34,6 +34,7 @@ import numpy as np
 
 from gasgrain.correlations import (G, ergun_gradient, ergun_liftoff_velocity,
                                    liftoff_gradient, wen_yu_velocity)
+from gasgrain.materials import bed_density
 
 FLUIDISED_ABOVE = 0.01  # relative rise of the mean particle height
 WALL_FREE = 0.05  # |walls' share of the bed weight| below which the gas carries the bed
@@ -67,7 +68,7 @@ def inertia_share(run) -> float | None:
 
 def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
     """Figures of merit of one case from its runs (gasgrain.fluidised_bed.RunResult)."""
-    gas, rho_p = scene["gas"], scene["particles"]["density"]
+    gas, rho_p = scene["gas"], bed_density(scene)
     rho_g, eta = gas["density"], gas["viscosity"]
     d_f = case.fine_diameter
     void = 1.0 - packing["bulk"]

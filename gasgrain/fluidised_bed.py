@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from dem_core import ContactLaw, Simulation
+from dem_core import ContactModel, Simulation
 from dem_core.contact_history import ContactHistory
 from dem_core.insertion import RainFill
 from dem_core.packing import measure_packing
@@ -49,6 +49,7 @@ from dem_core.parallel import DistributedSimulation
 from gasgrain import checkpoint
 from gasgrain.bed_measures import BedMeasures
 from gasgrain.correlations import G, ergun_liftoff_velocity
+from gasgrain.materials import bed_density, contact_model
 
 
 @dataclass(frozen=True)
@@ -80,12 +81,11 @@ def cases_of(scene: dict) -> list[Case]:
             + [Case(coarse, fine) for fine, coarse in c["coarse_grain"]])
 
 
-def contact_law(scene: dict, case: Case) -> ContactLaw:
-    """Table 1's contact law; k x s^3 for a coarse grain with scale_contacts (Eq. 16,
-    20: the damping follows, as it is derived from e and the mass)."""
-    c = scene["contact"]
-    k = c["stiffness"] * (case.scale ** 3 if c["scale_contacts"] else 1.0)
-    return ContactLaw(stiffness=k, restitution=c["restitution"], friction=c["friction"])
+def contact_law(scene: dict, case: Case) -> ContactModel:
+    """The scene's contact model (Table 1's law without [[materials]]); the linear
+    law's k x s^3 for a coarse grain with scale_contacts (Eq. 16, 20: the damping
+    follows, as it is derived from e and the mass)."""
+    return contact_model(scene, case.scale ** 3 if scene["contact"]["scale_contacts"] else 1.0)
 
 
 def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
@@ -99,7 +99,7 @@ def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
     size = np.asarray(scene["vessel"]["size"], float)
     for axis in range(3):
         e = np.eye(3)[axis]
-        sim.add_plane(np.zeros(3), e)
+        sim.add_plane(np.zeros(3), e)  # the walls take the model's wall material
         if axis != 1 or scene["vessel"]["top"] == "lid":
             sim.add_plane(size, -e)
     return sim
@@ -115,11 +115,19 @@ def settled_path(scene: dict, case: Case, folder: Path) -> Path:
     else the settling depends on (box, fill, density, contact law; it runs at the
     default DEM step, t_c/20)."""
     law = contact_law(scene, case)
+    implicit = scene["materials"][0]
+    pair = law.pair()
     inputs = [scene["vessel"]["size"], scene["vessel"]["fill_fraction"],
-              scene["vessel"]["top"], scene["particles"]["density"], law.stiffness,
-              law.restitution, law.friction]
+              scene["vessel"]["top"], implicit["density"], pair["stiffness"],
+              pair["restitution"], pair["friction"]]
     if not scene["contact"]["rotation"]:  # (appended only then: older beds keep their keys)
         inputs.append("no rotation")
+    c = scene["contact"]
+    if len(scene["materials"]) > 1 or c["model"] != "linear" or c["rolling"] != "none":
+        inputs.append({"materials": scene["materials"], "bed": [scene["particles"]["materials"],
+                       scene["particles"]["fractions"]], "wall": scene["vessel"]["wall_material"],
+                       **{k: c[k] for k in ("model", "rolling", "pairs", "impact_velocity",
+                                            "rolling_damping")}})
     key = hashlib.sha1(json.dumps(inputs).encode()).hexdigest()[:10]
     return folder / f"settled_{case.diameter * 1e3:g}mm_{key}.npz"
 
@@ -127,13 +135,14 @@ def settled_path(scene: dict, case: Case, folder: Path) -> Path:
 def save_settled(path: Path, bed: dict) -> None:
     """Written atomically (gasgrain.checkpoint): a killed run leaves no half a bed."""
     h = bed["history"]
-    checkpoint.write(path, dict(x=bed["x"], r=bed["r"], **{
+    checkpoint.write(path, dict(x=bed["x"], r=bed["r"], m=bed["materials"], **{
         f"h_{f}": getattr(h, f) for f in ContactHistory.__dataclass_fields__}), bed["packing"])
 
 
 def load_settled(path: Path) -> dict:
     data, packing = checkpoint.read(path)
     return {"x": data["x"], "r": data["r"], "packing": packing,
+            "materials": data["m"] if "m" in data else np.zeros(len(data["r"]), np.int32),
             "history": ContactHistory(**{f: data[f"h_{f}"]
                                          for f in ContactHistory.__dataclass_fields__})}
 
@@ -146,12 +155,15 @@ def settled_bed(scene: dict, case: Case, folder: Path) -> dict:
         return load_settled(path)
     size = np.asarray(scene["vessel"]["size"], float)
     sim = new_simulation(scene, case)
-    fill = RainFill(diameter=case.diameter, density=scene["particles"]["density"],
-                    target_height=scene["vessel"]["fill_fraction"] * size[1])
+    fill = RainFill(diameter=case.diameter, density=None,
+                    target_height=scene["vessel"]["fill_fraction"] * size[1],
+                    materials=tuple(scene["particles"]["materials"]),
+                    fractions=tuple(scene["particles"]["fractions"]))
     t0 = time.perf_counter()
     fill.run(sim, np.zeros(3), size)
     pk = measure_packing(sim.positions, sim.radii, np.zeros(3), size)
     bed = {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
+           "materials": sim.materials.copy(),
            "packing": dict(n=pk.n, bed=pk.bed, bulk=pk.bulk, height=pk.height,
                            settle_wall_s=time.perf_counter() - t0, settle_time_s=sim.time)}
     save_settled(path, bed)
@@ -262,11 +274,10 @@ def lift_off_response_time(scene: dict, case: Case, bed: dict) -> float:
 
     g = scene["gas"]
     void = 1.0 - bed["packing"]["bulk"]
-    u_lift = ergun_liftoff_velocity(void, case.fine_diameter, scene["particles"]["density"],
-                                    g["density"], g["viscosity"])
-    return response_time(g["drag"], case.diameter, case.fine_diameter,
-                         scene["particles"]["density"], void, u_lift / void, g["density"],
-                         g["viscosity"])
+    rho_p = bed_density(scene)
+    u_lift = ergun_liftoff_velocity(void, case.fine_diameter, rho_p, g["density"], g["viscosity"])
+    return response_time(g["drag"], case.diameter, case.fine_diameter, rho_p, void,
+                         u_lift / void, g["density"], g["viscosity"])
 
 
 def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
@@ -361,7 +372,7 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
                    g_scene["pressure_gradient_force"], held)
     if restart is None:
         # decomposed: every rank passes the whole bed and keeps the particles in its cells
-        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"],
+        sim.add_particles(bed["x"], bed["r"], material=bed["materials"],
                           **({"replicated": True} if comm.size > 1 else {}))
         sim.set_contact_history(bed["history"])
         sim.dt = _dem_dt(scene, sim)

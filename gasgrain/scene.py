@@ -1,225 +1,22 @@
 """Scene files: TOML, validated against one schema before any work starts.
 
 A scene is data, never code: it is parsed with tomllib and every value is checked
-against SCHEMA (type, unit, allowed range or choices). Errors name the key, the value
-and the fix; an unknown key gets a "did you mean". `--set section.key=value` on the
-command line overrides a value (parsed as a TOML value) before validation.
-docs/guide/scenes.md is generated from SCHEMA (python -m gasgrain.scene > docs/guide/scenes.md).
+against SCHEMA (gasgrain.scene_schema: type, unit, allowed range or choices). Errors
+name the key, the value and the fix; an unknown key gets a "did you mean".
+`--set section.key=value` on the command line overrides a value (parsed as a TOML
+value) before validation. docs/guide/scenes.md is generated from SCHEMA
+(python -m gasgrain.scene > docs/guide/scenes.md).
 """
 
 from __future__ import annotations
 
 import difflib
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-
-class SceneError(ValueError):
-    """A scene file or an override that cannot be run; the message says why."""
-
-
-@dataclass(frozen=True)
-class Key:
-    kind: type | tuple          # float, int, str, bool, list (of numbers), dict, or
-                                # PER_INFLOW (one number, or one per inflow)
-    default: Any
-    unit: str
-    doc: str
-    check: Callable[[Any], str | None] | None = None   # returns an error or None
-    choices: tuple = ()
-
-
-def positive(v):
-    return None if v > 0 else "must be > 0"
-
-
-def positive_each(v):
-    return None if all(x > 0 for x in (v if isinstance(v, list) else [v])) else "must be > 0"
-
-
-def non_negative(v):
-    return None if v >= 0 else "must be >= 0"
-
-
-def restitution(v):
-    return None if 0 < v <= 1 else "must lie in (0, 1]"
-
-
-def fraction(v):
-    return None if 0 < v < 1 else "must lie in (0, 1)"
-
-
-def positive_list(v):
-    return None if len(v) > 0 and all(x > 0 for x in v) else "must be a non-empty list of numbers > 0"
-
-
-def positive_numbers(v):
-    return None if all(x > 0 for x in v) else "must be a list of numbers > 0 (may be empty)"
-
-
-def three_positive(v):
-    return None if len(v) == 3 and all(x > 0 for x in v) else "must be three numbers > 0"
-
-
-def three_whole(v):
-    ok = len(v) == 3 and all(isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in v)
-    return None if ok else "must be three whole numbers > 0"
-
-
-#: The largest stable DEM step measured on the settling bed (benchmarks/dt_stability.py:
-#: t_c/3 settles, t_c/2.5 never comes to rest, t_c/2 and above blow up).
-DT_FRACTION_MIN = 3.0
-
-
-def stable_dt_fraction(v):
-    return None if v >= DT_FRACTION_MIN else (
-        f"dt = t_c/{v:g} is beyond the largest stable DEM step, t_c/{DT_FRACTION_MIN:g} "
-        f"(measured: benchmarks/dt_stability.py); use >= 10, 20 is the default")
-
-
-def coarse_pairs(v):
-    for pair in v:
-        if not (isinstance(pair, list) and len(pair) == 2 and all(_is_number(x) for x in pair)
-                and 0 < pair[0] <= pair[1]):
-            return "must be a list of [d_fine, d_coarse] pairs with 0 < d_fine <= d_coarse"
-    return None
-
-
-PER_INFLOW = (float, list)
-
-SCHEMA: dict[str, dict[str, Key]] = {
-    "scene": {
-        "kind": Key(str, "fluidised_bed", "", "what the scene runs", choices=("fluidised_bed",)),
-        "study": Key(str, "demo", "", "preset of cases and inflows: 'demo' (reduced, "
-                     "<= 15 min on 2 cores) or 'full' (the paper's whole matrix); keys "
-                     "of [cases] override it", choices=("demo", "full")),
-    },
-    "vessel": {
-        "size": Key(list, [0.102, 0.306, 0.102], "m", "box edge lengths x, y (up), z",
-                    three_positive),
-        "cells": Key(list, [10, 30, 10], "", "gas cells along x, y, z", three_whole),
-        "fill_fraction": Key(float, 2.0 / 3.0, "", "rain fill until this fraction of the "
-                             "height", fraction),
-        "mesh": Key(str, "", "", "a gmsh .msh of the box for the gas, with boundary groups "
-                    "'inlet', 'outlet', 'walls' (relative to the scene file); '' meshes the "
-                    "box with hexahedra of vessel.cells"),
-        "top": Key(str, "lid", "", "the box's top for the particles: 'lid' keeps them in, "
-                   "'open' removes and counts those that rise out", choices=("lid", "open")),
-    },
-    "particles": {
-        "density": Key(float, 1000.0, "kg/m^3", "particle density rho_p", positive),
-    },
-    "contact": {
-        "stiffness": Key(float, 1.0e4, "N/m", "normal spring k (Eq. 6)", positive),
-        "restitution": Key(float, 0.5, "", "coefficient of restitution e", restitution),
-        "friction": Key(float, 0.1, "", "Coulomb friction mu (Eq. 7)", non_negative),
-        "rotation": Key(bool, True, "", "with friction, the particles spin (torques "
-                        "integrated); false: they slide without rolling (cheaper)"),
-        "scale_contacts": Key(bool, False, "", "coarse grain: scale k (and so the damping) "
-                              "by kappa = s^3 (Eq. 16, 20); the paper kept them unchanged"),
-        "dt_fraction": Key(float, 20.0, "", "DEM time step = t_c / dt_fraction",
-                           stable_dt_fraction),
-        "overlap_limit": Key(float, 0.25, "", "stability monitor: stop a run whose largest "
-                             "overlap exceeds this fraction of a diameter", fraction),
-    },
-    "gas": {
-        "density": Key(float, 1.2, "kg/m^3", "gas density rho_g", positive),
-        "viscosity": Key(float, 1.8e-5, "Pa s", "gas viscosity eta", positive),
-        "drag": Key(str, "di_felice", "", "drag law", choices=("di_felice", "gidaspow",
-                                                               "beetstra")),
-        "gas_dt": Key(float, 2.0e-3, "s", "gas time step (rounded to whole DEM steps)",
-                      positive),
-        "walls": Key(str, "wall", "", "gas condition on the side walls", choices=("wall", "slip")),
-        "discretisation": Key(str, "equal-order", "", "gas elements: 'equal-order' (Q1/Q1 "
-                              "with PSPG/SUPG) or 'taylor-hood' (Q2/Q1, the fields eps, beta, "
-                              "v_s in Q1; ~16x dearer per step on the paper's grid)",
-                              choices=("equal-order", "taylor-hood")),
-        "pressure_gradient_force": Key(bool, True, "", "apply the pressure-gradient force "
-                                       "-V grad p on the particles (Eq. 9)"),
-        "hold_forces": Key((bool, str), "auto", "", "true: hold each particle's gas force "
-                           "from one coupling to the next instead of re-evaluating the drag "
-                           "with its velocity at every DEM step (the same bed errors in the "
-                           "paper's bed at ~0.8x the run time, but explicit over gas_dt); "
-                           "'auto': held where gas_dt <= 2 % of the particles' drag response "
-                           "time at lift-off (all of the paper's beds), re-evaluated elsewhere "
-                           "(fine coarse grains)", choices=(True, False, "auto")),
-        "filter_length": Key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
-                             "fraction; 0: particle-centroid deposition", non_negative),
-        "solver": Key(str, "lagged_lu", "", "linear solver: 'lu' (MUMPS every step) or "
-                      "'lagged_lu' (GMRES on an LU kept for refactor_every steps)",
-                      choices=("lu", "lagged_lu")),
-        "refactor_every": Key(int, 10, "", "steps between factorisations (lagged_lu)", positive),
-        "petsc_options": Key(dict, {}, "", "extra PETSc options, e.g. {ksp_rtol = 1e-8}"),
-    },
-    "cases": {
-        "resolved": Key(list, None, "m", "diameters of resolved runs (default: the preset)",
-                        positive_numbers),
-        "coarse_grain": Key(list, None, "m", "[d_fine, d_coarse] pairs of coarse-grain runs "
-                            "(default: the preset)", coarse_pairs),
-        "inflow": Key(list, None, "m/s", "superficial inflow velocities (default: the preset)",
-                      positive_list),
-        "duration": Key(PER_INFLOW, None, "s", "simulated time per run: one number, or a "
-                        "list with one per inflow (e.g. short packed runs, long fluidised "
-                        "ones; default: the preset)", positive_each),
-        "sample_after": Key(float, None, "s", "start of the pressure-gradient sampling "
-                            "(default: the preset)", non_negative),
-    },
-    "output": {
-        "sample_every": Key(float, 0.01, "s", "pressure-gradient sampling interval", positive),
-        "snapshot": Key(bool, True, "", "ParaView files and the cross-section picture at "
-                        "the end of each run"),
-        "checkpoint_every": Key(float, 0.1, "s", "simulated time between checkpoints of a "
-                                "run (one is also written at its end)", positive),
-    },
-}
-
-#: The presets of [scene] study; [cases] keys override them one by one.
-PRESETS = {
-    "demo": {"resolved": [0.006], "coarse_grain": [[0.004, 0.006]],
-             "inflow": [0.4, 0.8, 1.2, 1.6, 2.0], "duration": 0.4, "sample_after": 0.15},
-    "full": {"resolved": [0.006, 0.005, 0.004, 0.003, 0.002],
-             "coarse_grain": [[0.004, 0.006], [0.003, 0.006], [0.002, 0.006]],
-             "inflow": [round(0.2 * i, 1) for i in range(1, 11)], "duration": 2.0,
-             "sample_after": 0.5},
-}
-
-
-def _is_number(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
-
-
-def _check_value(where: str, key: Key, value):
-    if key.kind == PER_INFLOW:
-        if _is_number(value):
-            value = float(value)
-        elif isinstance(value, list) and value and all(_is_number(x) for x in value):
-            value = [float(x) for x in value]
-        else:
-            raise SceneError(f"{where} = {value!r}: expected a number or a list of numbers, "
-                             f"one per inflow ({key.unit})")
-    elif key.kind is float:
-        if not _is_number(value):
-            raise SceneError(f"{where} = {value!r}: expected a number ({key.unit or 'no unit'})")
-        value = float(value)
-    elif key.kind is int:
-        if not isinstance(value, int) or isinstance(value, bool):
-            raise SceneError(f"{where} = {value!r}: expected a whole number")
-    elif key.kind is list:
-        if not isinstance(value, list) or (key.check is not coarse_pairs and
-                                           not all(_is_number(x) for x in value)):
-            raise SceneError(f"{where} = {value!r}: expected a list of numbers")
-    elif not isinstance(value, key.kind):
-        expected = (" or ".join(map(repr, key.choices)) if key.choices
-                    else key.kind.__name__)
-        raise SceneError(f"{where} = {value!r}: expected {expected}")
-    if key.choices and value not in key.choices:
-        raise SceneError(f"{where} = {value!r}: must be one of {', '.join(map(repr, key.choices))}")
-    problem = key.check(value) if key.check else None
-    if problem:
-        raise SceneError(f"{where} = {value!r}: {problem}" + (f" ({key.unit})" if key.unit else ""))
-    return value
+from gasgrain.scene_schema import (DT_FRACTION_MIN, MATERIAL_KEYS, PRESETS, SCHEMA,  # noqa: F401
+                                   SceneError, check_value)
 
 
 def _did_you_mean(name: str, options) -> str:
@@ -244,8 +41,12 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 def validate(raw: dict) -> dict:
     """Defaults filled in and every value checked; returns {section: {key: value}}."""
+    from gasgrain.materials import validate_materials
+
     out = {}
     for section in raw:
+        if section == "materials":
+            continue  # [[materials]]: an array of tables, checked by validate_materials
         if section not in SCHEMA:
             raise SceneError(f"unknown section [{section}]" + _did_you_mean(section, SCHEMA))
         if not isinstance(raw[section], dict):
@@ -255,7 +56,7 @@ def validate(raw: dict) -> dict:
         for name in given:
             if name not in keys:
                 raise SceneError(f"unknown key {section}.{name}" + _did_you_mean(name, keys))
-        out[section] = {name: (_check_value(f"{section}.{name}", key, given[name])
+        out[section] = {name: (check_value(f"{section}.{name}", key, given[name])
                                if name in given else key.default)
                         for name, key in keys.items()}
     preset = PRESETS[out["scene"]["study"]]
@@ -274,6 +75,7 @@ def validate(raw: dict) -> dict:
     if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
         raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
                          "least one case")
+    validate_materials(raw, out)
     if not out["vessel"]["mesh"]:
         size, cells = out["vessel"]["size"], out["vessel"]["cells"]
         check_cell_size(min(s / n for s, n in zip(size, cells)), out, "vessel.cells")
@@ -365,7 +167,14 @@ def schema_markdown() -> str:
             choices = f" One of {', '.join(map(repr, key.choices))}." if key.choices else ""
             lines.append(f"| `{name}` | `{default}` | {key.unit} | {key.doc}.{choices} |")
         lines.append("")
-    lines += ["## Presets (`scene.study`)", ""]
+    lines += ["## [[materials]]", "", "One table per material (TOML array of tables); "
+              "without any, the scene has one material, `default`, made of `particles.density`, "
+              "`contact.stiffness`, `contact.restitution` and `contact.friction`.", "",
+              "| key | default | unit | meaning |", "|---|---|---|---|"]
+    for name, key in MATERIAL_KEYS.items():
+        default = "required" if name in ("name", "density") else repr(key.default)
+        lines.append(f"| `{name}` | `{default}` | {key.unit} | {key.doc}. |")
+    lines += ["", "## Presets (`scene.study`)", ""]
     for name, preset in PRESETS.items():
         lines.append(f"- `{name}`: " + ", ".join(f"{k} = {v}" for k, v in preset.items()))
     return "\n".join(lines) + "\n"

@@ -22,17 +22,20 @@ from tests.support.processes import CASES
 CASE = CASES / "parallel_dem_case.py"
 
 
-@pytest.fixture(scope="module")
-def serial_collision(run_case, tmp_path_factory):
+@pytest.fixture(scope="module", params=["linear", "hertz"])
+def serial_collision(run_case, tmp_path_factory, request):
     out = tmp_path_factory.mktemp("collision") / "serial.npy"
-    run_case(CASE, 1, "collision", str(out))
-    return np.load(out)
+    run_case(CASE, 1, "collision", str(out), request.param)
+    return request.param, np.load(out)
 
 
 @pytest.mark.parametrize("ranks", [2, 3])
 def test_collisions_across_ranks_match_serial(run_case, serial_collision, tmp_path, ranks):
+    """The linear law, and two materials under Hertz-Mindlin with EPSD rolling on walls
+    of a third: decomposed runs follow the serial one to round-off."""
+    law, serial_collision = serial_collision
     out = tmp_path / f"ranks{ranks}.npy"
-    result = run_case(CASE, ranks, "collision", str(out))
+    result = run_case(CASE, ranks, "collision", str(out), law)
     frames = np.load(out)
     assert result["migrated"] >= ranks, "the runners must cross rank boundaries"
     assert frames.shape == serial_collision.shape

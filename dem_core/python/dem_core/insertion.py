@@ -43,10 +43,12 @@ class RainFill:
     has fallen a pitch. Creation stops when the bed, once what is still falling has
     landed at the packing of the settled part, would reach `target_height`; the run
     then continues until the largest speed is below `rest_speed`.
+    `materials` (names) and their number `fractions` give each sphere its material, drawn
+    at random per sphere; `density` None takes each material's density.
     """
 
     diameter: float
-    density: float
+    density: float | None
     target_height: float
     spacing: float = 1.2
     inlet_speed: float = 1.0
@@ -55,6 +57,8 @@ class RainFill:
     settled_speed: float = 0.1
     max_time: float = 5.0
     seed: int = 0
+    materials: tuple = ()
+    fractions: tuple = ()
 
     def run(self, sim: Simulation, lo, hi, progress=None) -> None:
         lo, hi = np.asarray(lo, float), np.asarray(hi, float)
@@ -62,6 +66,7 @@ class RainFill:
         pitch = self.spacing * d
         y_new = hi[1] - 0.5 * pitch
         rng = np.random.default_rng(self.seed)
+        mix = np.random.default_rng([self.seed, 1])  # materials: apart from the positions' draws
         area = (hi[0] - lo[0]) * (hi[2] - lo[2])
         vp = np.pi / 6.0 * d ** 3
         last_ids = None
@@ -77,7 +82,8 @@ class RainFill:
                     pts = lattice_layer(lo, hi, y_new, d, pitch, self.jitter, rng)
                     vel = np.zeros_like(pts)
                     vel[:, 1] = -self.inlet_speed
-                    last_ids = sim.add_particles(pts, r, self.density, vel)
+                    last_ids = sim.add_particles(pts, r, self.density, vel,
+                                                 material=self._materials(mix, len(pts)))
             sim.step(max(1, int(chunk_time / sim.dt)))
             if progress is not None:
                 progress(sim, filling)
@@ -85,6 +91,13 @@ class RainFill:
                 return
         raise RuntimeError(f"RainFill: bed not at rest after max_time = {self.max_time} s "
                            f"({sim.n_particles} particles); raise max_time or rest_speed")
+
+    def _materials(self, rng, n: int):
+        """Materials of a layer of n: drawn with the number fractions (None: the first)."""
+        if len(self.materials) < 2:
+            return self.materials[0] if self.materials else None
+        p = np.asarray(self.fractions, float)
+        return [self.materials[k] for k in rng.choice(len(self.materials), n, p=p / p.sum())]
 
     @staticmethod
     def _layer_clear(sim: Simulation, last_ids, y_below: float) -> bool:

@@ -1,10 +1,12 @@
 """Case script for tests/dem_core/test_parallel_dem.py, run serially and under mpiexec:
 
-  collision OUT.npy : frictional oblique collisions across the slab boundaries of 2
+  collision OUT.npy [hertz] : frictional oblique collisions across the slab boundaries of 2
       and 3 ranks (x = 0.034, 0.051, 0.068 m), and spheres running across them to the
       far walls and back, and stacks sliding across them on the floor (migrating
       with their contact springs), trajectories (positions and spins by id,
-      every 10 steps) written to OUT.npy;
+      every 10 steps) written to OUT.npy; with "hertz", under a two-material
+      Hertz-Mindlin law with EPSD rolling resistance (6 history values per contact,
+      materials carried in the ghost and migrant blocks) on walls of a third material;
   settle : a 6 mm lattice (2,700 spheres) settles for 10^4 steps; prints the count,
       the solid fraction of the bed's core and the migrations;
   lost : the ledger and cut-off checks (see lost()).
@@ -18,7 +20,7 @@ import numpy as np
 from mpi4py import MPI
 
 from coupling.partition import MeshPartition
-from dem_core import ContactLaw
+from dem_core import ContactLaw, ContactModel, Material
 from dem_core.parallel import DistributedSimulation
 from fem_gas.mesh_io import box_mesh
 
@@ -26,16 +28,28 @@ D = 0.006
 BOX = np.array([0.102, 0.204, 0.102])
 
 
-def simulation(height_cells: int) -> DistributedSimulation:
+#: Two particle materials and a wall material (soft grades: a DEM step of ~10 us).
+HERTZ = ContactModel([Material("glass", 2500.0, youngs_modulus=5e6, poisson_ratio=0.25,
+                               restitution=0.6, friction=0.3, rolling_friction=0.05),
+                      Material("polymer", 1000.0, youngs_modulus=2e6, poisson_ratio=0.35,
+                               restitution=0.8, friction=0.4, rolling_friction=0.1),
+                      Material("steel", 7800.0, youngs_modulus=2e7, restitution=0.7,
+                               friction=0.2, rolling_friction=0.02)],
+                     law="hertz_mindlin", rolling="epsd", wall_material="steel",
+                     impact_velocity=2.0)
+
+
+def simulation(height_cells: int, law: str = "linear") -> DistributedSimulation:
     mesh = box_mesh((BOX[0], BOX[1] * height_cells / 20, BOX[2]), (10, height_cells, 10),
                     comm=MPI.COMM_WORLD, slab_axis=0)
-    sim = DistributedSimulation(MeshPartition(mesh), ContactLaw(1e4, 0.5, 0.3))
+    sim = DistributedSimulation(MeshPartition(mesh),
+                                HERTZ if law == "hertz" else ContactLaw(1e4, 0.5, 0.3))
     sim.add_box((0, 0, 0), (BOX[0], BOX[1] * height_cells / 20, BOX[2]))
     return sim
 
 
-def collision(out: str) -> dict:
-    sim = simulation(10)
+def collision(out: str, law: str = "linear") -> dict:
+    sim = simulation(10, law)
     x, v = [], []
     for k, xb in enumerate((0.034, 0.051, 0.068)):  # a pair meeting on each boundary
         y, z = 0.02 + 0.025 * k, 0.03 + 0.02 * k
@@ -47,7 +61,11 @@ def collision(out: str) -> dict:
         # contacts keep their springs as both particles migrate
         x += [[xb - 0.008, D / 2, 0.015 + 0.03 * k], [xb - 0.0075, 1.5 * D - 1e-5, 0.015 + 0.03 * k]]
         v += [[0.5, 0.0, 0.05], [0.5, 0.0, 0.05]]
-    sim.add_particles(np.array(x), D / 2, 1000.0, np.array(v), replicated=True)
+    if law == "hertz":
+        sim.add_particles(np.array(x), D / 2, velocities=np.array(v), replicated=True,
+                          material=["glass", "polymer"] * (len(x) // 2) + ["glass"] * (len(x) % 2))
+    else:
+        sim.add_particles(np.array(x), D / 2, 1000.0, np.array(v), replicated=True)
     frames = []
     for _ in range(400):
         sim.step(10)
@@ -105,7 +123,7 @@ def lost() -> dict:
 
 
 if __name__ == "__main__":
-    result = {"collision": lambda: collision(sys.argv[2]), "settle": settle,
+    result = {"collision": lambda: collision(*sys.argv[2:4]), "settle": settle,
               "lost": lost}[sys.argv[1]]()
     if MPI.COMM_WORLD.rank == 0:
         print("RESULT " + json.dumps(result))
