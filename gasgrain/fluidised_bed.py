@@ -106,7 +106,7 @@ def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
 
 
 def _dem_dt(scene: dict, sim: Simulation) -> float:
-    return sim.contact_time() / scene["contact"]["dt_fraction"]
+    return sim.default_dt(scene["contact"]["dt_fraction"])
 
 
 # -- settling, once per particle size ---------------------------------------------------

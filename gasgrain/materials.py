@@ -103,3 +103,19 @@ def bed_density(scene: dict) -> float:
     if len(set(densities)) == 1:
         return densities[0]
     return sum(f * rho for f, rho in zip(p["fractions"], densities)) / sum(p["fractions"])
+
+
+def as_written(scene: dict) -> dict:
+    """A validated scene in the form validate() reads back (a study's scene.json): the
+    one material of a scene without [[materials]] as its Table-1 keys, or else the
+    [[materials]] tables (without the keys they leave unset) and no Table-1 keys."""
+    out = {section: dict(value) if isinstance(value, dict) else value
+           for section, value in scene.items()}
+    if [m["name"] for m in scene["materials"]] == ["default"] and set(scene["materials"][0]) == {
+            "name", *IMPLICIT_KEYS.values()}:
+        del out["materials"]
+    else:
+        out["materials"] = [{k: v for k, v in m.items() if v is not None} for m in scene["materials"]]
+        for section, key in IMPLICIT_KEYS:
+            out[section].pop(key, None)
+    return out

@@ -31,6 +31,7 @@ from gasgrain.fluidised_bed import (RunResult, cases_of, result_from_json, resul
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress
+from gasgrain.materials import as_written
 from gasgrain.scene import SceneError, validate
 
 
@@ -108,7 +109,7 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> d
     jobs = 1 if comm.size > 1 else jobs or os.cpu_count() or 1
     if root:
         (out / "runs").mkdir(parents=True, exist_ok=True)
-        (out / "scene.json").write_text(json.dumps(scene, indent=1))
+        (out / "scene.json").write_text(json.dumps(as_written(scene), indent=1))
     comm.Barrier()
     cases = cases_of(scene)
     t_start = time.perf_counter()

@@ -51,17 +51,26 @@ def vessel(build: Callable[..., None], path: Path, comm: MPI.Comm = MPI.COMM_WOR
 
 
 def fill(gas_mesh, walls: TriangleSurface, inside: Callable[[np.ndarray, float], np.ndarray],
-         lo, hi, d: float, settle_s: float, seed: int = 0) -> DistributedSimulation:
+         lo, hi, d: float, settle_s: float, seed: int = 0, contact=LAW,
+         materials=None) -> DistributedSimulation:
     """Spheres of diameter d on a lattice of pitch 1.1 d in the box [lo, hi], kept
-    where inside(x, r) (centres a radius r from every wall), settled for settle_s."""
-    sim = DistributedSimulation(MeshPartition(gas_mesh), LAW)
+    where inside(x, r) (centres a radius r from every wall), settled for settle_s.
+    `contact`: a ContactLaw or ContactModel (default Table 1's); `materials`: names the
+    lattice's spheres take in turn (default: the model's first, with density RHO_P
+    under Table 1's law and each material's own otherwise); the walls take the model's
+    wall material."""
+    sim = DistributedSimulation(MeshPartition(gas_mesh), contact)
     sim.add_surface(walls)
     pitch = 1.1 * d
     axes = [np.arange(a + 0.5 * pitch, b - 0.5 * pitch, pitch) for a, b in zip(lo, hi)]
     x = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
     x += np.random.default_rng(seed).uniform(-0.04, 0.04, x.shape) * d
     x = x[inside(x, 0.5 * d)]
-    sim.add_particles(x, 0.5 * d, RHO_P, replicated=True)
+    if materials is None:
+        sim.add_particles(x, 0.5 * d, RHO_P, replicated=True)
+    else:
+        sim.add_particles(x, 0.5 * d, replicated=True,
+                          material=[materials[k % len(materials)] for k in range(len(x))])
     sim.run(settle_s)
     return sim
 

@@ -20,7 +20,7 @@ from gasgrain.fluidised_bed import cases_of, contact_law, load_settled, settled_
 from gasgrain.materials import bed_density
 from gasgrain.scene import SceneError, load
 from tests.support.demos import ROOT
-from tests.support.processes import MPIEXEC
+from tests.support.processes import CASES, MPIEXEC
 
 SCENE = ROOT / "demos" / "scenes" / "two_materials.toml"
 SHORT = ["cases.duration=0.02", "cases.sample_after=0.01", "cases.inflow=[2.4]",
@@ -67,3 +67,17 @@ def test_two_material_scene_runs(tmp_path, ranks):
     bed = load_settled(settled_path(scene, cases_of(scene)[0], cache))
     share = np.mean(bed["materials"] == 0)
     assert abs(share - 0.5) < 4 * 0.5 / np.sqrt(len(bed["materials"]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_two_materials_in_a_gmsh_vessel(run_case, ranks):
+    """The cylinder of demos/cylinder_bed.py: glass and polymer in turn, steel walls;
+    settled, then five coupled gas steps; no particle lost, both materials present in
+    equal numbers (assigned in turn), and on 2 ranks particles crossed between them."""
+    result = run_case(CASES / "vessel_materials_case.py", ranks)
+    assert result["n_end"] == result["n"] > 500
+    glass, polymer, steel = result["materials"]
+    assert abs(glass - polymer) <= 1 and steel == 0
+    if ranks > 1:
+        assert result["migrated"] > 0

@@ -105,6 +105,7 @@ class Simulation:
         self._core.overlap_limit = float(overlap_limit)
         self._core.rotation = bool(rotation)
         self._planes: list[tuple[np.ndarray, np.ndarray]] = []  # (point, unit normal)
+        self._wall_materials: set[int] = set()  # materials of the walls added
         self._checked_n = -1
 
     # -- building the scene -------------------------------------------------------
@@ -171,7 +172,10 @@ class Simulation:
         return np.array([densities[k] for k in materials], dtype=float)
 
     def _wall_material(self, material) -> int:
-        return -1 if material is None else self.contact_model.material_index(material)
+        model = self.contact_model
+        index = model.material_index(model.wall_material if material is None else material)
+        self._wall_materials.add(index)
+        return index
 
     def remove_particles(self, rows) -> int:
         """Remove particles by row index or boolean mask (e.g. those that left through an
@@ -320,7 +324,8 @@ class Simulation:
 
     def contact_time(self) -> float:
         """The shortest contact duration among the particles' material pairs, each for
-        its lightest pair (two of the lightest particles: m_eff = m_min / 2)."""
+        its lightest pair (two of the lightest particles: m_eff = m_min / 2), and their
+        contacts with the walls' materials (m_eff = m_min)."""
         masses, radii = self._lightest()
         present = np.flatnonzero(np.isfinite(masses))
         if len(present) == 0:
@@ -332,7 +337,24 @@ class Simulation:
                 ma, mb, ra, rb = masses[a], masses[b], radii[a], radii[b]
                 m_eff = 0.5 * ma if a == b else ma * mb / (ma + mb)
                 times.append(model.contact_time(m_eff, ra * rb / (ra + rb), names[a], names[b]))
+            for w in self._wall_materials:  # a wall: m* = m, R* = r
+                times.append(model.contact_time(masses[a], radii[a], names[a], names[w]))
         return min(times)
+
+    def default_dt(self, fraction: float = DT_FRACTION_DEFAULT, tc: float | None = None) -> float:
+        """t_c / fraction (tc: the contact time, default contact_time()); Hertz-Mindlin:
+        at most RAYLEIGH_FRACTION_DEFAULT of the Rayleigh time."""
+        tc = self.contact_time() if tc is None else tc
+        if self.contact_model.law != "hertz_mindlin":
+            return tc / fraction
+        return min(tc / fraction, RAYLEIGH_FRACTION_DEFAULT * self.rayleigh_time())
+
+    def _smallest_restitution(self) -> float:
+        """The lowest restitution among the material pairs present (overrides included)."""
+        model = self.contact_model
+        present = [model.materials[a].name for a in np.flatnonzero(np.isfinite(self._lightest()[0]))]
+        walls = [model.materials[w].name for w in self._wall_materials]
+        return min(model.pair(a, b)["restitution"] for a in present for b in present + walls)
 
     def rayleigh_time(self) -> float:
         """Hertz-Mindlin: the Rayleigh time of the smallest particle of each material
@@ -357,8 +379,8 @@ class Simulation:
         hertz = self.contact_model.law == "hertz_mindlin"
         t_rayleigh = self.rayleigh_time() if hertz else np.inf
         if self._dt_auto:
-            self._core.dt = min(tc / DT_FRACTION_DEFAULT, RAYLEIGH_FRACTION_DEFAULT * t_rayleigh)
-        e = min(m.restitution for m in self.contact_model.materials)
+            self._core.dt = self.default_dt(tc=tc)
+        e = self._smallest_restitution()
         rebound_error = 0.0 if hertz else REBOUND_ERROR_PER_STEP * self.dt / tc / e
         if self.dt > RAYLEIGH_FRACTION_WARN * t_rayleigh:
             warnings.warn(f"dt = {self.dt:.3g} s exceeds {RAYLEIGH_FRACTION_WARN:g} of the "

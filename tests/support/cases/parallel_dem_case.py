@@ -20,23 +20,13 @@ import numpy as np
 from mpi4py import MPI
 
 from coupling.partition import MeshPartition
-from dem_core import ContactLaw, ContactModel, Material
+from dem_core import ContactLaw
 from dem_core.parallel import DistributedSimulation
 from fem_gas.mesh_io import box_mesh
+from two_materials import TWO_MATERIALS_HERTZ as HERTZ
 
 D = 0.006
 BOX = np.array([0.102, 0.204, 0.102])
-
-
-#: Two particle materials and a wall material (soft grades: a DEM step of ~10 us).
-HERTZ = ContactModel([Material("glass", 2500.0, youngs_modulus=5e6, poisson_ratio=0.25,
-                               restitution=0.6, friction=0.3, rolling_friction=0.05),
-                      Material("polymer", 1000.0, youngs_modulus=2e6, poisson_ratio=0.35,
-                               restitution=0.8, friction=0.4, rolling_friction=0.1),
-                      Material("steel", 7800.0, youngs_modulus=2e7, restitution=0.7,
-                               friction=0.2, rolling_friction=0.02)],
-                     law="hertz_mindlin", rolling="epsd", wall_material="steel",
-                     impact_velocity=2.0)
 
 
 def simulation(height_cells: int, law: str = "linear") -> DistributedSimulation:

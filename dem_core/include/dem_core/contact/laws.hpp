@@ -1,6 +1,8 @@
 #pragma once
 // The contact laws a simulation can choose, and the dispatch that runs a kernel with the
-// chosen one. Adding a law: its header, and one line here (plus its name in Python).
+// chosen one. Adding a law: its header, one line here, its value in the law's enum
+// (materials.hpp) and its name in the bindings (bindings/contact.cpp) and in Python
+// (dem_core/contact.py).
 #include "dem_core/contact/model.hpp"
 #include "dem_core/contact/rolling_constant.hpp"
 #include "dem_core/contact/rolling_epsd.hpp"

@@ -8,6 +8,7 @@
 #include "dem_core/contact/normal.hpp"
 #include "dem_core/contact/rolling.hpp"
 #include "dem_core/contact/tangential.hpp"
+#include "dem_core/contact_history.hpp"
 
 namespace dem {
 
@@ -26,6 +27,7 @@ struct ContactModel {
   static constexpr int history_width = Tangential::width + Rolling::width;
   static constexpr bool friction = Tangential::width > 0;
   static constexpr bool rolling = Rolling::active;
+  static_assert(history_width <= kMaxHistory, "the law's history exceeds HistoryValues");
 
   /// `history` holds this contact's history_width values (tangential spring, then the
   /// rolling spring), advanced by hist_dt (0: forces at a state, no time passes); dt is
