@@ -1,6 +1,8 @@
 #include "dem_core/contact/damping.hpp"
 
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 namespace dem {
@@ -95,7 +97,15 @@ HertzImpact hertz_impact(double eta) {
 }
 
 double hertz_damping_for_restitution(double e) {
-  return invert_restitution(e, [](double eta) { return hertz_impact(eta).restitution; });
+  // ~50 integrations per value: kept, as every simulation asks again for its pairs
+  static std::map<double, double> known;
+  static std::mutex guard;
+  const std::lock_guard<std::mutex> lock(guard);
+  const auto it = known.find(e);
+  if (it != known.end()) return it->second;
+  const double eta = invert_restitution(e, [](double x) { return hertz_impact(x).restitution; });
+  known.emplace(e, eta);
+  return eta;
 }
 
 double hertz_contact_duration(double m_eff, double r_eff, double e_star, double eta, double v) {

@@ -111,8 +111,8 @@ def test_binary_bed_frictionless_particles_carry_no_tangential_force():
     """200 spheres (2 mm), half rough (mu = 0.5), half smooth (mu = 0), dropped in a rough
     box and settled for 0.3 s. Every contact of a smooth sphere has mu = 0 by the harmonic
     mean: their torques and spins stay exactly 0 (a tangential force on any of their
-    contacts would torque it), while rough ones spin (measured up to 150 rad/s) and store
-    springs. Settled: the kinetic energy left is 9.3e-4 of the energy released (1.5e-2
+    contacts would torque it) and they hold no spring, while rough ones spin (measured up
+    to 150 rad/s) and store springs. Settled: the kinetic energy left is 9.3e-4 of the energy released (1.5e-2
     after 0.1 s); bound 2e-3."""
     sim = two_material_sim((0.0, 0.0, -9.81))
     sim.add_box((0, 0, 0), (0.025, 0.025, 0.08))
@@ -140,8 +140,8 @@ def test_binary_bed_frictionless_particles_carry_no_tangential_force():
     ids = sim.ids
     smooth_ids = set(ids[smooth].tolist())
     with_smooth = np.array([a in smooth_ids or b in smooth_ids for a, b in history.pair_ids])
-    assert with_smooth.any() and (~with_smooth).any()
-    assert np.any(history.pair_springs[~with_smooth])  # rough pairs hold springs
+    assert not with_smooth.any()  # frictionless pairs store no spring (nor its energy)
+    assert (~with_smooth).any() and np.any(history.pair_springs)  # rough pairs hold springs
     assert sim.kinetic_energy() < 2e-3 * (start - sim.potential_energy())  # settled
 
 

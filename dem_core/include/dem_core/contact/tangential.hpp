@@ -39,8 +39,12 @@ struct SpringTangential {
   template <bool Rotation>
   static Vec3 force(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
                     double cn, double fn, double* history, double hist_dt) {
-    const double kt = Stiffness::kt(k, n);
     Eigen::Map<Vec3> s(history);
+    if (k.friction == 0.0) {  // a frictionless pair (of a frictional law) stores no spring
+      s.setZero();
+      return Vec3::Zero();
+    }
+    const double kt = Stiffness::kt(k, n);
     Vec3 spring = s;
     const Vec3 ft = coulomb_spring(spring, c.normal, tangential_velocity<Rotation>(c), hist_dt, kt,
                                    Stiffness::ct(c, k, kt, cn), k.friction, fn);
