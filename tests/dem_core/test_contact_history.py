@@ -6,36 +6,52 @@ springs are handed over with set_contact_history (and the last step's forces wit
 restore_forces): it must then follow the original trajectory to round-off: rows in
 another order sum forces in another order, nothing else (measured 5e-17 m over 300
 steps; bound 1e-12 m). Without the hand-over the same copy departs by 1.5e-6 m
-(measured; checked > 1e-9 m), so the check can fail.
+(measured; checked > 1e-9 m), so the check can fail. The same for two materials under
+Hertz-Mindlin with EPSD rolling resistance (six history values per contact: the
+tangential and the rolling spring; the materials come back by row).
 """
 
 import numpy as np
 import pytest
 
+from dem_core import ContactModel, Material, Simulation
 from tests.support.dem import DENSITY, RADIUS, grid_surface, make_sim
 
 BOX = 0.03
+HERTZ = ContactModel([Material("glass", 2500.0, youngs_modulus=5e6, restitution=0.6,
+                               friction=0.3, rolling_friction=0.05),
+                      Material("polymer", 1000.0, youngs_modulus=2e6, restitution=0.8,
+                               friction=0.4, rolling_friction=0.1)],
+                     law="hertz_mindlin", rolling="epsd")
 
 
-def build(x, v, w, ids, r):
-    sim = make_sim(restitution=0.5, friction=0.3, gravity=(0, -9.81, 0), dt=2e-5)
+def build(x, v, w, ids, r, law, materials=None):
+    if law == "hertz":
+        sim = Simulation(HERTZ, gravity=(0, -9.81, 0), dt=1e-5)
+    else:
+        sim = make_sim(restitution=0.5, friction=0.3, gravity=(0, -9.81, 0), dt=2e-5)
     for axis in (0, 2):
         e = np.eye(3)[axis]
         sim.add_plane(-0.5 * BOX * e, e)
         sim.add_plane(0.5 * BOX * e, -e)
     sim.add_surface(grid_surface(6, size=0.08))  # floor y = 0
-    sim.add_particles(x, r, DENSITY, v, ids=ids)
+    if law == "hertz":
+        sim.add_particles(x, r, velocities=v, ids=ids,
+                          material=materials if materials is not None else [0, 1] * (len(x) // 2))
+    else:
+        sim.add_particles(x, r, DENSITY, v, ids=ids)
     sim.angular_velocities[:] = w
     sim.invalidate()
     return sim
 
 
-@pytest.fixture(scope="module")
-def settled():
+@pytest.fixture(scope="module", params=["linear", "hertz"])
+def settled(request):
     g = (np.arange(4) - 1.5) * 2.2 * RADIUS
     x = np.array([(a, RADIUS * (1.2 + 2.3 * k), c) for k in range(6) for a in g for c in g])
     x[:, [0, 2]] += np.random.default_rng(7).uniform(-2e-4, 2e-4, (len(x), 2))
-    sim = build(x, np.zeros_like(x), np.zeros_like(x), None, RADIUS)
+    sim = build(x, np.zeros_like(x), np.zeros_like(x), None, RADIUS, request.param)
+    sim.law = request.param
     sim.run(0.15)
     return sim
 
@@ -47,7 +63,7 @@ def by_id(sim, a):
 def copy_reversed(src, with_history):
     rows = np.arange(src.n_particles)[::-1]
     sim = build(src.positions[rows], src.velocities[rows], src.angular_velocities[rows],
-                src.ids[rows], src.radii[rows])
+                src.ids[rows], src.radii[rows], src.law, src.materials[rows])
     if with_history:
         sim.set_contact_history(src.contact_history())
     sim.restore_forces(src.forces[rows], src.torques[rows])
@@ -82,6 +98,6 @@ def test_history_round_trip_and_subset(settled):
 def test_history_naming_unknown_ids_is_refused(settled):
     hist = settled.contact_history()
     sim = build(settled.positions[:3], np.zeros((3, 3)), np.zeros((3, 3)),
-                settled.ids[:3], RADIUS)
+                settled.ids[:3], RADIUS, settled.law, settled.materials[:3])
     with pytest.raises(ValueError, match="not in the system"):
         sim.set_contact_history(hist)

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from dem_core import ContactModel, Material, Simulation
+from dem_core.simulation import rebound_error_bound
 from tests.support.contact_cases import (effective_youngs, harmonic_mean, hertz_elastic_impact,
                                          hertz_stiffness, sphere_mass, tsuji_impact)
 
@@ -152,7 +153,9 @@ def test_a_step_of_a_twentieth_of_the_contact_time(e, bound):
     t_c/27), glass on steel at 1 m/s, contact onsets at ten phases of a step (the scaled
     impact, so the error, is the same on the wall: measured identical). Measured: rebound
     off by up to 3.9 % (e = 0.3), 1.0 % (0.6), 0.21 % (0.9); the duration within one step
-    (5 %). Bounds 5 %, 1.5 %, 0.3 % and 1.2 steps."""
+    (5 %). Bounds 5 %, 1.5 %, 0.3 % and 1.2 steps. The worst error lies under the bound
+    the time-step warning uses, rebound_error_bound (0.40 (dt/t_c)(1 - e)/e: 4.7 %,
+    1.3 %, 0.22 %), and above half of it (the warning is not idle)."""
     m_eff, k = theory("pair")
     t_c = tsuji_impact(e)["duration"] * (m_eff / k) ** 0.4
     cases = [("pair", 1.0, phase) for phase in np.linspace(0.0, 0.9, 10)]
@@ -160,6 +163,9 @@ def test_a_step_of_a_twentieth_of_the_contact_time(e, bound):
     for (_, _, phase), (measured, duration, _) in zip(cases, results):
         assert measured == pytest.approx(e, rel=bound), phase
         assert abs(duration - t_c) <= 1.2 * t_c / 20.0, phase
+    worst = max(abs(measured / e - 1.0) for measured, _, _ in results)
+    warned = rebound_error_bound("hertz_mindlin", 1.0 / 20.0, e)
+    assert 0.5 * warned < worst <= warned
 
 
 def test_mixed_restitution_and_pair_override():

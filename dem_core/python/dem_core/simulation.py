@@ -28,6 +28,15 @@ def fine_drag(law: str, slip, gas_fraction: float, diameter: float, density: flo
                                                 gas_fraction, diameter, density, viscosity))
 
 
+def rebound_error_bound(law: str, dt_over_tc: float, e: float) -> float:
+    """The worst relative rebound error of an impact at dt = dt_over_tc x t_c: linear law
+    REBOUND_ERROR_PER_STEP (dt/t_c)/e (benchmarks/contact_rebound.py), Hertz-Mindlin
+    HERTZ_REBOUND_ERROR_PER_STEP (dt/t_c)(1 - e)/e."""
+    if law == "hertz_mindlin":
+        return HERTZ_REBOUND_ERROR_PER_STEP * dt_over_tc * (1.0 - e) / e
+    return REBOUND_ERROR_PER_STEP * dt_over_tc / e
+
+
 class TimeStepWarning(UserWarning):
     """The time step is too large for the stiffest contact to be resolved."""
 
@@ -50,6 +59,10 @@ RAYLEIGH_FRACTION_WARN = 0.4
 #: 4.2 % but leaves e = 0.1 at 19 %. A step predicted beyond REBOUND_TOLERANCE warns.
 REBOUND_ERROR_PER_STEP = 0.42
 REBOUND_TOLERANCE = 0.05
+#: Hertz-Mindlin: the worst rebound error is about this x (dt / t_c) (1 - e) / e (fit to
+#: head-on wall impacts at ten onset phases, t_c/20 and t_c/40, e = 0.1-0.9: 0.22-0.38,
+#: tests/dem_core/test_hertz_impact.py checks the bound).
+HERTZ_REBOUND_ERROR_PER_STEP = 0.40
 #: Default Verlet skin as a fraction of the largest diameter.
 SKIN_FRACTION_DEFAULT = 0.1
 #: Default stability monitor: stop when an overlap exceeds this fraction of the
@@ -381,7 +394,7 @@ class Simulation:
         if self._dt_auto:
             self._core.dt = self.default_dt(tc=tc)
         e = self._smallest_restitution()
-        rebound_error = 0.0 if hertz else REBOUND_ERROR_PER_STEP * self.dt / tc / e
+        rebound_error = rebound_error_bound(self.contact_model.law, self.dt / tc, e)
         if self.dt > RAYLEIGH_FRACTION_WARN * t_rayleigh:
             warnings.warn(f"dt = {self.dt:.3g} s exceeds {RAYLEIGH_FRACTION_WARN:g} of the "
                           f"Rayleigh time {t_rayleigh:.3g} s of the smallest particle; use dt <= "
@@ -393,11 +406,10 @@ class Simulation:
                           f"under-resolved; use dt <= t_c/{DT_FRACTION_DEFAULT:g}",
                           TimeStepWarning, stacklevel=3)
         elif rebound_error > REBOUND_TOLERANCE:
-            needed = math.ceil(REBOUND_ERROR_PER_STEP / (REBOUND_TOLERANCE * e))
+            needed = math.ceil(rebound_error / REBOUND_TOLERANCE * tc / self.dt)
             warnings.warn(f"dt = t_c/{tc / self.dt:.3g} with restitution {e:g}: a rebound "
-                          f"may be off by up to {100 * rebound_error:.0f} % (about "
-                          f"{REBOUND_ERROR_PER_STEP:g} (dt/t_c)/e, benchmarks/"
-                          f"contact_rebound.py); for {100 * REBOUND_TOLERANCE:.0f} % use "
+                          f"may be off by up to {100 * rebound_error:.0f} % (see "
+                          f"rebound_error_bound); for {100 * REBOUND_TOLERANCE:.0f} % use "
                           f"dt <= t_c/{needed}", TimeStepWarning, stacklevel=3)
         if self._skin_auto:
             self._core.skin = SKIN_FRACTION_DEFAULT * 2.0 * r_max
