@@ -28,6 +28,10 @@ add_library(dem_core_lib STATIC
   dem_core/src/system_gas.cpp
   dem_core/src/system_handover.cpp
   dem_core/src/system_history.cpp)
+# The contact kernels fuse products into sums only where they say so (std::fma): the
+# same rounding in every build (dem_core/include/dem_core/contact/geometry.hpp).
+set_source_files_properties(dem_core/src/system_forces.cpp PROPERTIES COMPILE_OPTIONS
+  -ffp-contract=off)
 target_include_directories(dem_core_lib PUBLIC dem_core/include)
 target_link_libraries(dem_core_lib PUBLIC Eigen3::Eigen)
 target_compile_options(dem_core_lib PUBLIC -Wall -Wextra -Wpedantic

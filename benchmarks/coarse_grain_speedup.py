@@ -64,7 +64,7 @@ def tiled_bed(bed: dict, size) -> dict:
     three = np.zeros((0, 3))
     empty = ContactHistory(np.zeros((0, 2), np.int64), three, np.zeros(0, np.int64),
                            np.zeros(0, np.int64), three, three)
-    return {"x": x, "r": r, "history": empty,
+    return {"x": x, "r": r, "materials": np.tile(bed["materials"], len(shifts)), "history": empty,
             "packing": dict(n=pk.n, bed=pk.bed, bulk=pk.bulk, height=pk.height)}
 
 

@@ -25,11 +25,12 @@ def settled_6mm_bed(settle_demo):
 
 @pytest.fixture(scope="session")
 def settled_6mm_record(settled_6mm_bed):
-    """That bed as gasgrain.fluidised_bed's runs take it: positions, radii, contact
-    history and packing."""
+    """That bed as gasgrain.fluidised_bed's runs take it: positions, radii, materials,
+    contact history and packing."""
     sim, _ = settled_6mm_bed
     pk = measure_packing(sim.positions, sim.radii, (0, 0, 0), (0.102, 0.306, 0.102))
-    return {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
+    return {"x": sim.positions.copy(), "r": sim.radii.copy(), "materials": sim.materials.copy(),
+            "history": sim.contact_history(),
             "packing": {"n": pk.n, "bed": pk.bed, "bulk": pk.bulk, "height": pk.height}}
 
 

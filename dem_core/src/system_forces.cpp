@@ -55,7 +55,7 @@ void DemSystem::pair_forces(double hist_dt) {
       const Vec3 d = xi - Vec3(x[3 * j], x[3 * j + 1], x[3 * j + 2]);
       const double rj = p_.radius[j];
       const double rsum = ri + rj;
-      const double r2 = d.squaredNorm();
+      const double r2 = fused_dot(d, d);
       if (r2 >= rsum * rsum) {
         if constexpr (W > 0) std::fill(hist + k * W, hist + (k + 1) * W, 0.0);  // contact over
         continue;
@@ -64,14 +64,14 @@ void DemSystem::pair_forces(double hist_dt) {
       c.normal = d * (1.0 / r);  // from j to i
       c.overlap = rsum - r;
       c.v_rel = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) - Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]);
-      c.vn = c.v_rel.dot(c.normal);
+      c.vn = fused_dot(c.v_rel, c.normal);
       c.r_i = ri;
       c.r_j = rj;
       c.inv_mass_sum = p_.inv_mass[i] + p_.inv_mass[j];
       c.m_eff = 1.0 / c.inv_mass_sum;
       c.r_eff = ri * rj / rsum;
       const Vec3 wi(w[3 * i], w[3 * i + 1], w[3 * i + 2]), wj(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
-      if constexpr (Rotation) c.spin_arm = ri * wi + rj * wj;
+      if constexpr (Rotation) c.spin_arm = fused_minus_scaled(ri * wi, -rj, wj);  // r_i w_i + r_j w_j
       if constexpr (Model::rolling) {
         c.w_rel = wi - wj;
         c.rolling_inertia = 1.0 / (1.0 / inertia_about_contact(p_.mass[i], ri) +
@@ -82,11 +82,9 @@ void DemSystem::pair_forces(double hist_dt) {
       touching += out.fn > 0.0;
       if constexpr (Monitor) note_overlap(c.overlap, 2.0 * std::min(ri, rj), i);
       if constexpr (Model::friction && Rotation) {
-        const Vec3 arm = c.normal.cross(out.tangential);  // torque = (-r n) x ft on both bodies
-        ti -= ri * arm;
-        t[3 * j] -= rj * arm[0];
-        t[3 * j + 1] -= rj * arm[1];
-        t[3 * j + 2] -= rj * arm[2];
+        const Vec3 arm = fused_cross(c.normal, out.tangential);  // torque = (-r n) x ft on both
+        ti = fused_minus_scaled(ti, ri, arm);
+        for (int a = 0; a < 3; ++a) t[3 * j + a] = std::fma(-rj, arm[a], t[3 * j + a]);
       }
       if constexpr (Model::rolling) {
         ti += out.rolling_torque;
@@ -158,7 +156,7 @@ void DemSystem::wall_forces(double hist_dt) {
     for (const WallContact& wc : scratch_) {
       c.normal = wc.normal;
       c.overlap = wc.overlap;
-      c.vn = c.v_rel.dot(wc.normal);
+      c.vn = fused_dot(c.v_rel, wc.normal);
       double h[W > 0 ? W : 1] = {};
       if constexpr (W > 0) {
         const Index base = i * kWallSlots;
@@ -175,7 +173,8 @@ void DemSystem::wall_forces(double hist_dt) {
           c, coeffs[wall_material(wc.key >> 32)], h, hist_dt, dt_);
       n_contacts_ += out.fn > 0.0;
       note_overlap(wc.overlap, 2.0 * ri, i);
-      if constexpr (Model::friction && Rotation) ti -= ri * wc.normal.cross(out.tangential);
+      if constexpr (Model::friction && Rotation)
+        ti = fused_minus_scaled(ti, ri, fused_cross(wc.normal, out.tangential));
       if constexpr (Model::rolling) ti += out.rolling_torque;
       if constexpr (W > 0) {
         if (used < kWallSlots) {

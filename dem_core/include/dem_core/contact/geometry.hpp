@@ -1,6 +1,11 @@
 #pragma once
 // Contact geometry and kinematics, shared by particle pairs and particle-wall contacts:
 // what every sub-model of the contact law reads.
+//
+// The force kernels are compiled without floating-point contraction (CMakeLists.txt);
+// where a product is fused into a sum, it says so with std::fma. So every build rounds
+// them alike, whatever its compiler would contract: a run's bits depend on the code,
+// not on the optimiser.
 #include "dem_core/particles.hpp"
 #include <cmath>
 
@@ -22,28 +27,44 @@ struct ContactPoint {
   bool wall;
 };
 
+/// a . b with the last product fused into the sum of the first two.
+inline double fused_dot(const Vec3& a, const Vec3& b) {
+  return std::fma(a[2], b[2], a[0] * b[0] + a[1] * b[1]);
+}
+
+/// a x b with each component's first product unrounded (a fused multiply-add).
+inline Vec3 fused_cross(const Vec3& a, const Vec3& b) {
+  return {std::fma(a[1], b[2], -(a[2] * b[1])), std::fma(a[2], b[0], -(a[0] * b[2])),
+          std::fma(a[0], b[1], -(a[1] * b[0]))};
+}
+
+/// s - f v, fused per component.
+inline Vec3 fused_minus_scaled(const Vec3& s, double f, const Vec3& v) {
+  return {std::fma(-f, v[0], s[0]), std::fma(-f, v[1], s[1]), std::fma(-f, v[2], s[2])};
+}
+
 /// Tangential velocity of the contact points (i relative to j): the centres' relative
 /// velocity plus rotation, without its normal part.
 template <bool Rotation>
 inline Vec3 tangential_velocity(const ContactPoint& c) {
   Vec3 vc = c.v_rel;
-  if constexpr (Rotation) vc -= c.spin_arm.cross(c.normal);
-  return vc - vc.dot(c.normal) * c.normal;
+  if constexpr (Rotation) vc -= fused_cross(c.spin_arm, c.normal);
+  return fused_minus_scaled(vc, fused_dot(vc, c.normal), c.normal);
 }
 
 /// The contact frame turns as the bodies roll: bring a stored tangential vector (a
 /// spring) back into the current tangent plane, keeping its length, so turning alone
 /// neither stores nor frees energy.
 inline void turn_into_tangent_plane(Vec3& s, const Vec3& n) {
-  const double len2 = s.squaredNorm();
+  const double len2 = fused_dot(s, s);
   if (len2 > 0.0) {
-    const double sn = s.dot(n);
+    const double sn = fused_dot(s, n);
     const double x = sn * sn / len2;  // sin^2 of the turn since the last step
-    s -= sn * n;
+    s = fused_minus_scaled(s, sn, n);
     // rescale by 1/sqrt(1 - x); the turn per step is tiny, so the series is exact
     // to round-off (error ~ x^3) and saves a square root in the hot loop
     if (x < 1e-4) {
-      s *= 1.0 + x * (0.5 + 0.375 * x);
+      s *= std::fma(x, std::fma(0.375, x, 0.5), 1.0);
     } else if (x < 1.0) {
       s /= std::sqrt(1.0 - x);
     }

@@ -10,6 +10,8 @@
 #include "dem_core/contact/tangential.hpp"
 #include "dem_core/contact_history.hpp"
 
+#include <cmath>
+
 namespace dem {
 
 /// Forces of one contact on body i (body j receives the opposite force and rolling
@@ -37,8 +39,10 @@ struct ContactModel {
                                 double hist_dt, double dt) {
     const NormalResult n = Normal::elastic(c, k);
     const double cn = Damping::coefficient(c, k, n);
-    // never attractive: a separating, damped contact would otherwise pull the bodies together
-    const double f = n.force - cn * c.vn;
+    // k d - C v_n with k d unrounded (a fused multiply-add: the same result in every
+    // build, whatever the compiler contracts); never attractive: a separating, damped
+    // contact would otherwise pull the bodies together
+    const double f = std::fma(n.secant, c.overlap, -(cn * c.vn));
     ContactForces out;
     out.fn = f > 0.0 ? f : 0.0;
     out.force = out.fn * c.normal;

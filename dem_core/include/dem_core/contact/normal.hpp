@@ -7,18 +7,18 @@
 
 namespace dem {
 
-/// The elastic part of the normal force and what the other sub-models derive from it.
+/// The elastic part of the normal force, secant x overlap, and what the other sub-models
+/// derive from it.
 struct NormalResult {
-  double force;           ///< elastic force (>= 0) [N]
-  double secant;          ///< force / overlap [N/m] (the rolling spring's k_n)
+  double secant;          ///< elastic force / overlap [N/m] (the rolling spring's k_n)
   double contact_radius;  ///< Hertz a = sqrt(R* d) [m] (0 for the linear law)
 };
 
 /// F = k_n d; stored energy k_n d^2 / 2.
 struct LinearNormal {
   static constexpr double energy_factor = 0.5;  ///< energy = factor x secant x d^2
-  static NormalResult elastic(const ContactPoint& c, const PairCoefficients& k) {
-    return {k.kn * c.overlap, k.kn, 0.0};
+  static NormalResult elastic(const ContactPoint&, const PairCoefficients& k) {
+    return {k.kn, 0.0};
   }
   static double secant(double, double, const PairCoefficients& k) { return k.kn; }
 };
@@ -28,8 +28,7 @@ struct HertzNormal {
   static constexpr double energy_factor = 0.4;
   static NormalResult elastic(const ContactPoint& c, const PairCoefficients& k) {
     const double a = std::sqrt(c.r_eff * c.overlap);
-    const double s = (4.0 / 3.0) * k.e_star * a;
-    return {s * c.overlap, s, a};
+    return {(4.0 / 3.0) * k.e_star * a, a};
   }
   static double secant(double overlap, double r_eff, const PairCoefficients& k) {
     return (4.0 / 3.0) * k.e_star * std::sqrt(r_eff * overlap);

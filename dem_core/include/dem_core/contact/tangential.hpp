@@ -14,10 +14,10 @@ namespace dem {
 inline Vec3 coulomb_spring(Vec3& s, const Vec3& n, const Vec3& vt, double hist_dt, double kt,
                            double ct, double mu, double fn) {
   turn_into_tangent_plane(s, n);
-  s += vt * hist_dt;
-  Vec3 ft = -kt * s - ct * vt;
+  s = fused_minus_scaled(s, -hist_dt, vt);  // s + v_t dt
+  Vec3 ft = fused_minus_scaled(-(ct * vt), kt, s);  // -k_t s - C_t v_t
   const double cap = mu * fn;
-  const double ft2 = ft.squaredNorm();
+  const double ft2 = fused_dot(ft, ft);
   if (ft2 > cap * cap) {
     // Sliding: scale the force onto the Coulomb cone and keep the spring consistent
     // with it, so the contact sticks again without a jump when sliding stops.
@@ -53,7 +53,7 @@ struct SpringTangential {
   }
   /// Elastic energy of the stored spring: k_t |s|^2 / 2.
   static double energy(const double* history, double overlap, double r_eff, const PairCoefficients& k) {
-    const NormalResult n{0.0, 0.0, std::sqrt(r_eff * overlap)};
+    const NormalResult n{0.0, std::sqrt(r_eff * overlap)};
     return 0.5 * Stiffness::kt(k, n) * Eigen::Map<const Vec3>(history).squaredNorm();
   }
 };
