@@ -108,6 +108,12 @@ class ContactModel:
         if not (self.impact_velocity > 0 and math.isfinite(self.impact_velocity)):
             raise ValueError(f"contact: impact_velocity = {self.impact_velocity} is invalid: it "
                              f"must be > 0 (m/s), the largest impact speed the scene expects")
+        needs = {"linear": ("stiffness",), "hertz_mindlin": ("youngs_modulus",)}[self.law]
+        for m in self.materials:
+            for key in needs:
+                if getattr(m, key) is None:
+                    raise ValueError(f"material {m.name!r} has no {key}: the {self.law} law needs "
+                                     f"each material's {key} ({'N/m' if key == 'stiffness' else 'Pa'})")
         for pair, values in self.pairs.items():
             if len(pair) != 2:
                 raise ValueError(f"contact: a pair override needs two material names, got {pair!r}")
