@@ -101,3 +101,22 @@ def test_history_naming_unknown_ids_is_refused(settled):
                 settled.ids[:3], RADIUS, settled.law, settled.materials[:3])
     with pytest.raises(ValueError, match="not in the system"):
         sim.set_contact_history(hist)
+
+
+def test_checkpoint_restores_the_run_bit_for_bit(settled):
+    """dem_core.state: a capture, restored into a simulation of the same walls and law,
+    continues exactly as the run it was taken from (positions and spins equal bit for
+    bit after 300 more steps), for either law: materials and the law's history width
+    are in the captured state."""
+    from dem_core import state
+
+    source = copy_reversed(settled, with_history=True)
+    captured = state.capture(source)
+    restored = build(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), [], RADIUS,
+                     settled.law, [])
+    state.restore(restored, captured)
+    for s in (source, restored):
+        s.step(300)
+    assert np.array_equal(restored.positions, source.positions)
+    assert np.array_equal(restored.angular_velocities, source.angular_velocities)
+    assert np.array_equal(restored.materials, source.materials)
