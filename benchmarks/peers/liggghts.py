@@ -1,8 +1,16 @@
 """Run a gasgrain-equivalent DEM scene in LIGGGHTS 3.8.0 as a reference peer.
 
-Contact law (particle pairs and the six box walls alike): linear spring-dashpot
-``hooke/stiffness`` with absolute damping coefficients, the normal force clamped
-at zero (no attraction), and Coulomb-limited tangential history.
+Contact laws (particle pairs and the six box walls alike), the normal force clamped
+at zero (no attraction) in both:
+  * run_liggghts: linear spring-dashpot ``hooke/stiffness`` with absolute damping
+    coefficients and Coulomb-limited tangential history;
+  * run_liggghts_hertz: ``hertz tangential history rolling_friction cdt`` from
+    material properties (Young's modulus, Poisson ratio, restitution, friction,
+    rolling friction).  LIGGGHTS' hertz damping is the Tsuji form
+    C_n = eta sqrt(m* S_n) with eta = -2 sqrt(5/6) ln e / sqrt(ln^2 e + pi^2) (Tsuji,
+    Tanaka & Ishida 1992, Powder Technol. 71:239, as written in LIGGGHTS), which with the
+    force clamped does not rebound with e; restitution_for_eta() gives the input e
+    that makes LIGGGHTS use a chosen eta.
 
 Two LIGGGHTS quirks to keep in mind when comparing trajectories:
   * tangential damping (gamma_t) acts only while a contact sticks, and the
@@ -32,6 +40,8 @@ _MODEL = "model hooke/stiffness tangential history"
 # properties, instead of being multiplied by the effective mass.
 # limitForce: Fn = max(0, kn*delta - gamma_n*v_n), i.e. no attraction.
 _SETTINGS = "absolute_damping on limitForce on"
+_HERTZ_MODEL = "model hertz tangential history rolling_friction cdt"
+_HERTZ_SETTINGS = "limitForce on"
 
 
 def _liggghts_binary():
@@ -65,8 +75,31 @@ def _write_data(path, positions, velocities, radii, density, box_lo, box_hi):
         f.write("\n".join(lines) + "\n")
 
 
-def _input_script(data_file, dump_file, box_lo, box_hi, kn, kt, gamma_n, gamma_t, friction,
-                  dt, steps, skin, gravity, gamma_n_wall, gamma_t_wall):
+def _pair_properties(name, pair, wall):
+    """A per-type-pair property for type 1 (particles) and type 2 (the walls)."""
+    return ("fix m_%s all property/global %s peratomtypepair 2 %.17g %.17g %.17g %.17g"
+            % (name, name, pair, wall, wall, wall))
+
+
+def _hooke_properties(kn, kt, gamma_n, gamma_t, friction, gamma_n_wall, gamma_t_wall):
+    # walls are type 2 so that wall contacts (m_eff = m) can get their own absolute damping
+    return [_pair_properties(name, pair, wall) for name, pair, wall in (
+        ("kn", kn, kn), ("kt", kt, kt), ("gamman_abs", gamma_n, gamma_n_wall),
+        ("gammat_abs", gamma_t, gamma_t_wall), ("coefficientFriction", friction, friction))]
+
+
+def _hertz_properties(youngs_modulus, poisson_ratio, restitution, friction, rolling_friction):
+    # the walls (type 2) are made of the particles' material
+    lines = ["fix m_%s all property/global %s peratomtype %.17g %.17g" % (name, name, value, value)
+             for name, value in (("youngsModulus", youngs_modulus),
+                                 ("poissonsRatio", poisson_ratio))]
+    return lines + [_pair_properties(name, value, value) for name, value in (
+        ("coefficientRestitution", restitution), ("coefficientFriction", friction),
+        ("coefficientRollingFriction", rolling_friction))]
+
+
+def _input_script(data_file, dump_file, box_lo, box_hi, properties, model, settings,
+                  dt, steps, skin, gravity):
     lines = [
         "units si",
         "atom_style granular",
@@ -78,18 +111,12 @@ def _input_script(data_file, dump_file, box_lo, box_hi, kn, kt, gamma_n, gamma_t
         "neighbor %.17g bin" % skin,
         "neigh_modify delay 0 every 1 check yes",
     ]
-    # type 1: particles, type 2: the walls, so that wall contacts (m_eff = m) can get
-    # their own absolute damping
-    for name, pair, wall in (("kn", kn, kn), ("kt", kt, kt), ("gamman_abs", gamma_n, gamma_n_wall),
-                             ("gammat_abs", gamma_t, gamma_t_wall),
-                             ("coefficientFriction", friction, friction)):
-        lines.append("fix m_%s all property/global %s peratomtypepair 2 %.17g %.17g %.17g %.17g"
-                     % (name, name, pair, wall, wall, wall))
-    lines += ["pair_style gran %s %s" % (_MODEL, _SETTINGS), "pair_coeff * *"]
+    lines += properties
+    lines += ["pair_style gran %s %s" % (model, settings), "pair_coeff * *"]
     for axis, (lo, hi) in zip("xyz", zip(box_lo, box_hi)):
         for side, pos in (("lo", lo), ("hi", hi)):
             lines.append("fix wall_%s%s all wall/gran %s primitive type 2 %splane %.17g %s"
-                         % (axis, side, _MODEL, axis, pos, _SETTINGS))
+                         % (axis, side, model, axis, pos, settings))
     lines.append("fix integrate all nve/sphere")
     g = math.sqrt(sum(c * c for c in gravity))
     if g > 0.0:
@@ -122,7 +149,7 @@ def _read_dump(path, n):
 def run_liggghts(positions, velocities, radii, density, box_lo, box_hi, kn, kt, gamma_n, gamma_t, friction,
                  dt, steps, skin, gravity=(0.0, -9.81, 0.0), workdir=None, threads=1,
                  gamma_n_wall=None, gamma_t_wall=None) -> dict:
-    """Run the scene in LIGGGHTS and return timings and the final state.
+    """Run the scene in LIGGGHTS with the linear law and return timings and the final state.
 
     gamma_n_wall, gamma_t_wall: damping of particle-wall contacts (default: as pairs).
 
@@ -130,6 +157,29 @@ def run_liggghts(positions, velocities, radii, density, box_lo, box_hi, kn, kt, 
     ranks through mpirun. peak_rss_mb is the largest single child process seen
     by this Python process so far (one rank under mpirun), not a sum.
     """
+    properties = _hooke_properties(kn, kt, gamma_n, gamma_t, friction,
+                                   gamma_n if gamma_n_wall is None else gamma_n_wall,
+                                   gamma_t if gamma_t_wall is None else gamma_t_wall)
+    return _run(positions, velocities, radii, density, box_lo, box_hi, properties, _MODEL,
+                _SETTINGS, dt, steps, skin, gravity, workdir, threads)
+
+
+def run_liggghts_hertz(positions, velocities, radii, density, box_lo, box_hi, youngs_modulus,
+                       poisson_ratio, restitution, friction, rolling_friction, dt, steps, skin,
+                       gravity=(0.0, -9.81, 0.0), workdir=None, threads=1) -> dict:
+    """As run_liggghts, with Hertz-Mindlin and constant directional rolling torque (cdt).
+
+    One material for particles and walls. ``restitution`` is LIGGGHTS' input e, which
+    sets eta (see the module docstring), not the rebound it realises.
+    """
+    properties = _hertz_properties(youngs_modulus, poisson_ratio, restitution, friction,
+                                   rolling_friction)
+    return _run(positions, velocities, radii, density, box_lo, box_hi, properties,
+                _HERTZ_MODEL, _HERTZ_SETTINGS, dt, steps, skin, gravity, workdir, threads)
+
+
+def _run(positions, velocities, radii, density, box_lo, box_hi, properties, model, settings,
+         dt, steps, skin, gravity, workdir, threads) -> dict:
     exe = _liggghts_binary()
     positions = np.asarray(positions, dtype=float).reshape(-1, 3)
     velocities = np.asarray(velocities, dtype=float).reshape(-1, 3)
@@ -146,10 +196,8 @@ def run_liggghts(positions, velocities, radii, density, box_lo, box_hi, kn, kt, 
 
     _write_data(data_file, positions, velocities, radii, density, box_lo, box_hi)
     with open(script, "w") as f:
-        f.write(_input_script(data_file, dump_file, box_lo, box_hi, kn, kt, gamma_n, gamma_t,
-                              friction, dt, steps, skin, gravity,
-                              gamma_n if gamma_n_wall is None else gamma_n_wall,
-                              gamma_t if gamma_t_wall is None else gamma_t_wall))
+        f.write(_input_script(data_file, dump_file, box_lo, box_hi, properties, model, settings,
+                              dt, steps, skin, gravity))
 
     cmd = [exe, "-in", script, "-log", log_file, "-echo", "none", "-screen", "none", "-nocite"]
     if threads > 1:
@@ -201,6 +249,57 @@ def _gamma_for(e_target, kn, meff):
     return 0.5 * (lo + hi)
 
 
+def hertz_restitution(eta, h=5e-4):
+    """Rebound e of the clamped Hertz law with the Tsuji damping C_n = eta sqrt(m* S_n).
+
+    With d = X xi, t = T tau, T^2 = m* / (k X^1/2), X = v0 T and k = (4/3) E* sqrt(R*)
+    (so that S_n = 2 E* sqrt(R* d) = 1.5 k sqrt(d)), the law becomes
+    xi'' = -xi^(3/2) - eta sqrt(3/2) xi^(1/4) xi', xi(0) = 0, xi'(0) = 1: e depends on eta
+    alone, not on the impact speed. The contact ends where the clamped force reaches zero
+    (located by linear interpolation within the RK4 step); e is the speed there.
+    """
+    c = eta * math.sqrt(1.5)
+
+    def acc(x, v):
+        return -(max(x, 0.0) ** 1.5) - c * max(x, 0.0) ** 0.25 * v
+
+    x, v = 0.0, 1.0
+    while True:
+        k1x, k1v = v, acc(x, v)
+        k2x, k2v = v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v)
+        k3x, k3v = v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v)
+        k4x, k4v = v + h * k3v, acc(x + h * k3x, v + h * k3v)
+        xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        vn = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        if vn < 0.0 and (xn <= 0.0 or -acc(xn, vn) <= 0.0):
+            f0, f1 = -acc(x, v), -acc(max(xn, 0.0), vn)
+            s = f0 / (f0 - f1) if f0 > f1 else 1.0
+            return -(v + s * (vn - v))
+        x, v = xn, vn
+
+
+def eta_for_restitution(e):
+    """eta of the Tsuji-form Hertz damping whose clamped law rebounds with e (bisection)."""
+    lo, hi = 0.0, 10.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if hertz_restitution(mid) > e else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def liggghts_eta(e):
+    """eta that LIGGGHTS' hertz model uses for input restitution e."""
+    log_e = math.log(e)
+    return -2.0 * math.sqrt(5.0 / 6.0) * log_e / math.sqrt(log_e * log_e + math.pi * math.pi)
+
+
+def restitution_for_eta(eta):
+    """LIGGGHTS input restitution e that makes its hertz model use this eta
+    (liggghts_eta inverted: beta = -eta / (2 sqrt(5/6)), ln e = pi beta / sqrt(1 - beta^2))."""
+    beta = -eta / (2.0 * math.sqrt(5.0 / 6.0))
+    return math.exp(math.pi * beta / math.sqrt(1.0 - beta * beta))
+
+
 def _mass(radius, density):
     return density * 4.0 / 3.0 * math.pi * radius ** 3
 
@@ -221,12 +320,35 @@ def _drop(radius, density, kn, gamma_n, dt, workdir, v0=1.0, gap=1e-4, g=9.81):
     out = run_liggghts([[0.01, y0, 0.01]], [[0.0, -v0, 0.0]], [radius], density,
                        (0.0, 0.0, 0.0), (0.02, 0.02, 0.02), kn, kn, gamma_n, gamma_n, 0.0,
                        dt, steps, 0.1 * radius, gravity=(0.0, -g, 0.0), workdir=workdir)
+    return _rebound(out, radius, y0, v0, g, steps)
+
+
+def _rebound(out, radius, y0, v0, g, steps):
     y1, vy1 = out["positions"][0, 1], out["velocities"][0, 1]
     if vy1 <= 0.0 or y1 <= radius:
         raise RuntimeError("sphere has not left the floor after %d steps" % steps)
     v_down = math.sqrt(v0 * v0 + 2.0 * g * (y0 - radius))
     v_up = math.sqrt(vy1 * vy1 + 2.0 * g * (y1 - radius))
     return v_up / v_down
+
+
+def _drop_hertz(e_input, workdir, radius=3e-3, density=2500.0, youngs=5e6, poisson=0.3,
+                v0=1.0, gap=1e-4, g=0.0):
+    """Sphere hitting the floor with the hertz model (floor of the same material);
+    returns the measured e = v_lift-off / v_touch-down. Without gravity by default:
+    g t_c / v0 ~ 1e-2 here, which shifts the nonlinear law's rebound by ~0.5 %."""
+    m = _mass(radius, density)
+    e_star = youngs / (2.0 * (1.0 - poisson ** 2))  # sphere and floor of one material
+    # Hertz contact duration at impact speed v0 (Johnson 1985, Contact Mechanics, eq. 11.24)
+    t_c = 2.87 * (m * m / (radius * e_star ** 2 * v0)) ** 0.2
+    dt = t_c / 200.0
+    steps = int(math.ceil((gap / v0 + 1.5 * t_c) / dt))
+    y0 = radius + gap
+    out = run_liggghts_hertz([[0.01, y0, 0.01]], [[0.0, -v0, 0.0]], [radius], density,
+                             (0.0, 0.0, 0.0), (0.02, 0.02, 0.02), youngs, poisson, e_input,
+                             0.0, 0.0, dt, steps, 0.1 * radius, gravity=(0.0, -g, 0.0),
+                             workdir=workdir)
+    return _rebound(out, radius, y0, v0, g, steps)
 
 
 def _head_on(radius, density, kn, gamma_n, dt, workdir, v=0.5, gap=1e-4):
@@ -266,7 +388,22 @@ def selfcheck():
                                                      restitution(kn, meff, gamma_n * meff)))
             ok &= abs(e - e_clamped) < 2e-3 * e_clamped
     print("PASS: matches the clamped, absolute-damping prediction" if ok else "FAIL")
-    return ok
+    # hertz: input e sets eta = liggghts_eta(e); the clamped law then rebounds with
+    # hertz_restitution(eta), which is not e
+    e_target = 0.5
+    hertz_ok = True
+    print("hertz drop, radius 3 mm, E 5e6 Pa, nu 0.3, v0 1 m/s, friction 0")
+    print("%-32s %9s %9s %9s" % ("LIGGGHTS input e", "eta", "measured", "predicted"))
+    with tempfile.TemporaryDirectory(prefix="liggghts_check_") as workdir:
+        for e_input in (e_target, restitution_for_eta(eta_for_restitution(e_target))):
+            eta = liggghts_eta(e_input)
+            e, e_pred = _drop_hertz(e_input, workdir), hertz_restitution(eta)
+            print("%-32.6f %9.5f %9.5f %9.5f" % (e_input, eta, e, e_pred))
+            # the time-stepping error is first order in dt: measured -0.13 % at t_c/200,
+            # -0.02 % at t_c/800
+            hertz_ok &= abs(e - e_pred) < 2e-3 * e_pred
+    print("PASS: hertz rebound matches the clamped Tsuji-form prediction" if hertz_ok else "FAIL")
+    return ok and hertz_ok
 
 
 if __name__ == "__main__":
