@@ -91,6 +91,7 @@ void DemSystem::add_mesh(TriangleMesh mesh, int material) {
 void DemSystem::refresh_list() {
   std::swap(nl_, nl_prev_);
   nl_.build(p_);
+  compute_pair_constants();
   if (friction_on()) {
     std::swap(history_, history_prev_);
     nl_.carry_over(nl_prev_, history_prev_, history_);

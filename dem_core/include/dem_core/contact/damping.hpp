@@ -9,10 +9,16 @@
 namespace dem {
 
 /// Linear law: C_n = 2 zeta sqrt(m* k_n), zeta from the restitution (the pair table holds
-/// 2 zeta sqrt(k_n)); e is then independent of the impact speed and of m*.
+/// 2 zeta sqrt(k_n)); e is then independent of the impact speed and of m*. It depends on
+/// the pair alone, so a particle pair's is computed once per neighbour-list build
+/// (pair_constant) instead of a square root and a division per contact and step.
 struct LinearDamping {
-  static double coefficient(const ContactPoint& c, const PairCoefficients& k, const NormalResult&) {
-    return c.wall ? k.damping * std::sqrt(c.m_eff) : k.damping / std::sqrt(c.inv_mass_sum);
+  static constexpr bool per_pair = true;
+  static double pair_constant(const PairCoefficients& k, double inv_mass_sum) {
+    return k.damping / std::sqrt(inv_mass_sum);
+  }
+  DEM_KERNEL static double coefficient(const ContactPoint& c, const PairCoefficients& k, const NormalResult&) {
+    return c.wall ? k.damping * std::sqrt(c.m_eff) : c.pair_damping;
   }
 };
 
@@ -21,7 +27,8 @@ struct LinearDamping {
 /// the restitution independent of the impact speed (Antypov & Elliott 2011, EPL 94:50004);
 /// eta is chosen from the restitution by hertz_damping_for_restitution.
 struct HertzDamping {
-  static double coefficient(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n) {
+  static constexpr bool per_pair = false;
+  DEM_KERNEL static double coefficient(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n) {
     return k.damping * std::sqrt(c.m_eff * 1.5 * n.secant);
   }
 };

@@ -9,6 +9,10 @@
 #include "dem_core/particles.hpp"
 #include <cmath>
 
+/// The contact kernels' small functions run once per contact per step: always inlined
+/// (GCC's size heuristics otherwise keep some out of the pair loop).
+#define DEM_KERNEL inline __attribute__((always_inline))
+
 namespace dem {
 
 /// One contact seen from body i; j is the partner particle or the wall.
@@ -24,29 +28,30 @@ struct ContactPoint {
   double m_eff;      ///< m* = m_i m_j / (m_i + m_j); wall: m_i
   double inv_mass_sum;      ///< 1/m_i + 1/m_j; wall: 1/m_i
   double rolling_inertia;   ///< I_r = 1 / (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)); wall: I_i + m_i r_i^2
+  double pair_damping;      ///< a damping law's per-pair constant (LinearDamping: C_n)
   bool wall;
 };
 
 /// a . b with the last product fused into the sum of the first two.
-inline double fused_dot(const Vec3& a, const Vec3& b) {
+DEM_KERNEL double fused_dot(const Vec3& a, const Vec3& b) {
   return std::fma(a[2], b[2], a[0] * b[0] + a[1] * b[1]);
 }
 
 /// a x b with each component's first product unrounded (a fused multiply-add).
-inline Vec3 fused_cross(const Vec3& a, const Vec3& b) {
+DEM_KERNEL Vec3 fused_cross(const Vec3& a, const Vec3& b) {
   return {std::fma(a[1], b[2], -(a[2] * b[1])), std::fma(a[2], b[0], -(a[0] * b[2])),
           std::fma(a[0], b[1], -(a[1] * b[0]))};
 }
 
 /// s - f v, fused per component.
-inline Vec3 fused_minus_scaled(const Vec3& s, double f, const Vec3& v) {
+DEM_KERNEL Vec3 fused_minus_scaled(const Vec3& s, double f, const Vec3& v) {
   return {std::fma(-f, v[0], s[0]), std::fma(-f, v[1], s[1]), std::fma(-f, v[2], s[2])};
 }
 
 /// Tangential velocity of the contact points (i relative to j): the centres' relative
 /// velocity plus rotation, without its normal part.
 template <bool Rotation>
-inline Vec3 tangential_velocity(const ContactPoint& c) {
+DEM_KERNEL Vec3 tangential_velocity(const ContactPoint& c) {
   Vec3 vc = c.v_rel;
   if constexpr (Rotation) vc -= fused_cross(c.spin_arm, c.normal);
   return fused_minus_scaled(vc, fused_dot(vc, c.normal), c.normal);
@@ -55,7 +60,7 @@ inline Vec3 tangential_velocity(const ContactPoint& c) {
 /// The contact frame turns as the bodies roll: bring a stored tangential vector (a
 /// spring) back into the current tangent plane, keeping its length, so turning alone
 /// neither stores nor frees energy.
-inline void turn_into_tangent_plane(Vec3& s, const Vec3& n) {
+DEM_KERNEL void turn_into_tangent_plane(Vec3& s, const Vec3& n) {
   const double len2 = fused_dot(s, s);
   if (len2 > 0.0) {
     const double sn = fused_dot(s, n);
@@ -72,11 +77,11 @@ inline void turn_into_tangent_plane(Vec3& s, const Vec3& n) {
 }
 
 /// Relative rotation that rolls (w_i - w_j without its twist about the normal).
-inline Vec3 rolling_velocity(const ContactPoint& c) {
+DEM_KERNEL Vec3 rolling_velocity(const ContactPoint& c) {
   return c.w_rel - c.w_rel.dot(c.normal) * c.normal;
 }
 
 /// I + m r^2 of a solid sphere (I = 2/5 m r^2): its inertia about the contact point.
-inline double inertia_about_contact(double m, double r) { return 1.4 * m * r * r; }
+DEM_KERNEL double inertia_about_contact(double m, double r) { return 1.4 * m * r * r; }
 
 }  // namespace dem

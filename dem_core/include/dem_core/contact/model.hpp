@@ -11,6 +11,7 @@
 #include "dem_core/contact_history.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace dem {
 
@@ -29,13 +30,19 @@ struct ContactModel {
   static constexpr int history_width = Tangential::width + Rolling::width;
   static constexpr bool friction = Tangential::width > 0;
   static constexpr bool rolling = Rolling::active;
+  static constexpr bool damping_per_pair = Damping::per_pair;
+  using DampingLaw = Damping;
+  /// Whether the sub-models read R* and m* (Hertz, Tsuji damping, rolling): the linear
+  /// law's pair loop skips their two divisions.
+  static constexpr bool effective_pair =
+      !std::is_same_v<Normal, LinearNormal> || !Damping::per_pair || Rolling::active;
   static_assert(history_width <= kMaxHistory, "the law's history exceeds HistoryValues");
 
   /// `history` holds this contact's history_width values (tangential spring, then the
   /// rolling spring), advanced by hist_dt (0: forces at a state, no time passes); dt is
   /// the time step.
   template <bool Rotation>
-  static ContactForces evaluate(const ContactPoint& c, const PairCoefficients& k, double* history,
+  DEM_KERNEL static ContactForces evaluate(const ContactPoint& c, const PairCoefficients& k, double* history,
                                 double hist_dt, double dt) {
     const NormalResult n = Normal::elastic(c, k);
     const double cn = Damping::coefficient(c, k, n);

@@ -17,7 +17,7 @@ struct NormalResult {
 /// F = k_n d; stored energy k_n d^2 / 2.
 struct LinearNormal {
   static constexpr double energy_factor = 0.5;  ///< energy = factor x secant x d^2
-  static NormalResult elastic(const ContactPoint&, const PairCoefficients& k) {
+  DEM_KERNEL static NormalResult elastic(const ContactPoint&, const PairCoefficients& k) {
     return {k.kn, 0.0};
   }
   static double secant(double, double, const PairCoefficients& k) { return k.kn; }
@@ -26,7 +26,7 @@ struct LinearNormal {
 /// F = (4/3) E* sqrt(R*) d^(3/2) = (4/3) E* a d; stored energy (8/15) E* sqrt(R*) d^(5/2).
 struct HertzNormal {
   static constexpr double energy_factor = 0.4;
-  static NormalResult elastic(const ContactPoint& c, const PairCoefficients& k) {
+  DEM_KERNEL static NormalResult elastic(const ContactPoint& c, const PairCoefficients& k) {
     const double a = std::sqrt(c.r_eff * c.overlap);
     return {(4.0 / 3.0) * k.e_star * a, a};
   }

@@ -16,7 +16,7 @@ namespace dem {
 struct ConstantRollingTorque {
   static constexpr int width = 0;
   static constexpr bool active = true;
-  static Vec3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult&,
+  DEM_KERNEL static Vec3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult&,
                      double fn, double* /*history*/, double /*hist_dt*/, double dt) {
     const Vec3 wr = rolling_velocity(c);
     const double w = wr.norm();

@@ -19,7 +19,7 @@ struct EpsdRolling {
     const double mr = k.rolling_friction * r_eff;
     return 2.25 * secant * mr * mr;
   }
-  static Vec3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
+  DEM_KERNEL static Vec3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
                      double fn, double* history, double hist_dt, double /*dt*/) {
     Eigen::Map<Vec3> spring(history);
     Vec3 m = spring;

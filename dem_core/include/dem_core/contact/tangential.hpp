@@ -11,7 +11,7 @@
 namespace dem {
 
 /// Updates the stored spring `s` and returns the tangential force on body i.
-inline Vec3 coulomb_spring(Vec3& s, const Vec3& n, const Vec3& vt, double hist_dt, double kt,
+DEM_KERNEL Vec3 coulomb_spring(Vec3& s, const Vec3& n, const Vec3& vt, double hist_dt, double kt,
                            double ct, double mu, double fn) {
   turn_into_tangent_plane(s, n);
   s = fused_minus_scaled(s, -hist_dt, vt);  // s + v_t dt
@@ -37,7 +37,7 @@ template <class Stiffness>
 struct SpringTangential {
   static constexpr int width = 3;
   template <bool Rotation>
-  static Vec3 force(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
+  DEM_KERNEL static Vec3 force(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
                     double cn, double fn, double* history, double hist_dt) {
     Eigen::Map<Vec3> s(history);
     if (k.friction == 0.0) {  // a frictionless pair (of a frictional law) stores no spring
