@@ -7,9 +7,9 @@ The physics checks and their tolerances live at the end of each demo (asserts,
 explained in the text above them); a demo that passes prints "checks passed" and
 its figures as 'RESULT {json}'. Here: exit status 0, those two lines, the rank count,
 and the files the demo says it writes. Runs whose cost the fast tier cannot carry
-are marked slow: the cylinder bed (the spouted bed's 2-rank run covers the vessel
-path; tests/gasgrain/test_materials_scene.py runs the cylinder on 2 ranks in the slow
-tier too), the spouted bed's serial run, the decomposed fluidised-bed study.
+are marked slow: the vessel demos (tests/gasgrain/test_materials_scene.py couples
+the cylinder, a gmsh vessel, serially and on 2 ranks in the fast tier), the
+decomposed fluidised-bed study.
 """
 
 import json
@@ -55,7 +55,7 @@ RUNS = [
     pytest.param("cylinder_bed", 1, [], id="cylinder_bed", marks=slow),
     pytest.param("cylinder_bed", 2, [], id="cylinder_bed-mpi2", marks=slow),
     pytest.param("spouted_bed", 1, [], id="spouted_bed", marks=slow),
-    pytest.param("spouted_bed", 2, [], id="spouted_bed-mpi2"),
+    pytest.param("spouted_bed", 2, [], id="spouted_bed-mpi2", marks=slow),
     pytest.param("fluidised_bed", 1, ["-o", "{tmp}/out", "--cache", "{tmp}/cache"],
                  id="fluidised_bed"),
     pytest.param("fluidised_bed", 2, ["-o", "{tmp}/out", "--cache", "{tmp}/cache"],

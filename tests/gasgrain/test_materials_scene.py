@@ -3,8 +3,9 @@ Hertz-Mindlin with EPSD rolling resistance (demos/scenes/two_materials.toml).
 
 Default tier: the scene loads, the bed's composition and the pair override reach the
 contact model, and bad material input is refused before any work, naming the key.
-Slow tier: the scene runs end to end through the command line, serially and on 2
-ranks: the rain fill and settling (DEM only), then a coupled run; both write their
+Also the cylinder of demos/cylinder_bed.py (a gmsh vessel) with two materials,
+settled and coupled, serially and on 2 ranks (a few seconds each). Slow tier: the
+scene runs end to end through the command line, serially and on 2 ranks: the rain fill and settling (DEM only), then a coupled run; both write their
 summary with the same bed (the settled bed is the same file), and the bed holds both
 materials near the requested half and half (a binomial draw of N spheres: within
 4 standard deviations, 2 / sqrt(N))."""
@@ -69,7 +70,6 @@ def test_two_material_scene_runs(tmp_path, ranks):
     assert abs(share - 0.5) < 4 * 0.5 / np.sqrt(len(bed["materials"]))
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("ranks", [1, 2])
 def test_two_materials_in_a_gmsh_vessel(run_case, ranks):
     """The cylinder of demos/cylinder_bed.py: glass and polymer in turn, steel walls;
