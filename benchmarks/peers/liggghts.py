@@ -249,42 +249,21 @@ def _gamma_for(e_target, kn, meff):
     return 0.5 * (lo + hi)
 
 
-def hertz_restitution(eta, h=5e-4):
-    """Rebound e of the clamped Hertz law with the Tsuji damping C_n = eta sqrt(m* S_n).
+def hertz_restitution(eta):
+    """Rebound e of the clamped Hertz law with the Tsuji damping C_n = eta sqrt(m* S_n):
+    gasgrain's integration of the scaled impact (dem_core/src/contact_damping.cpp; e
+    depends on eta alone, not on the impact speed)."""
+    from dem_core import _core
 
-    With d = X xi, t = T tau, T^2 = m* / (k X^1/2), X = v0 T and k = (4/3) E* sqrt(R*)
-    (so that S_n = 2 E* sqrt(R* d) = 1.5 k sqrt(d)), the law becomes
-    xi'' = -xi^(3/2) - eta sqrt(3/2) xi^(1/4) xi', xi(0) = 0, xi'(0) = 1: e depends on eta
-    alone, not on the impact speed. The contact ends where the clamped force reaches zero
-    (located by linear interpolation within the RK4 step); e is the speed there.
-    """
-    c = eta * math.sqrt(1.5)
-
-    def acc(x, v):
-        return -(max(x, 0.0) ** 1.5) - c * max(x, 0.0) ** 0.25 * v
-
-    x, v = 0.0, 1.0
-    while True:
-        k1x, k1v = v, acc(x, v)
-        k2x, k2v = v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v)
-        k3x, k3v = v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v)
-        k4x, k4v = v + h * k3v, acc(x + h * k3x, v + h * k3v)
-        xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
-        vn = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        if vn < 0.0 and (xn <= 0.0 or -acc(xn, vn) <= 0.0):
-            f0, f1 = -acc(x, v), -acc(max(xn, 0.0), vn)
-            s = f0 / (f0 - f1) if f0 > f1 else 1.0
-            return -(v + s * (vn - v))
-        x, v = xn, vn
+    return _core.hertz_impact(eta)[0]
 
 
 def eta_for_restitution(e):
-    """eta of the Tsuji-form Hertz damping whose clamped law rebounds with e (bisection)."""
-    lo, hi = 0.0, 10.0
-    for _ in range(50):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if hertz_restitution(mid) > e else (lo, mid)
-    return 0.5 * (lo + hi)
+    """eta of the Tsuji-form Hertz damping whose clamped law rebounds with e: the one
+    gasgrain uses."""
+    from dem_core import _core
+
+    return _core.hertz_damping_for_restitution(e)
 
 
 def liggghts_eta(e):
