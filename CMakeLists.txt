@@ -31,7 +31,7 @@ add_library(dem_core_lib STATIC
 # The contact kernels fuse products into sums only where they say so (std::fma): the
 # same rounding in every build (dem_core/include/dem_core/contact/geometry.hpp).
 set_source_files_properties(dem_core/src/system_forces.cpp PROPERTIES COMPILE_OPTIONS
-  -ffp-contract=off)
+  "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 target_include_directories(dem_core_lib PUBLIC dem_core/include)
 target_link_libraries(dem_core_lib PUBLIC Eigen3::Eigen)
 target_compile_options(dem_core_lib PUBLIC -Wall -Wextra -Wpedantic

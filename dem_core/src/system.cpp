@@ -91,13 +91,13 @@ void DemSystem::add_mesh(TriangleMesh mesh, int material) {
 void DemSystem::refresh_list() {
   std::swap(nl_, nl_prev_);
   nl_.build(p_);
-  compute_pair_constants();
   if (friction_on()) {
     std::swap(history_, history_prev_);
     nl_.carry_over(nl_prev_, history_prev_, history_);
     history_prev_.resize(width_, 0);
     if (!pending_history_.empty()) place_pending_history();
   }
+  compute_pair_constants();
 
   // The old list was only needed for the carry-over; holding it would double the
   // largest per-pair arrays.

@@ -13,7 +13,7 @@ std::size_t DemSystem::memory_bytes() const {
   return sizeof(double) * doubles +
          sizeof(std::int64_t) * (p_.id.capacity() + wall_key_.capacity()) +
          sizeof(std::int32_t) * p_.material.capacity() + sizeof(Index) * wall_near_.capacity() +
-         sizeof(double) * pair_damping_.capacity() +
+         sizeof(double) * pair_damping_.capacity() + in_contact_.capacity() +
          nl_.memory_bytes() + nl_prev_.memory_bytes();
 }
 

@@ -53,7 +53,76 @@ void DemSystem::compute_pair_constants() {
         }
     }
   });
+  in_contact_.assign(static_cast<std::size_t>(history_.cols()), 0);
+  for (Index k = 0; k < history_.cols(); ++k)
+    in_contact_[static_cast<std::size_t>(k)] = (history_.col(k).array() != 0.0).any();
 }
+
+namespace {
+
+/// A block of touching pairs as columns (one array per quantity): the pair loop gathers
+/// them from the particles, runs the contact law over the columns in one loop the
+/// compiler vectorises, then adds the forces in list order, so that every sum rounds as
+/// in a pair-by-pair loop. 64 contacts: the block stays in the L1 cache.
+constexpr int kBlock = 64;
+
+struct ContactColumns {
+  Index pair[kBlock], row[kBlock];
+  const PairCoefficients* coeffs[kBlock];
+  double d[3][kBlock], rsum[kBlock], v_rel[3][kBlock], spin_arm[3][kBlock], w_rel[3][kBlock];
+  double r_i[kBlock], r_j[kBlock], inv_mass_sum[kBlock], rolling_inertia[kBlock];
+  double pair_damping[kBlock], history[kMaxHistory][kBlock];
+  double force[3][kBlock], arm[3][kBlock], rolling[3][kBlock], fn[kBlock], overlap[kBlock];
+};
+
+DEM_KERNEL V3 column(const double (&a)[3][kBlock], int q) { return {a[0][q], a[1][q], a[2][q]}; }
+DEM_KERNEL void set_column(double (&a)[3][kBlock], int q, const V3& v) {
+  a[0][q] = v.x;
+  a[1][q] = v.y;
+  a[2][q] = v.z;
+}
+
+/// The contact law over the block's m contacts: no branch, no memory but the block's.
+template <class Model, bool Rotation, bool Mixed>
+void evaluate_columns(ContactColumns& b, int m, const PairCoefficients& only, double hist_dt, double dt) {
+  constexpr int W = Model::history_width;
+  const PairCoefficients k = only;  // a local copy: no store to the block can change it
+  for (int q = 0; q < m; ++q) {
+    ContactPoint c;
+    c.wall = false;
+    const V3 d = column(b.d, q);
+    const double r = std::sqrt(fused_dot(d, d));
+    c.normal = d * (1.0 / r);  // from j to i
+    c.overlap = b.rsum[q] - r;
+    c.v_rel = column(b.v_rel, q);
+    c.vn = fused_dot(c.v_rel, c.normal);
+    c.r_i = b.r_i[q];
+    c.r_j = b.r_j[q];
+    if constexpr (Model::damping_per_pair) c.pair_damping = b.pair_damping[q];
+    if constexpr (Model::effective_pair) {
+      c.m_eff = 1.0 / b.inv_mass_sum[q];
+      c.r_eff = c.r_i * c.r_j / b.rsum[q];
+    }
+    if constexpr (Rotation) c.spin_arm = column(b.spin_arm, q);
+    if constexpr (Model::rolling) {
+      c.w_rel = column(b.w_rel, q);
+      c.rolling_inertia = b.rolling_inertia[q];
+    }
+    double h[W > 0 ? W : 1];
+    for (int a = 0; a < W; ++a) h[a] = b.history[a][q];
+    const ContactForces out =
+        Model::template evaluate<Rotation>(c, Mixed ? *b.coeffs[q] : k, h, hist_dt, dt);
+    for (int a = 0; a < W; ++a) b.history[a][q] = h[a];
+    set_column(b.force, q, out.force);
+    b.fn[q] = out.fn;
+    b.overlap[q] = c.overlap;
+    // torque of the tangential force: (-r n) x f_t on both bodies
+    if constexpr (Model::friction && Rotation) set_column(b.arm, q, fused_cross(c.normal, out.tangential));
+    if constexpr (Model::rolling) set_column(b.rolling, q, out.rolling_torque);
+  }
+}
+
+}  // namespace
 
 template <class Model, bool Rotation, bool Monitor, bool Mixed>
 void DemSystem::pair_forces(double hist_dt) {
@@ -64,74 +133,94 @@ void DemSystem::pair_forces(double hist_dt) {
   const double* x = p_.x.data();
   const double* v = p_.v.data();
   const double* w = p_.omega.data();
+  const double* radius = p_.radius.data();
+  const double* inv_mass = p_.inv_mass.data();
   double* hist = history_.data();
+  std::uint8_t* in_contact = in_contact_.data();
   const std::int32_t* mat = p_.material.data();
   const PairCoefficients only = table_.pair(0, 0);  // (one material: the only pair)
+  ContactColumns b;  // on the stack: provably apart from the particles' arrays
+  int m = 0;
   Index touching = 0;
-  for (Index i = 0; i < n; ++i) {
-    const Vec3 xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
-    const double ri = p_.radius[i];
-    const PairCoefficients* coeffs = &table_.pair(mat[i], 0);  // material i's row
-    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-    for (Index k = nl_.row_begin(i), end = nl_.row_end(i); k < end; ++k) {
-      const Index j = nl_.partner(k);
-      const Vec3 d = xi - Vec3(x[3 * j], x[3 * j + 1], x[3 * j + 2]);
-      const double rj = p_.radius[j];
-      const double rsum = ri + rj;
-      const double r2 = fused_dot(d, d);
-      if (r2 >= rsum * rsum) {
-        if constexpr (W > 0) std::fill(hist + k * W, hist + (k + 1) * W, 0.0);  // contact over
-        continue;
-      }
-      const double r = std::sqrt(r2);
-      ContactPoint c;
-      c.wall = false;
-      c.normal = d * (1.0 / r);  // from j to i
-      c.overlap = rsum - r;
-      c.v_rel = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) - Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]);
-      c.vn = fused_dot(c.v_rel, c.normal);
-      c.r_i = ri;
-      c.r_j = rj;
-      c.inv_mass_sum = p_.inv_mass[i] + p_.inv_mass[j];
-      if constexpr (Model::damping_per_pair) c.pair_damping = pair_damping_[static_cast<std::size_t>(k)];
-      if constexpr (Model::effective_pair) {
-        c.m_eff = 1.0 / c.inv_mass_sum;
-        c.r_eff = ri * rj / rsum;
-      }
-      const Vec3 wi(w[3 * i], w[3 * i + 1], w[3 * i + 2]), wj(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
-      if constexpr (Rotation) c.spin_arm = fused_minus_scaled(ri * wi, -rj, wj);  // r_i w_i + r_j w_j
+  Index open = -1;  // the row whose force and torque sums fi, ti are being added up
+  V3 fi = V3::zero(), ti = V3::zero();
+  const auto close_row = [&] {
+    if (open < 0) return;
+    (V3::load(f + 3 * open) + fi).store(f + 3 * open);
+    if constexpr (Rotation) (V3::load(t + 3 * open) + ti).store(t + 3 * open);
+  };
+  const auto run_block = [&](int m) {
+    for (int q = 0; q < m; ++q) {  // gather
+      const Index i = b.row[q], j = nl_.partner(b.pair[q]);
+      const double ri = radius[i], rj = radius[j];
+      set_column(b.d, q, V3::load(x + 3 * i) - V3::load(x + 3 * j));
+      b.rsum[q] = ri + rj;
+      set_column(b.v_rel, q, V3::load(v + 3 * i) - V3::load(v + 3 * j));
+      b.r_i[q] = ri;
+      b.r_j[q] = rj;
+      b.inv_mass_sum[q] = inv_mass[i] + inv_mass[j];
+      if constexpr (Model::damping_per_pair) b.pair_damping[q] = pair_damping_[static_cast<std::size_t>(b.pair[q])];
+      if constexpr (Mixed) b.coeffs[q] = &table_.pair(mat[i], mat[j]);
+      const V3 wi = V3::load(w + 3 * i), wj = V3::load(w + 3 * j);
+      if constexpr (Rotation) set_column(b.spin_arm, q, fused_minus_scaled(ri * wi, -rj, wj));  // r_i w_i + r_j w_j
       if constexpr (Model::rolling) {
-        c.w_rel = wi - wj;
-        c.rolling_inertia = 1.0 / (1.0 / inertia_about_contact(p_.mass[i], ri) +
-                                   1.0 / inertia_about_contact(p_.mass[j], rj));
+        set_column(b.w_rel, q, wi - wj);
+        b.rolling_inertia[q] = 1.0 / (1.0 / inertia_about_contact(p_.mass[i], ri) +
+                                      1.0 / inertia_about_contact(p_.mass[j], rj));
       }
-      const ContactForces out =
-          Model::template evaluate<Rotation>(c, Mixed ? coeffs[mat[j]] : only, hist + k * W, hist_dt, dt_);
-      touching += out.fn > 0.0;
-      if constexpr (Monitor) note_overlap(c.overlap, 2.0 * std::min(ri, rj), i);
-      if constexpr (Model::friction && Rotation) {
-        const Vec3 arm = fused_cross(c.normal, out.tangential);  // torque = (-r n) x ft on both
-        ti = fused_minus_scaled(ti, ri, arm);
-        for (int a = 0; a < 3; ++a) t[3 * j + a] = std::fma(-rj, arm[a], t[3 * j + a]);
-      }
-      if constexpr (Model::rolling) {
-        ti += out.rolling_torque;
-        for (int a = 0; a < 3; ++a) t[3 * j + a] -= out.rolling_torque[a];
-      }
-      fi += out.force;
-      f[3 * j] -= out.force[0];
-      f[3 * j + 1] -= out.force[1];
-      f[3 * j + 2] -= out.force[2];
+      for (int a = 0; a < W; ++a) b.history[a][q] = hist[b.pair[q] * W + a];
     }
-    f[3 * i] += fi[0];
-    f[3 * i + 1] += fi[1];
-    f[3 * i + 2] += fi[2];
-    if constexpr (Rotation) {
-      t[3 * i] += ti[0];
-      t[3 * i + 1] += ti[1];
-      t[3 * i + 2] += ti[2];
+    evaluate_columns<Model, Rotation, Mixed>(b, m, only, hist_dt, dt_);
+    for (int q = 0; q < m; ++q) {  // scatter, in list order
+      const Index i = b.row[q], j = nl_.partner(b.pair[q]);
+      if (i != open) {
+        close_row();
+        open = i;
+        fi = ti = V3::zero();
+      }
+      for (int a = 0; a < W; ++a) hist[b.pair[q] * W + a] = b.history[a][q];
+      touching += b.fn[q] > 0.0;
+      if constexpr (Monitor) note_overlap(b.overlap[q], 2.0 * std::min(b.r_i[q], b.r_j[q]), i);
+      if constexpr (Model::friction && Rotation) {
+        const V3 arm = column(b.arm, q);
+        ti = fused_minus_scaled(ti, b.r_i[q], arm);
+        fused_minus_scaled(V3::load(t + 3 * j), b.r_j[q], arm).store(t + 3 * j);
+      }
+      if constexpr (Model::rolling) {
+        const V3 rolling = column(b.rolling, q);
+        ti += rolling;
+        (V3::load(t + 3 * j) - rolling).store(t + 3 * j);
+      }
+      const V3 force = column(b.force, q);
+      fi += force;
+      (V3::load(f + 3 * j) - force).store(f + 3 * j);
+    }
+  };
+  for (Index i = 0; i < n; ++i) {
+    const V3 xi = V3::load(x + 3 * i);
+    const double ri = radius[i];
+    for (Index k = nl_.row_begin(i), end = nl_.row_end(i); k < end; ++k) {
+      // the touching pairs join the block, without a branch per pair
+      const Index j = nl_.partner(k);
+      const V3 d = xi - V3::load(x + 3 * j);
+      const double rsum = ri + radius[j];
+      const bool on = fused_dot(d, d) < rsum * rsum;
+      b.pair[m] = k;
+      b.row[m] = i;
+      m += on;
+      if constexpr (W > 0)
+        if (on != static_cast<bool>(in_contact[k])) {  // a contact began or ended
+          in_contact[k] = on;
+          if (!on) std::fill(hist + k * W, hist + (k + 1) * W, 0.0);
+        }
+      if (m == kBlock) {
+        run_block(m);
+        m = 0;
+      }
     }
   }
+  run_block(m);
+  close_row();
   n_contacts_ += touching;
 }
 
@@ -164,17 +253,16 @@ void DemSystem::wall_forces(double hist_dt) {
     }
     const double ri = p_.radius[i];
     const PairCoefficients* coeffs = &table_.pair(p_.material[static_cast<std::size_t>(i)], 0);
-    c.v_rel = p_.v.col(i);
+    c.v_rel = V3::load(p_.v.col(i).data());
     c.r_i = ri;
     c.r_eff = ri;
     c.m_eff = p_.mass[i];
-    c.inv_mass_sum = p_.inv_mass[i];
-    if constexpr (Rotation) c.spin_arm = ri * p_.omega.col(i);
+    if constexpr (Rotation) c.spin_arm = ri * V3::load(p_.omega.col(i).data());
     if constexpr (Model::rolling) {
-      c.w_rel = p_.omega.col(i);
+      c.w_rel = V3::load(p_.omega.col(i).data());
       c.rolling_inertia = inertia_about_contact(p_.mass[i], ri);
     }
-    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    V3 fi = V3::zero(), ti = V3::zero();
     // histories of this step's contacts, matched to last step's slots by key; a contact
     // that moved onto a neighbouring triangle of the same mesh keeps its history
     double new_hist[kWallSlots][W > 0 ? W : 1];
@@ -182,9 +270,9 @@ void DemSystem::wall_forces(double hist_dt) {
     std::int64_t new_key[kWallSlots];
     int used = 0;
     for (const WallContact& wc : scratch_) {
-      c.normal = wc.normal;
+      c.normal = V3::load(wc.normal.data());
       c.overlap = wc.overlap;
-      c.vn = fused_dot(c.v_rel, wc.normal);
+      c.vn = fused_dot(c.v_rel, c.normal);
       double h[W > 0 ? W : 1] = {};
       if constexpr (W > 0) {
         const Index base = i * kWallSlots;
@@ -202,7 +290,7 @@ void DemSystem::wall_forces(double hist_dt) {
       n_contacts_ += out.fn > 0.0;
       note_overlap(wc.overlap, 2.0 * ri, i);
       if constexpr (Model::friction && Rotation)
-        ti = fused_minus_scaled(ti, ri, fused_cross(wc.normal, out.tangential));
+        ti = fused_minus_scaled(ti, ri, fused_cross(c.normal, out.tangential));
       if constexpr (Model::rolling) ti += out.rolling_torque;
       if constexpr (W > 0) {
         if (used < kWallSlots) {
@@ -213,10 +301,10 @@ void DemSystem::wall_forces(double hist_dt) {
         }
       }
       fi += out.force;
-      wall_load_.col(wc.key >> 32) -= out.force;
+      wall_load_.col(wc.key >> 32) -= Vec3(out.force.x, out.force.y, out.force.z);
     }
-    p_.force.col(i) += fi;
-    if constexpr (Rotation) p_.torque.col(i) += ti;
+    (V3::load(p_.force.col(i).data()) + fi).store(p_.force.col(i).data());
+    if constexpr (Rotation) (V3::load(p_.torque.col(i).data()) + ti).store(p_.torque.col(i).data());
     if constexpr (W > 0) {
       const Index base = i * kWallSlots;
       for (int q = 0; q < kWallSlots; ++q) {

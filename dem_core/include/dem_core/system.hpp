@@ -189,7 +189,8 @@ class DemSystem {
   std::vector<PairHistory> pair_history_marked(const std::vector<char>& mark);
   void compute_forces(bool advance_history);
   template <class Model, bool Rotation, bool Monitor, bool Mixed> void pair_forces(double hist_dt);
-  /// The damping law's per-pair constants of the listed pairs (at each list build).
+  /// The damping law's per-pair constants of the listed pairs (at each list build), and
+  /// which listed pairs hold a history.
   void compute_pair_constants();
   template <class Model, bool Rotation> void wall_forces(double hist_dt);
   /// Appends the contacts of particle i with every wall to `out`.
@@ -224,6 +225,9 @@ class DemSystem {
   double handover_limit2_ = 0.0;  // (hand-over skin / 2)^2, 0: off
   Eigen::MatrixXd history_, history_prev_;  // width_ x pairs of nl_, only with friction
   std::vector<double> pair_damping_;  // per pair of nl_, where the damping law has one
+  // per pair of nl_ (laws with history): 1 while the pair touches, so that its history is
+  // reset once, when the contact ends (a pair apart holds a zero history)
+  std::vector<std::uint8_t> in_contact_;
   std::vector<PairHistory> pending_history_;  // set_pair_history, until the next build
   std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
   Eigen::MatrixXd wall_history_;  // width_ x slots

@@ -18,9 +18,9 @@ namespace dem {
 /// Forces of one contact on body i (body j receives the opposite force and rolling
 /// torque; the tangential force's torques are -r_i n x f_t on i and -r_j n x f_t on j).
 struct ContactForces {
-  Vec3 force;           ///< normal plus tangential [N]
-  Vec3 tangential;      ///< tangential part [N]
-  Vec3 rolling_torque;  ///< rolling resistance on i [N m]
+  V3 force;           ///< normal plus tangential [N]
+  V3 tangential;      ///< tangential part [N]
+  V3 rolling_torque;  ///< rolling resistance on i [N m]
   double fn;            ///< normal force magnitude, >= 0 [N]
 };
 

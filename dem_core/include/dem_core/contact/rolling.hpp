@@ -2,7 +2,7 @@
 // Rolling resistance: a torque that opposes the relative rolling of two bodies in contact.
 // Each law is a struct with `width` (history values per contact) and `torque`, the torque
 // on body i (body j receives its opposite); see rolling_constant.hpp, rolling_epsd.hpp.
-#include "dem_core/particles.hpp"
+#include "dem_core/contact/geometry.hpp"
 
 namespace dem {
 

@@ -8,7 +8,6 @@
 #include "dem_core/contact/geometry.hpp"
 #include "dem_core/contact/materials.hpp"
 #include "dem_core/contact/normal.hpp"
-#include <algorithm>
 #include <cmath>
 
 namespace dem {
@@ -16,14 +15,14 @@ namespace dem {
 struct ConstantRollingTorque {
   static constexpr int width = 0;
   static constexpr bool active = true;
-  DEM_KERNEL static Vec3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult&,
-                     double fn, double* /*history*/, double /*hist_dt*/, double dt) {
-    const Vec3 wr = rolling_velocity(c);
-    const double w = wr.norm();
-    if (w == 0.0) return Vec3::Zero();
+  DEM_KERNEL static V3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult&,
+                              double fn, double* /*history*/, double /*hist_dt*/, double dt) {
+    const V3 wr = rolling_velocity(c);
+    const double w = std::sqrt(dot(wr, wr));
     // about the centres: I = I_r / 3.5 for solid spheres (I + m r^2 = 3.5 I)
-    const double m = std::min(k.rolling_friction * c.r_eff * fn, c.rolling_inertia / 3.5 * w / dt);
-    return (-m / w) * wr;
+    const double full = k.rolling_friction * c.r_eff * fn, stop = c.rolling_inertia / 3.5 * w / dt;
+    const double m = stop < full ? stop : full;
+    return select(w == 0.0, V3::zero(), (-m / w) * wr);
   }
   static double energy(const double*, double, double, const PairCoefficients&) { return 0.0; }
 };

@@ -19,28 +19,26 @@ struct EpsdRolling {
     const double mr = k.rolling_friction * r_eff;
     return 2.25 * secant * mr * mr;
   }
-  DEM_KERNEL static Vec3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
-                     double fn, double* history, double hist_dt, double /*dt*/) {
-    Eigen::Map<Vec3> spring(history);
-    Vec3 m = spring;
+  DEM_KERNEL static V3 torque(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
+                              double fn, double* history, double hist_dt, double /*dt*/) {
+    V3 m = V3::load(history);
     turn_into_tangent_plane(m, c.normal);  // a rolling torque lies in the tangent plane
-    const Vec3 wr = rolling_velocity(c);
+    const V3 wr = rolling_velocity(c);
     const double kr = stiffness(k, n.secant, c.r_eff);
     m -= (kr * hist_dt) * wr;
     const double cap = k.rolling_friction * c.r_eff * fn;
-    const double m2 = m.squaredNorm();
-    if (m2 > cap * cap) {  // fully mobilised: the spring slips at the cap, no damping
-      m *= m2 > 0.0 ? cap / std::sqrt(m2) : 0.0;
-      spring = m;
-      return m;
-    }
-    spring = m;
-    return m - (k.rolling_damping * 2.0 * std::sqrt(c.rolling_inertia * kr)) * wr;
+    const double m2 = dot(m, m);
+    // fully mobilised: the spring slips at the cap, no damping
+    const bool slips = m2 > cap * cap;
+    const V3 capped = m * (cap / std::sqrt(m2));
+    select(slips, capped, m).store(history);
+    return select(slips, capped, m - (k.rolling_damping * 2.0 * std::sqrt(c.rolling_inertia * kr)) * wr);
   }
   /// Elastic energy of the spring: |M_k|^2 / (2 k_r).
   static double energy(const double* history, double secant, double r_eff, const PairCoefficients& k) {
     const double kr = stiffness(k, secant, r_eff);
-    return kr > 0.0 ? 0.5 * Eigen::Map<const Vec3>(history).squaredNorm() / kr : 0.0;
+    const V3 m = V3::load(history);
+    return kr > 0.0 ? 0.5 * dot(m, m) / kr : 0.0;
   }
 };
 

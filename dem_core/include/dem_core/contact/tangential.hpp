@@ -11,20 +11,19 @@
 namespace dem {
 
 /// Updates the stored spring `s` and returns the tangential force on body i.
-DEM_KERNEL Vec3 coulomb_spring(Vec3& s, const Vec3& n, const Vec3& vt, double hist_dt, double kt,
-                           double ct, double mu, double fn) {
+DEM_KERNEL V3 coulomb_spring(V3& s, const V3& n, const V3& vt, double hist_dt, double kt, double ct,
+                             double mu, double fn) {
   turn_into_tangent_plane(s, n);
   s = fused_minus_scaled(s, -hist_dt, vt);  // s + v_t dt
-  Vec3 ft = fused_minus_scaled(-(ct * vt), kt, s);  // -k_t s - C_t v_t
+  const V3 ft = fused_minus_scaled(-(ct * vt), kt, s);  // -k_t s - C_t v_t
   const double cap = mu * fn;
   const double ft2 = fused_dot(ft, ft);
-  if (ft2 > cap * cap) {
-    // Sliding: scale the force onto the Coulomb cone and keep the spring consistent
-    // with it, so the contact sticks again without a jump when sliding stops.
-    ft *= cap / std::sqrt(ft2);
-    s = -(ft + ct * vt) / kt;
-  }
-  return ft;
+  // Sliding: the force scaled onto the Coulomb cone, and the spring kept consistent
+  // with it, so the contact sticks again without a jump when sliding stops.
+  const bool sliding = ft2 > cap * cap;
+  const V3 capped = ft * (cap / std::sqrt(ft2));
+  s = select(sliding, -(capped + ct * vt) / kt, s);
+  return select(sliding, capped, ft);
 }
 
 /// No tangential force: frictionless contacts, no history, no torque.
@@ -37,24 +36,22 @@ template <class Stiffness>
 struct SpringTangential {
   static constexpr int width = 3;
   template <bool Rotation>
-  DEM_KERNEL static Vec3 force(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
-                    double cn, double fn, double* history, double hist_dt) {
-    Eigen::Map<Vec3> s(history);
-    if (k.friction == 0.0) {  // a frictionless pair (of a frictional law) stores no spring
-      s.setZero();
-      return Vec3::Zero();
-    }
+  DEM_KERNEL static V3 force(const ContactPoint& c, const PairCoefficients& k, const NormalResult& n,
+                             double cn, double fn, double* history, double hist_dt) {
     const double kt = Stiffness::kt(k, n);
-    Vec3 spring = s;
-    const Vec3 ft = coulomb_spring(spring, c.normal, tangential_velocity<Rotation>(c), hist_dt, kt,
-                                   Stiffness::ct(c, k, kt, cn), k.friction, fn);
-    s = spring;
-    return ft;
+    V3 spring = V3::load(history);
+    const V3 ft = coulomb_spring(spring, c.normal, tangential_velocity<Rotation>(c), hist_dt, kt,
+                                 Stiffness::ct(c, k, kt, cn), k.friction, fn);
+    // a frictionless pair (of a frictional law) stores no spring
+    const bool frictionless = k.friction == 0.0;
+    select(frictionless, V3::zero(), spring).store(history);
+    return select(frictionless, V3::zero(), ft);
   }
   /// Elastic energy of the stored spring: k_t |s|^2 / 2.
   static double energy(const double* history, double overlap, double r_eff, const PairCoefficients& k) {
     const NormalResult n{0.0, std::sqrt(r_eff * overlap)};
-    return 0.5 * Stiffness::kt(k, n) * Eigen::Map<const Vec3>(history).squaredNorm();
+    const V3 s = V3::load(history);
+    return 0.5 * Stiffness::kt(k, n) * dot(s, s);
   }
 };
 
