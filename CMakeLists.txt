@@ -29,7 +29,9 @@ add_library(dem_core_lib STATIC
   dem_core/src/system_handover.cpp
   dem_core/src/system_history.cpp)
 # The contact kernels fuse products into sums only where they say so (std::fma): the
-# same rounding in every build (dem_core/include/dem_core/contact/geometry.hpp).
+# same rounding in every build (dem_core/include/dem_core/contact/geometry.hpp). Neither
+# errno nor trapping is needed: the branch-free kernels compute the case a select
+# discards (possibly inf or NaN), and GCC then vectorises them, sqrt included.
 set_source_files_properties(dem_core/src/system_forces.cpp PROPERTIES COMPILE_OPTIONS
   "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 target_include_directories(dem_core_lib PUBLIC dem_core/include)

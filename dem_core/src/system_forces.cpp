@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace dem {
 
@@ -65,10 +66,13 @@ namespace {
 /// compiler vectorises, then adds the forces in list order, so that every sum rounds as
 /// in a pair-by-pair loop. 64 contacts: the block stays in the L1 cache.
 constexpr int kBlock = 64;
+// Several materials: each contact's pair coefficients, one column per coefficient.
+constexpr int kCoefficients = sizeof(PairCoefficients) / sizeof(double);
+static_assert(sizeof(PairCoefficients) == kCoefficients * sizeof(double), "PairCoefficients holds doubles only");
 
 struct ContactColumns {
   Index pair[kBlock], row[kBlock];
-  const PairCoefficients* coeffs[kBlock];
+  double coeffs[kCoefficients][kBlock];
   double d[3][kBlock], rsum[kBlock], v_rel[3][kBlock], spin_arm[3][kBlock], w_rel[3][kBlock];
   double r_i[kBlock], r_j[kBlock], inv_mass_sum[kBlock], rolling_inertia[kBlock];
   double pair_damping[kBlock], history[kMaxHistory][kBlock];
@@ -83,7 +87,7 @@ DEM_KERNEL void set_column(double (&a)[3][kBlock], int q, const V3& v) {
 }
 
 /// The contact law over the block's m contacts: no branch, no memory but the block's.
-template <class Model, bool Rotation, bool Mixed>
+template <class Model, bool Rotation, bool Monitor, bool Mixed>
 void evaluate_columns(ContactColumns& b, int m, const PairCoefficients& only, double hist_dt, double dt) {
   constexpr int W = Model::history_width;
   const PairCoefficients k = only;  // a local copy: no store to the block can change it
@@ -110,12 +114,18 @@ void evaluate_columns(ContactColumns& b, int m, const PairCoefficients& only, do
     }
     double h[W > 0 ? W : 1];
     for (int a = 0; a < W; ++a) h[a] = b.history[a][q];
-    const ContactForces out =
-        Model::template evaluate<Rotation>(c, Mixed ? *b.coeffs[q] : k, h, hist_dt, dt);
+    PairCoefficients kq = k;
+    if constexpr (Mixed) {
+      double values[kCoefficients];
+      for (int f = 0; f < kCoefficients; ++f) values[f] = b.coeffs[f][q];
+      std::memcpy(&kq, values, sizeof kq);
+    }
+    const ContactForces out = Model::template evaluate<Rotation>(c, kq, h, hist_dt, dt);
     for (int a = 0; a < W; ++a) b.history[a][q] = h[a];
     set_column(b.force, q, out.force);
     b.fn[q] = out.fn;
-    b.overlap[q] = c.overlap;
+    // overlap / smaller diameter, for the overlap watch
+    if constexpr (Monitor) b.overlap[q] = c.overlap / (2.0 * (c.r_j < c.r_i ? c.r_j : c.r_i));
     // torque of the tangential force: (-r n) x f_t on both bodies
     if constexpr (Model::friction && Rotation) set_column(b.arm, q, fused_cross(c.normal, out.tangential));
     if constexpr (Model::rolling) set_column(b.rolling, q, out.rolling_torque);
@@ -144,6 +154,8 @@ void DemSystem::pair_forces(double hist_dt) {
   Index touching = 0;
   Index open = -1;  // the row whose force and torque sums fi, ti are being added up
   V3 fi = V3::zero(), ti = V3::zero();
+  double worst = worst_overlap_;  // the largest relative overlap and its row
+  Index worst_row = worst_row_;
   const auto close_row = [&] {
     if (open < 0) return;
     (V3::load(f + 3 * open) + fi).store(f + 3 * open);
@@ -158,9 +170,13 @@ void DemSystem::pair_forces(double hist_dt) {
       set_column(b.v_rel, q, V3::load(v + 3 * i) - V3::load(v + 3 * j));
       b.r_i[q] = ri;
       b.r_j[q] = rj;
-      b.inv_mass_sum[q] = inv_mass[i] + inv_mass[j];
+      if constexpr (Model::effective_pair) b.inv_mass_sum[q] = inv_mass[i] + inv_mass[j];
       if constexpr (Model::damping_per_pair) b.pair_damping[q] = pair_damping_[static_cast<std::size_t>(b.pair[q])];
-      if constexpr (Mixed) b.coeffs[q] = &table_.pair(mat[i], mat[j]);
+      if constexpr (Mixed) {
+        double values[kCoefficients];
+        std::memcpy(values, &table_.pair(mat[i], mat[j]), sizeof values);
+        for (int f = 0; f < kCoefficients; ++f) b.coeffs[f][q] = values[f];
+      }
       const V3 wi = V3::load(w + 3 * i), wj = V3::load(w + 3 * j);
       if constexpr (Rotation) set_column(b.spin_arm, q, fused_minus_scaled(ri * wi, -rj, wj));  // r_i w_i + r_j w_j
       if constexpr (Model::rolling) {
@@ -170,7 +186,7 @@ void DemSystem::pair_forces(double hist_dt) {
       }
       for (int a = 0; a < W; ++a) b.history[a][q] = hist[b.pair[q] * W + a];
     }
-    evaluate_columns<Model, Rotation, Mixed>(b, m, only, hist_dt, dt_);
+    evaluate_columns<Model, Rotation, Monitor, Mixed>(b, m, only, hist_dt, dt_);
     for (int q = 0; q < m; ++q) {  // scatter, in list order
       const Index i = b.row[q], j = nl_.partner(b.pair[q]);
       if (i != open) {
@@ -180,7 +196,11 @@ void DemSystem::pair_forces(double hist_dt) {
       }
       for (int a = 0; a < W; ++a) hist[b.pair[q] * W + a] = b.history[a][q];
       touching += b.fn[q] > 0.0;
-      if constexpr (Monitor) note_overlap(b.overlap[q], 2.0 * std::min(b.r_i[q], b.r_j[q]), i);
+      if constexpr (Monitor)
+        if (b.overlap[q] > worst) {
+          worst = b.overlap[q];
+          worst_row = i;
+        }
       if constexpr (Model::friction && Rotation) {
         const V3 arm = column(b.arm, q);
         ti = fused_minus_scaled(ti, b.r_i[q], arm);
@@ -221,6 +241,8 @@ void DemSystem::pair_forces(double hist_dt) {
   }
   run_block(m);
   close_row();
+  worst_overlap_ = worst;
+  worst_row_ = worst_row;
   n_contacts_ += touching;
 }
 
