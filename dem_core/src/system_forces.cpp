@@ -76,7 +76,7 @@ struct ContactColumns {
   double d[3][kBlock], rsum[kBlock], v_rel[3][kBlock], spin_arm[3][kBlock], w_rel[3][kBlock];
   double r_i[kBlock], r_j[kBlock], inv_mass_sum[kBlock], rolling_inertia[kBlock];
   double pair_damping[kBlock], history[kMaxHistory][kBlock];
-  double force[3][kBlock], arm[3][kBlock], rolling[3][kBlock], fn[kBlock], overlap[kBlock];
+  double force[3][kBlock], arm[3][kBlock], rolling[3][kBlock], fn[kBlock], relative_overlap[kBlock];
 };
 
 DEM_KERNEL V3 column(const double (&a)[3][kBlock], int q) { return {a[0][q], a[1][q], a[2][q]}; }
@@ -125,7 +125,7 @@ void evaluate_columns(ContactColumns& b, int m, const PairCoefficients& only, do
     set_column(b.force, q, out.force);
     b.fn[q] = out.fn;
     // overlap / smaller diameter, for the overlap watch
-    if constexpr (Monitor) b.overlap[q] = c.overlap / (2.0 * (c.r_j < c.r_i ? c.r_j : c.r_i));
+    if constexpr (Monitor) b.relative_overlap[q] = c.overlap / (2.0 * (c.r_j < c.r_i ? c.r_j : c.r_i));
     // torque of the tangential force: (-r n) x f_t on both bodies
     if constexpr (Model::friction && Rotation) set_column(b.arm, q, fused_cross(c.normal, out.tangential));
     if constexpr (Model::rolling) set_column(b.rolling, q, out.rolling_torque);
@@ -197,8 +197,8 @@ void DemSystem::pair_forces(double hist_dt) {
       for (int a = 0; a < W; ++a) hist[b.pair[q] * W + a] = b.history[a][q];
       touching += b.fn[q] > 0.0;
       if constexpr (Monitor)
-        if (b.overlap[q] > worst) {
-          worst = b.overlap[q];
+        if (b.relative_overlap[q] > worst) {
+          worst = b.relative_overlap[q];
           worst_row = i;
         }
       if constexpr (Model::friction && Rotation) {
