@@ -159,7 +159,7 @@ bool DemSystem::finish_step(bool rebuild) {
   kick(0.5 * dt_);
   time_ += dt_;
   ++steps_;
-  overlap_exceeded_ = overlap_limit_ > 0.0 && worst_overlap_ > overlap_limit_;
+  overlap_exceeded_ = overlap_limit_ > 0.0 && worst_.relative > overlap_limit_;
   return overlap_exceeded_;
 }
 

@@ -17,8 +17,7 @@ void DemSystem::compute_forces(bool advance_history) {
     p_.force.setZero();
   }
   n_contacts_ = 0;
-  worst_overlap_ = 0.0;
-  worst_row_ = -1;
+  worst_ = {};
   const double hist_dt = advance_history ? dt_ : 0.0;
   if (rotation_on()) p_.torque.setZero();
   with_contact_model(contact_, friction_on(), rotation_on(), [&](auto model, auto rotation) {
@@ -154,8 +153,7 @@ void DemSystem::pair_forces(double hist_dt) {
   Index touching = 0;
   Index open = -1;  // the row whose force and torque sums fi, ti are being added up
   V3 fi = V3::zero(), ti = V3::zero();
-  double worst = worst_overlap_;  // the largest relative overlap and its row
-  Index worst_row = worst_row_;
+  LargestOverlap worst = worst_;  // a local copy: kept in registers
   const auto close_row = [&] {
     if (open < 0) return;
     (V3::load(f + 3 * open) + fi).store(f + 3 * open);
@@ -196,11 +194,7 @@ void DemSystem::pair_forces(double hist_dt) {
       }
       for (int a = 0; a < W; ++a) hist[b.pair[q] * W + a] = b.history[a][q];
       touching += b.fn[q] > 0.0;
-      if constexpr (Monitor)
-        if (b.relative_overlap[q] > worst) {
-          worst = b.relative_overlap[q];
-          worst_row = i;
-        }
+      if constexpr (Monitor) worst.note(b.relative_overlap[q], i);
       if constexpr (Model::friction && Rotation) {
         const V3 arm = column(b.arm, q);
         ti = fused_minus_scaled(ti, b.r_i[q], arm);
@@ -241,8 +235,7 @@ void DemSystem::pair_forces(double hist_dt) {
   }
   run_block(m);
   close_row();
-  worst_overlap_ = worst;
-  worst_row_ = worst_row;
+  worst_ = worst;
   n_contacts_ += touching;
 }
 
@@ -310,7 +303,7 @@ void DemSystem::wall_forces(double hist_dt) {
       const ContactForces out = Model::template evaluate<Rotation>(
           c, coeffs[wall_material(wc.key >> 32)], h, hist_dt, dt_);
       n_contacts_ += out.fn > 0.0;
-      note_overlap(wc.overlap, 2.0 * ri, i);
+      worst_.note(wc.overlap / (2.0 * ri), i);
       if constexpr (Model::friction && Rotation)
         ti = fused_minus_scaled(ti, ri, fused_cross(c.normal, out.tangential));
       if constexpr (Model::rolling) ti += out.rolling_torque;

@@ -59,8 +59,8 @@ class DemSystem {
   /// Largest overlap / smaller diameter at the last force evaluation, and the row of
   /// (one of) the particles that has it (-1 without contacts). Pair contacts are
   /// tracked only while the monitor is on (its cost is then nothing when off).
-  double largest_overlap() const { return worst_overlap_; }
-  Index largest_overlap_row() const { return worst_row_; }
+  double largest_overlap() const { return worst_.relative; }
+  Index largest_overlap_row() const { return worst_.row; }
   /// Forces at the current state if none are held (e.g. to check a new packing).
   void ensure_forces() { if (!forces_valid_ || !list_valid_) prepare(!forces_valid_); }
   /// The force and torque arrays hold the last step's values (restored from a
@@ -200,12 +200,6 @@ class DemSystem {
   void gas_forces();
   void evaluate_gas_forces();
   void size_gas_arrays();
-  void note_overlap(double overlap, double diameter, Index row) {
-    if (overlap > worst_overlap_ * diameter) {
-      worst_overlap_ = overlap / diameter;
-      worst_row_ = row;
-    }
-  }
   void kick(double h);
   /// Moves particles; true once one has left its neighbour-list skin.
   int drift(double h);
@@ -243,8 +237,18 @@ class DemSystem {
   double time_ = 0.0;
   std::int64_t steps_ = 0, builds_ = 0;
   Index n_contacts_ = 0;
-  double overlap_limit_ = 0.0, worst_overlap_ = 0.0;
-  Index worst_row_ = -1;
+  double overlap_limit_ = 0.0;
+  /// The step's largest overlap relative to the smaller diameter, and its row.
+  struct LargestOverlap {
+    double relative = 0.0;
+    Index row = -1;
+    void note(double r, Index at) {
+      if (r > relative) {
+        relative = r;
+        row = at;
+      }
+    }
+  } worst_;
   bool overlap_exceeded_ = false;
   bool forces_valid_ = false, list_valid_ = false;
   bool rotation_ = true;
