@@ -59,17 +59,18 @@ def drag_measure(discretisation: str, domain=None):
     return ufl.dx(domain=domain, metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
 
 
-def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
+def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=None,
                mass_source=None, slip=(), weak_walls=(), outlets=()):
-    """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p]. `slip` and
+    """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p] for the trial functions
+    (u, p) and test functions (v, q) of fem_gas.linear_system's layout. `slip` and
     `weak_walls` list (ds measure of a boundary, penalty) for free-slip walls and for
     no-slip walls imposed weakly; `outlets` (ds, traction vector or None)."""
     if discretisation not in DISCRETISATIONS:
         raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
                          f"{discretisation!r}")
     rho, eta = f.density, f.viscosity
-    u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
-    p, q = ufl.TrialFunction(Q), ufl.TestFunction(Q)
+    (u, p), (v, q) = trial, test
+    mesh = f.eps.function_space.mesh
     c0, c1, c2 = f.bdf
     eps, w = f.eps, f.w
     dx = ufl.dx(metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
@@ -104,7 +105,7 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
         L_p += -q * mass_source * dxs
 
     if discretisation == "equal-order":
-        h = ufl.CellDiameter(V.mesh)
+        h = ufl.CellDiameter(mesh)
         speed = ufl.sqrt(ufl.dot(w, w) + 1e-30)
         tau = 1.0 / ufl.sqrt((rho * eps * c0) ** 2 + (2 * rho * eps * speed / h) ** 2
                              + (12 * eps * eta / h ** 2) ** 2 + f.beta ** 2)
@@ -130,7 +131,7 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
     # would carry kinetic energy in unchecked (a slip-walled freeboard blew up at a
     # cell CFL of 1.5). The term takes it out and vanishes where w.n >= 0, so it is
     # consistent.
-    n = ufl.FacetNormal(V.mesh)
+    n = ufl.FacetNormal(mesh)
     for ds in [d for d, _ in outlets] + [d for d, _ in slip] + [d for d, _ in weak_walls]:
         inflow = ufl.min_value(ufl.dot(w, n), 0.0)
         a_uu += -rho * f.convection * eps * inflow * ufl.inner(u, v) * ds
@@ -145,7 +146,7 @@ def vans_forms(V, Q, f: FormFields, discretisation: str, momentum_source=None,
     # Brinkman layer is ~0.4 mm) they act as a resolved wall would, where a strong
     # u = 0 on linear elements would block the whole first cell.
     if slip or weak_walls:
-        h = ufl.CellDiameter(V.mesh)
+        h = ufl.CellDiameter(mesh)
         normal = lambda z: ufl.dot(z, n) * n  # noqa: E731
         for ds, penalty, part in ([(d, pen, normal) for d, pen in slip]
                                   + [(d, pen, lambda z: z) for d, pen in weak_walls]):

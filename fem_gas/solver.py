@@ -20,13 +20,13 @@ import numpy as np
 import ufl
 from basix.ufl import element
 from dolfinx import fem
-from dolfinx.fem import petsc as fem_petsc
 from dolfinx.io import VTXWriter
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary, vector_values
 from fem_gas.forms import DISCRETISATIONS, QUADRATURE_DEGREE, FormFields, vans_forms
+from fem_gas.linear_system import LinearSystem, layout_of
 from fem_gas.mesh_io import GasMesh
 
 #: The forms are compiled on the machine that runs them: tune the kernels for it.
@@ -53,6 +53,18 @@ LAGGED_LU = {"ksp_type": "gmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14,
              "ksp_gmres_restart": 50, "ksp_gmres_modifiedgramschmidt": True,
              "ksp_max_it": 200, "pc_type": "lu",
              "pc_factor_mat_solver_type": "mumps", "ksp_error_if_not_converged": True}
+
+#: GMRES preconditioned by block ILU(0) on the 4 x 4 node blocks of equal order (block
+#: Jacobi across ranks), rebuilt at every solve (it costs about one iteration). The
+#: matrix is mass and drag dominated at coupling time steps, so ILU(0) needs ~30
+#: iterations, each a fraction of an LU solve: on the paper's grid a coupled 6 mm
+#: run's solve took 0.047 / 0.065 s per step at 0.8 / 1.6 m/s against the lagged LU's
+#: 0.100 / 0.173 s, with no factor to store (an LU's is ~110 MB there). rtol 1e-10 on
+#: the preconditioned residual: the answer within 3e-10 of LU's (1e-8 left 3e-8).
+#: Not for Taylor-Hood: its pressure block is zero, and ILU(0) needs a diagonal.
+ILU = {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14,
+       "ksp_gmres_restart": 60, "ksp_gmres_modifiedgramschmidt": True, "ksp_max_it": 600,
+       "pc_type": "bjacobi", "sub_pc_type": "ilu", "ksp_error_if_not_converged": True}
 
 #: For large problems (LU fill grows as N^(4/3) and beyond): flexible GMRES with a
 #: multiplicative (block Gauss-Seidel) field split, ILU on the velocity block (mass
@@ -140,6 +152,7 @@ class GasSolver:
         self._degree_u = 2 if discretisation == "taylor-hood" else 1
         self.V = fem.functionspace(mesh, element("Lagrange", cell, self._degree_u, shape=(3,)))
         self.Q = fem.functionspace(mesh, element("Lagrange", cell, 1))
+        self._layout = layout_of(discretisation, self.V, self.Q)
         # Given fields (eps, beta, v_s, f) live in Lagrange spaces of `field_degree`
         # (default: the velocity's). Note that div(eps u) sees grad(eps): a degree-1 eps
         # costs the velocity its second order in L2 when eps varies (observed 1.7).
@@ -179,9 +192,10 @@ class GasSolver:
                              f"'inlet', 'outlet', 'wall', 'slip' for each")
         self.boundaries = {n: parse_boundary(n, s) for n, s in given.items()}
         self._build_bcs()
-        self._build_forms(momentum_source, mass_source)
-        opts = DIRECT if petsc_options is None else petsc_options
-        self._setup_solver(opts, name)
+        self._system = self._build_system(momentum_source, mass_source,
+                                          DIRECT if petsc_options is None else petsc_options,
+                                          prefix=f"{name}_{id(self)}_")
+        self.ksp = self._system.ksp
 
     # -- boundary conditions ----------------------------------------------------------
     def _build_bcs(self) -> None:
@@ -193,19 +207,17 @@ class GasSolver:
         for name, cond in self.boundaries.items():
             if isinstance(cond, (Outlet, Slip)) or (isinstance(cond, Wall) and cond.weak):
                 continue
-            facets = tags.find(self.gas_mesh.tag(name))
-            dofs = fem.locate_dofs_topological(self.V, fdim, facets)
             g = fem.Function(self.V)
             if not isinstance(cond, Wall):
                 self._bc_values.append((g, cond))
-            self.bcs.append(fem.dirichletbc(g, dofs))
+            self.bcs += self._layout.velocity_bcs(g, tags.find(self.gas_mesh.tag(name)), fdim)
         self._has_outlet = any(isinstance(c, Outlet) for c in self.boundaries.values())
         if not self._has_outlet:
             # without an outlet the pressure is defined up to a constant: fix it at the
             # first pressure node of rank 0
             self._p_pin = fem.Function(self.Q)
             pin = np.array([0] if self.mesh.comm.rank == 0 else [], dtype=np.int32)
-            self.bcs.append(fem.dirichletbc(self._p_pin, pin))
+            self.bcs += self._layout.pressure_bcs(self._p_pin, pin)
             point = self.Q.tabulate_dof_coordinates()[0] if self.mesh.comm.rank == 0 else None
             self.pressure_reference_point = self.mesh.comm.bcast(point, root=0)
 
@@ -229,7 +241,8 @@ class GasSolver:
                     g.interpolate(lambda x: vector_values(cond.value, x))
 
     # -- forms ------------------------------------------------------------------------
-    def _build_forms(self, momentum_source, mass_source) -> None:
+    def _build_system(self, momentum_source, mass_source, opts: dict,
+                      prefix: str) -> LinearSystem:
         fields = FormFields(
             u_n=self._u_n, u_nm1=self._u_nm1, w=self._w, eps=self.eps, eps_n=self._eps_n,
             eps_nm1=self._eps_nm1, beta=self.beta, solid_velocity=self.solid_velocity,
@@ -250,43 +263,9 @@ class GasSolver:
                 for name, c in self.boundaries.items() if isinstance(c, Wall) and c.weak]
         outlets = [(ds(self.gas_mesh.tag(name)), c.traction)
                    for name, c in self.boundaries.items() if isinstance(c, Outlet)]
-        a, L = vans_forms(self.V, self.Q, fields, self.discretisation, momentum_source,
-                          mass_source, slips, weak, outlets)
-        if a[1][1] is None and not self._has_outlet:  # the pinned pressure needs a block
-            zero = fem.Constant(self.mesh, PETSc.ScalarType(0.0))
-            a[1][1] = zero * ufl.TrialFunction(self.Q) * ufl.TestFunction(self.Q) * ufl.dx
-        self._a = fem.form(a, jit_options=JIT_OPTIONS)
-        self._L = fem.form(L, jit_options=JIT_OPTIONS)
-
-    def _setup_solver(self, opts: dict, name: str) -> None:
-        self._A = fem_petsc.create_matrix(self._a, kind="mpi")
-        self._b = fem_petsc.create_vector(fem.extract_function_spaces(self._L), kind="mpi")
-        self._x = fem_petsc.create_vector(fem.extract_function_spaces(self._L), kind="mpi")
-        self.ksp = PETSc.KSP().create(self.mesh.comm)
-        self.ksp.setOperators(self._A)
-        self.ksp.setConvergenceHistory()  # residuals of the last solve, for failure reports
-        if opts.get("pc_type") == "fieldsplit":
-            self._set_fields_of_split()
-        prefix = f"{name}_{id(self)}_"
-        self.ksp.setOptionsPrefix(prefix)
-        store = PETSc.Options()
-        for k, val in opts.items():
-            store[prefix + k] = val
-        self.ksp.setFromOptions()
-        for k in opts:
-            del store[prefix + k]
-
-    def _set_fields_of_split(self) -> None:
-        """Name the velocity and pressure rows for a field split: the block matrix
-        holds each rank's owned u dofs, then its owned p dofs."""
-        comm = self.mesh.comm
-        n_u = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
-        n_p = self.Q.dofmap.index_map.size_local
-        start = self._A.getOwnershipRange()[0]
-        self.ksp.getPC().setType("fieldsplit")  # before the splits: they belong to the type
-        self.ksp.getPC().setFieldSplitIS(
-            ("u", PETSc.IS().createStride(n_u, start, 1, comm=comm)),
-            ("p", PETSc.IS().createStride(n_p, start + n_u, 1, comm=comm)))
+        a, L = vans_forms(*self._layout.arguments(), fields, self.discretisation,
+                          momentum_source, mass_source, slips, weak, outlets)
+        return LinearSystem(self._layout, a, L, self.bcs, opts, prefix, JIT_OPTIONS)
 
     # -- fields -----------------------------------------------------------------------
     def set_fields(self, eps=None, beta=None, solid_velocity=None, body_force=None) -> None:
@@ -406,20 +385,18 @@ class GasSolver:
     def _solve_linear(self) -> None:
         self._refresh_bc_values()
         t0 = time.perf_counter()
-        self._assemble()
+        self._system.assemble()
         t1 = time.perf_counter()
         refactor = (self._since_factor % self.refactor_every == 0
                     or self.ksp.getIterationNumber() > self.refactor_above)
         self._since_factor = 1 if refactor else self._since_factor + 1
-        self.ksp.getPC().setReusePreconditioner(not refactor)
-        try:
-            self.ksp.solve(self._b, self._x)
+        try:  # from the convection velocity (the extrapolated u) and the last p
+            self._system.solve(self._w, self.p, keep_preconditioner=not refactor)
         except PETSc.Error:
             raise GasSolveError(self._failure_report()) from None
         if self.ksp.getConvergedReason() <= 0:
             raise GasSolveError(self._failure_report())
-        self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-        fem_petsc.assign(self._x, [self.u, self.p])
+        self._system.distribute(self.u, self.p)
         self.timing.assemble_s += t1 - t0
         self.timing.solve_s += time.perf_counter() - t1
         self.timing.steps += 1
@@ -440,7 +417,7 @@ class GasSolver:
         cfl = self.mesh.comm.allreduce(float(speed.max(initial=0.0)), op=MPI.MAX) * dt / \
             self.mesh.comm.allreduce(float(h.min(initial=np.inf)), op=MPI.MIN)
         eps_min = self.mesh.comm.allreduce(float(self.eps.x.array.min(initial=1.0)), op=MPI.MIN)
-        finite = all(np.isfinite(a).all() for a in (self._b.array, self.eps.x.array,
+        finite = all(np.isfinite(a).all() for a in (self._system.b.array_r, self.eps.x.array,
                                                     self.beta.x.array, self._u_n.x.array))
         if not finite:
             cause = "NaN or inf in the inputs (fields, previous velocity)"
@@ -456,19 +433,6 @@ class GasSolver:
                 f"KSP {names.get(reason, reason)} after {ksp.getIterationNumber()} iterations, "
                 f"{residuals} (rtol {rtol:g}); cell CFL {cfl:.2g}, smallest eps {eps_min:.3g}. "
                 f"Likely cause: {cause}")
-
-    def _assemble(self) -> None:
-        A, b = self._A, self._b
-        A.zeroEntries()
-        fem_petsc.assemble_matrix(A, self._a, bcs=self.bcs)
-        A.assemble()
-        with b.localForm() as loc:
-            loc.set(0.0)
-        fem_petsc.assemble_vector(b, self._L)
-        bcs1 = fem.bcs_by_block(fem.extract_function_spaces(self._a, 1), self.bcs)
-        fem_petsc.apply_lifting(b, self._a, bcs=bcs1)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        fem_petsc.set_bc(b, fem.bcs_by_block(fem.extract_function_spaces(self._L), self.bcs))
 
     # -- output -----------------------------------------------------------------------
     def writer(self, folder: str | Path) -> "GasWriter":

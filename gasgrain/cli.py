@@ -1,7 +1,10 @@
 """gasgrain's command line:
 
   gasgrain run SCENE.toml [--set section.key=value ...] [-o DIR] [--jobs N]
+  gasgrain run SCENE.toml --plan  (the runs and their projected cost; runs nothing)
   gasgrain run --resume DIR  (carry on a stopped or killed run in its folder)
+  mpiexec -n N gasgrain run SCENE.toml [--ranks-per-run k]  (each run decomposed over
+                             k ranks, default N; N/k runs side by side)
   gasgrain mesh KIND [--param value ...] -o FILE.msh   (KIND: box, cylinder, spouted,
                              silo; `gasgrain mesh KIND --help` lists its parameters)
   gasgrain schema            (the scene keys, units and defaults, as Markdown)
@@ -47,6 +50,12 @@ def main(argv: list[str] | None = None) -> int:
                      help="runs in parallel (default: the number of cores)")
     run.add_argument("--cache", type=Path, default=Path("results/checkpoints"),
                      help="where settled beds are kept and reused")
+    run.add_argument("--ranks-per-run", type=int, default=None, metavar="K",
+                     help="under mpiexec -n N: each run decomposed over K ranks, N/K runs "
+                     "side by side (default: every run over all N ranks)")
+    run.add_argument("--plan", action="store_true",
+                     help="print the runs, their particles, DEM and gas steps and projected "
+                     "core-hours (from a few steps timed here), and run nothing")
     sub.add_parser("schema", help="print the scene schema (Markdown)")
     add_mesh_commands(sub)
     args = ap.parse_args(argv)
@@ -72,6 +81,15 @@ def main(argv: list[str] | None = None) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
+    if args.plan:
+        return _plan(args, scene, comm)
+    k = args.ranks_per_run
+    if k is not None and (k < 1 or comm.size % k):
+        if comm.rank == 0:
+            print(f"gasgrain run: --ranks-per-run {k} must be a divisor of the {comm.size} "
+                  f"MPI rank(s) (mpiexec -n N with N a multiple of {max(k, 1)}, e.g. "
+                  f"mpiexec -n {2 * max(k, 1)})", file=sys.stderr)
+        return 2
     if comm.size > 1:  # an uncaught error on one rank stops all (none waits for it)
         sys.excepthook = lambda *info: (sys.__excepthook__(*info), comm.Abort(1))
     if comm.size > 1 and args.jobs not in (None, 1):
@@ -106,19 +124,37 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _plan(args, scene: dict | None, comm) -> int:
+    if scene is None or comm.size > 1:
+        print("gasgrain run --plan: give a scene file and run it without mpiexec (it "
+              "measures serial rates; a decomposed run costs them / its efficiency)",
+              file=sys.stderr)
+        return 2
+    import os
+
+    from gasgrain.plan import plan_rows, print_plan
+
+    print(f"gasgrain: planning {args.scene} ({scene['scene']['study']} study): timing a few "
+          f"coupled steps of each case ...", flush=True)
+    print_plan(plan_rows(scene, args.cache), args.jobs or os.cpu_count() or 1)
+    return 0
+
+
 def _study(args, scene: dict | None, comm, say) -> tuple[Path, dict]:
     """Run or resume the study of `args`; returns its folder and summary."""
     from gasgrain.study import resume_study, run_study
 
     if args.resume is not None:
         say(f"gasgrain: resuming {args.resume}", flush=True)
-        return args.resume, resume_study(args.resume, args.cache, args.jobs)
+        return args.resume, resume_study(args.resume, args.cache, args.jobs, args.ranks_per_run)
     # one folder for all ranks: rank 0 picks it before anything is written there
     out = comm.bcast(fresh_folder(args.output or Path("results") / args.scene.stem))
-    ranks = f", each run on {comm.size} MPI ranks" if comm.size > 1 else ""
+    k = args.ranks_per_run or comm.size
+    ranks = (f", each run on {k} MPI rank(s), {comm.size // k} side by side" if k < comm.size
+             else f", each run on {comm.size} MPI ranks" if comm.size > 1 else "")
     say(f"gasgrain: {args.scene} ({scene['scene']['study']} study{ranks}) -> {out}",
         flush=True)
-    return out, run_study(scene, out, args.cache, args.jobs)
+    return out, run_study(scene, out, args.cache, args.jobs, args.ranks_per_run)
 
 
 def add_mesh_commands(sub) -> None:

@@ -241,25 +241,30 @@ class SeriesFile:
         self._fh.close()
 
 
-def gas_mesh(scene: dict):
-    """The scene's gas mesh; on several ranks cut in slabs along x, so that every
-    rank holds an equal share of the bed (fem_gas.mesh_io.slab_partitioner)."""
+def gas_mesh(scene: dict, comm: MPI.Comm = MPI.COMM_WORLD):
+    """The scene's gas mesh on the ranks of comm; on several ranks cut in slabs along x,
+    so that every rank holds an equal share of the bed (fem_gas.mesh_io.slab_partitioner)."""
     from fem_gas import box_mesh
     from fem_gas.mesh_io import read_msh
 
     v = scene["vessel"]
-    return (read_msh(v["mesh"], slab_axis=0) if v["mesh"]
-            else box_mesh(size=tuple(v["size"]), cells=tuple(v["cells"]), slab_axis=0))
+    return (read_msh(v["mesh"], comm=comm, slab_axis=0) if v["mesh"]
+            else box_mesh(size=tuple(v["size"]), cells=tuple(v["cells"]), comm=comm,
+                          slab_axis=0))
 
 
 def _gas_solver(scene: dict, inflow: float, gm=None):
     from fem_gas import GasProperties, GasSolver, Inlet, Wall
-    from fem_gas.solver import DIRECT, LAGGED_LU
+    from fem_gas.solver import DIRECT, ILU, LAGGED_LU
 
     g_scene = scene["gas"]
     gm = gm or gas_mesh(scene)
-    lagged = g_scene["solver"] == "lagged_lu"
-    options = dict(LAGGED_LU if lagged else DIRECT, **g_scene["petsc_options"])
+    solver = g_scene["solver"]
+    if solver == "auto":
+        solver = "ilu" if g_scene["discretisation"] == "equal-order" else "lagged_lu"
+    lagged = solver == "lagged_lu"
+    options = dict({"ilu": ILU, "lu": DIRECT, "lagged_lu": LAGGED_LU}[solver],
+                   **g_scene["petsc_options"])
     walls = Wall(weak=True) if g_scene["walls"] == "wall" else "slip"
     return GasSolver(gm, GasProperties(g_scene["density"], g_scene["viscosity"], (0.0, -G, 0.0)),
                      {"inlet": Inlet((0.0, inflow, 0.0)), "outlet": "outlet", "walls": walls},
@@ -347,33 +352,24 @@ def _steps(state: dict) -> int:
     return int(state["coupling_counts"][0])
 
 
-def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
-               report=None, run_dir: Path | None = None) -> RunResult:
-    """Couple the settled bed with gas entering at `inflow` (superficial, m/s), serial
-    or, under mpiexec, decomposed over the ranks of MPI.COMM_WORLD (every rank calls it
-    with the same arguments; rank 0 writes the files). report(simulated_seconds,
-    particle_steps) is called after each gas step. run_dir: where the run keeps its
-    checkpoint(s) (every output.checkpoint_every and at the end) and <run>.series.csv
-    (the samples, flushed as taken); a checkpoint found there is resumed, and a serial
-    run is then the same, bit for bit, as the run it was taken from."""
+def coupled_run(scene: dict, case: Case, bed: dict, inflow: float, gm, restart=None):
+    """The DEM, the gas and their coupling (coupling.CoupledSimulation) of one run on the
+    gas mesh gm, from the settled bed or from a checkpoint's state `restart`;
+    returns (sim, gas, run)."""
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
     from coupling import CoupledSimulation
     from coupling.partition import MeshPartition
 
     g_scene, size = scene["gas"], scene["vessel"]["size"]
-    name = run_name(case, inflow)
-    gm = gas_mesh(scene)
-    comm = gm.mesh.comm
-    restart, record = _read_checkpoint(run_dir, name, comm)
-    sim = new_simulation(scene, case, MeshPartition(gm) if comm.size > 1 else None)
-    held = holds_gas_forces(scene, case, bed)
+    decomposed = gm.mesh.comm.size > 1
+    sim = new_simulation(scene, case, MeshPartition(gm) if decomposed else None)
     sim.enable_gas(g_scene["drag"], g_scene["density"], g_scene["viscosity"],
-                   g_scene["pressure_gradient_force"], held)
+                   g_scene["pressure_gradient_force"], holds_gas_forces(scene, case, bed))
     if restart is None:
         # decomposed: every rank passes the whole bed and keeps the particles in its cells
         sim.add_particles(bed["x"], bed["r"], material=bed["materials"],
-                          **({"replicated": True} if comm.size > 1 else {}))
+                          **({"replicated": True} if decomposed else {}))
         sim.set_contact_history(bed["history"])
         sim.dt = _dem_dt(scene, sim)
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
@@ -382,7 +378,25 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
     run = CoupledSimulation(sim, gas, gas_dt=gas_dt_for(scene, case, bed),
                             filter_length=g_scene["filter_length"] or None, restart=restart,
                             exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
+    return sim, gas, run
 
+
+def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | None,
+               report=None, run_dir: Path | None = None,
+               comm: MPI.Comm = MPI.COMM_WORLD) -> RunResult:
+    """Couple the settled bed with gas entering at `inflow` (superficial, m/s), serial
+    or decomposed over the ranks of comm (every rank calls it with the same arguments;
+    its rank 0 writes the files). report(simulated_seconds,
+    particle_steps) is called after each gas step. run_dir: where the run keeps its
+    checkpoint(s) (every output.checkpoint_every and at the end) and <run>.series.csv
+    (the samples, flushed as taken); a checkpoint found there is resumed, and a serial
+    run is then the same, bit for bit, as the run it was taken from."""
+    g_scene, size = scene["gas"], scene["vessel"]["size"]
+    name = run_name(case, inflow)
+    gm = gas_mesh(scene, comm)
+    restart, record = _read_checkpoint(run_dir, name, comm)
+    sim, gas, run = coupled_run(scene, case, bed, inflow, gm, restart)
+    held = holds_gas_forces(scene, case, bed)
     measures = BedMeasures(sim, gas, bed["packing"]["height"], size[1], g_scene["density"])
     every = scene["output"]["sample_every"]
     if restart is None:

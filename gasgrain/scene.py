@@ -75,6 +75,10 @@ def validate(raw: dict) -> dict:
     if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
         raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
                          "least one case")
+    if out["gas"]["solver"] == "ilu" and out["gas"]["discretisation"] != "equal-order":
+        raise SceneError(f"gas.solver = 'ilu' needs gas.discretisation = 'equal-order' "
+                         f"(got {out['gas']['discretisation']!r}: its pressure block has no "
+                         f"diagonal for ILU); use 'lagged_lu' or 'auto'")
     validate_materials(raw, out)
     if not out["vessel"]["mesh"]:
         size, cells = out["vessel"]["size"], out["vessel"]["cells"]

@@ -180,9 +180,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                            "(fine coarse grains)", choices=(True, False, "auto")),
         "filter_length": Key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
                              "fraction; 0: particle-centroid deposition", non_negative),
-        "solver": Key(str, "lagged_lu", "", "linear solver: 'lu' (MUMPS every step) or "
-                      "'lagged_lu' (GMRES on an LU kept for refactor_every steps)",
-                      choices=("lu", "lagged_lu")),
+        "solver": Key(str, "auto", "", "linear solver: 'ilu' (GMRES on block ILU(0), equal "
+                      "order only), 'lu' (MUMPS every step), 'lagged_lu' (GMRES on an LU kept "
+                      "for refactor_every steps) or 'auto' (ilu for equal order, lagged_lu "
+                      "for Taylor-Hood)", choices=("auto", "ilu", "lu", "lagged_lu")),
         "refactor_every": Key(int, 10, "", "steps between factorisations (lagged_lu)", positive),
         "petsc_options": Key(dict, {}, "", "extra PETSc options, e.g. {ksp_rtol = 1e-8}"),
     },

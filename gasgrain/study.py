@@ -2,7 +2,9 @@
 then tables, figures and summary.json. Serial: the runs go side by side to a pool of
 worker processes (independent serial runs: on a few cores the cheapest way to use
 them all). Under mpiexec: each run is decomposed over the ranks, one after another
-(for beds too large for one core's memory or patience).
+(for beds too large for one core's memory or patience); with ranks_per_run = k the
+world's N ranks form N/k groups (MPI_Comm_split), each running its share of the runs
+decomposed over its k ranks, side by side (a study on a cluster allocation).
 
 Each run keeps its samples in runs/<run>.series.csv (flushed as taken) and a checkpoint
 in runs/<run>.ckpt.npz (one per rank for a decomposed run; every
@@ -67,7 +69,8 @@ class NotAStudyFolder(ValueError):
     """--resume named a folder that holds no study."""
 
 
-def resume_study(out: Path, cache: Path, jobs: int | None = None) -> dict:
+def resume_study(out: Path, cache: Path, jobs: int | None = None,
+                 ranks_per_run: int | None = None) -> dict:
     """Carry on the study in `out` (its scene.json) where it stopped. The scene is
     validated again, so keys added to the schema since it was written get their
     defaults. Under mpiexec rank 0 reads it and sends it to the others: run_study
@@ -83,7 +86,7 @@ def resume_study(out: Path, cache: Path, jobs: int | None = None) -> dict:
     scene, problem = comm.bcast((scene, problem))
     if problem is not None:
         raise NotAStudyFolder(problem)
-    return run_study(scene, out, cache, jobs)
+    return run_study(scene, out, cache, jobs, ranks_per_run)
 
 
 def _saved_scene(out: Path) -> dict:
@@ -99,13 +102,18 @@ def _saved_scene(out: Path) -> dict:
                               f"{e}") from None
 
 
-def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> dict:
+def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None,
+              ranks_per_run: int | None = None) -> dict:
     """Every (case, inflow) run of the scene, then its tables, figures and summary.
     Serial: the runs go to a pool of `jobs` processes (default: the cores). Under
-    mpiexec: each run is decomposed over all ranks, one run after another (rank 0
-    writes the files; every rank returns the summary)."""
+    mpiexec: each run is decomposed over `ranks_per_run` ranks (default: all), the
+    groups side by side, each group's runs one after another (rank 0 of a run writes
+    its files, rank 0 of the world the study's; every rank returns the summary)."""
     comm = MPI.COMM_WORLD
     root = comm.rank == 0
+    k = ranks_per_run or comm.size
+    if comm.size % k:
+        raise ValueError(f"ranks_per_run = {k} does not divide the {comm.size} MPI ranks")
     jobs = 1 if comm.size > 1 else jobs or os.cpu_count() or 1
     if root:
         (out / "runs").mkdir(parents=True, exist_ok=True)
@@ -127,19 +135,26 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None) -> d
             else:
                 todo.append((c, u))
 
-    def finished(case, u, r: RunResult) -> None:
+    def finished(case, u, r: RunResult, writer: bool = root) -> None:
         results[case.name].append(r)
-        if root:
+        if writer:
             (out / "runs" / f"{run_name(case, u)}.json").write_text(json.dumps(result_json(r)))
 
     if root:
         print(f"settling {len(beds)} bed(s) ...", flush=True)
-    run_all = _run_decomposed if comm.size > 1 else _run_in_pool
-    packing = run_all(scene, beds, todo, cache, out, jobs, finished)
+    if k < comm.size:
+        packing = _run_in_groups(scene, beds, todo, cache, out, k, finished)
+        for c, u in todo:  # every group's runs, from the files their groups wrote
+            if root and not any(r.inflow == u for r in results[c.name]):
+                done = out / "runs" / f"{run_name(c, u)}.json"
+                results[c.name].append(result_from_json(json.loads(done.read_text())))
+    else:
+        run_all = _run_decomposed if comm.size > 1 else _run_in_pool
+        packing = run_all(scene, beds, todo, cache, out, jobs, finished)
     summary = None
     if root:
         summary = {"cases": [], "wall_s": time.perf_counter() - t_start, "jobs": jobs,
-                   "ranks": comm.size}
+                   "ranks": comm.size, "ranks_per_run": k}
         for case in cases:
             row = analyse_case(case, packing[_bed_key(scene, case)], results[case.name], scene)
             summary["cases"].append(row)
@@ -191,15 +206,44 @@ def _run_in_pool(scene, beds, todo, cache, out, jobs, finished) -> dict:
     return packing
 
 
-def _run_decomposed(scene, beds, todo, cache, out, jobs, finished) -> dict:
-    """Settle the beds on rank 0 (a serial DEM run), then run `todo` one after the
-    other, each decomposed over all ranks; returns the beds' packing figures."""
+def _settle_on_root(scene, beds, cache) -> dict:
+    """Settle the beds on rank 0 of the world (serial DEM runs); returns their packing
+    figures on every rank."""
     comm = MPI.COMM_WORLD
     if comm.rank == 0:
         for case in beds.values():
             settled_bed(scene, case, cache)
     comm.Barrier()  # the beds are in the cache for every rank to read
-    packing = {k: settled_bed(scene, c, cache)["packing"] for k, c in beds.items()}
+    return {k: settled_bed(scene, c, cache)["packing"] for k, c in beds.items()}
+
+
+def _run_in_groups(scene, beds, todo, cache, out, ranks_per_run, finished) -> dict:
+    """Settle the beds, then split the world into groups of `ranks_per_run` ranks; group
+    g runs todo[g::groups], each run decomposed over its ranks (serial for one rank),
+    and reports each finished run on a line. Returns the beds' packing figures once
+    every group is done."""
+    world = MPI.COMM_WORLD
+    packing = _settle_on_root(scene, beds, cache)
+    g, groups = world.rank // ranks_per_run, world.size // ranks_per_run
+    group = world.Split(color=g, key=world.rank)
+    mine = todo[g::groups]
+    for i, (case, u) in enumerate(mine):
+        r = run_inflow(scene, case, settled_bed(scene, case, cache), u, out,
+                       run_dir=out / "runs", comm=group)
+        finished(case, u, r, writer=group.rank == 0)
+        if group.rank == 0:
+            print(f"group {g + 1}/{groups}: {run_name(case, u)} done in {r.wall_s:.0f} s "
+                  f"({i + 1}/{len(mine)} of its runs)", flush=True)
+    group.Free()
+    world.Barrier()  # every group's runs are written
+    return packing
+
+
+def _run_decomposed(scene, beds, todo, cache, out, jobs, finished) -> dict:
+    """Settle the beds on rank 0 (a serial DEM run), then run `todo` one after the
+    other, each decomposed over all ranks; returns the beds' packing figures."""
+    comm = MPI.COMM_WORLD
+    packing = _settle_on_root(scene, beds, cache)
     bar = (Progress(_simulated(scene, todo), f"{len(todo)} coupled runs on {comm.size} ranks")
            if comm.rank == 0 else None)
     for case, u in todo:

@@ -75,3 +75,26 @@ def test_bad_fields_and_boundaries_are_refused():
         s.set_fields(beta=[1.0, 2.0])
     with pytest.raises(ValueError, match="viscosity"):
         GasProperties(viscosity=0.0)
+
+
+@pytest.mark.parametrize("options", ["DIRECT", "LAGGED_LU", "FIELDSPLIT"])
+def test_every_solver_option_set_gives_the_plug_flow(options):
+    """The shipped option sets on the nodal (equal-order) layout: each reaches the
+    exact plug-flow gradient (the Krylov ones to their rtol 1e-8, so 1e-6 on the
+    slope); a field split's inner solvers get their own options (GAMG on p), which
+    PETSc reads only when the split creates them at the first solve."""
+    from fem_gas import solver as gas_solver
+
+    beta = ergun_gradient(EPS, U, D) * EPS ** 2 / U
+    gm = box_mesh(size=(0.102, 0.306, 0.102), cells=(3, 9, 3))
+    s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
+                                                "walls": "slip"},
+                  petsc_options=getattr(gas_solver, options))
+    s.set_fields(eps=EPS, beta=beta)
+    s.solve_steady()
+    y = s.Q.tabulate_dof_coordinates()[:, 1]
+    assert np.polyfit(y, s.p.x.array, 1)[0] == pytest.approx(
+        -ergun_gradient(EPS, U, D) - RHO * 9.81, rel=1e-6)
+    if options == "FIELDSPLIT":
+        inner = s.ksp.getPC().getFieldSplitSubKSP()
+        assert [k.getPC().getType() for k in inner] == ["bjacobi", "gamg"]

@@ -107,3 +107,47 @@ def test_a_checkpoint_one_rank_cannot_read_stops_every_rank(studies, tmp_path):
     resumed = run(MPI2 + ["run", "--resume", str(out)] + cache, tmp)
     assert resumed.returncode == 2 and "Traceback" not in resumed.stderr
     assert "(rank 1)" in resumed.stderr and "rank1of2.npz cannot be read" in resumed.stderr
+
+
+MPI4 = [str(BIN / "mpiexec"), "-n", "4"] + GASGRAIN
+TWO_INFLOWS = ["--set", "cases.inflow=[0.6,0.8]"]
+
+
+def test_one_rank_per_run_equals_the_serial_pool(studies, tmp_path):
+    """mpiexec -n 2 --ranks-per-run 1: two groups of one rank, each running one of the
+    two runs serially, so each run is the serial pool's bit for bit."""
+    tmp, cache, _ = studies
+    pool = run(GASGRAIN + STUDY + TWO_INFLOWS + ["--jobs", "2", "-o", str(tmp_path / "pool")]
+               + cache, tmp)
+    assert pool.returncode == 0, pool.stderr[-2000:]
+    groups = run(MPI2 + STUDY + TWO_INFLOWS + ["--ranks-per-run", "1", "-o",
+                                               str(tmp_path / "groups")] + cache, tmp)
+    assert groups.returncode == 0, groups.stderr[-2000:]
+    assert "each run on 1 MPI rank(s), 2 side by side" in groups.stdout
+    assert "group 1/2" in groups.stdout and "group 2/2" in groups.stdout
+    for name in (RUN, "resolved_6mm_U0.8"):
+        a, b = (json.loads((tmp_path / f / "runs" / f"{name}.json").read_text())
+                for f in ("pool", "groups"))
+        assert b["timing"]["ranks"] == 1
+        for key in SAMPLED + ("times",):
+            assert a[key] == b[key], (name, key)
+    summary = json.loads((tmp_path / "groups" / "summary.json").read_text())
+    assert summary["ranks_per_run"] == 1 and summary["cases"][0]["inflow"] == [0.6, 0.8]
+
+
+def test_two_groups_of_two_ranks_run_and_resume(studies, kill_after, tmp_path):
+    """mpiexec -n 4 --ranks-per-run 2 (oversubscribed here): killed inside its runs,
+    resumed with the same layout; the run at 0.6 m/s, decomposed over its group's two
+    ranks, ends with the record of the study decomposed over two ranks (same bound as
+    above)."""
+    tmp, cache, _ = studies
+    out = tmp_path / "groups4"
+    cmd = MPI4 + STUDY + TWO_INFLOWS + ["--ranks-per-run", "2", "-o", str(out)] + cache
+    kill_after(cmd, tmp, out / "runs" / f"{RUN}.ckpt.rank1of2.npz", 1.0)
+    assert not (out / "runs" / f"{RUN}.json").exists(), "the run finished before the kill"
+    wrong = run(MPI4 + ["run", "--resume", str(out), "--ranks-per-run", "3"] + cache, tmp)
+    assert wrong.returncode == 2 and "--ranks-per-run 3 must be a divisor" in wrong.stderr
+    resumed = run(MPI4 + ["run", "--resume", str(out), "--ranks-per-run", "2"] + cache, tmp)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    assert_same_samples(record(tmp / "ranks2"), record(out))
+    assert (out / "runs" / "resolved_6mm_U0.8.json").exists()
