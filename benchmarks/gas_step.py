@@ -32,8 +32,6 @@ CASES = [  # (name, cells, discretisation, solver, ranks, steps)
     ("paper grid, Taylor-Hood, LU", (10, 30, 10), "taylor-hood", "direct", 1, 3),
     ("refined grid, equal order, lagged LU", (20, 60, 20), "equal-order", "lagged", 1, 11),
     ("refined grid, equal order, lagged LU", (20, 60, 20), "equal-order", "lagged", 2, 11),
-    ("refined grid, equal order, fieldsplit", (20, 60, 20), "equal-order", "fieldsplit", 1, 11),
-    ("refined grid, equal order, fieldsplit", (20, 60, 20), "equal-order", "fieldsplit", 2, 11),
     ("refined grid, equal order, ILU", (20, 60, 20), "equal-order", "ilu", 1, 11),
     ("refined grid, equal order, ILU", (20, 60, 20), "equal-order", "ilu", 2, 11),
 ]
@@ -44,14 +42,14 @@ def worker(cells, discretisation, solver_kind, steps) -> dict:
     import numpy as np
 
     from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
-    from fem_gas.solver import DIRECT, FIELDSPLIT, ILU, LAGGED_LU
+    from fem_gas.solver import DIRECT, ILU, LAGGED_LU
 
     ergun = (150 * ETA * (1 - EPS) ** 2 * U / (EPS ** 3 * D ** 2)
              + 1.75 * RHO * (1 - EPS) * U ** 2 / (EPS ** 3 * D))
     beta = ergun * EPS ** 2 / U
     gm = box_mesh(cells=tuple(cells))
     opts, every = {"direct": (DIRECT, 1), "lagged": (LAGGED_LU, 10),
-                   "fieldsplit": (FIELDSPLIT, 1), "ilu": (ILU, 1)}[solver_kind]
+                   "ilu": (ILU, 1)}[solver_kind]
     s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
                                                 "walls": Wall(weak=True)},
                   discretisation=discretisation, petsc_options=opts, refactor_every=every)

@@ -7,7 +7,7 @@ Scenes:
   coupled6  the demo's settled 6 mm bed (demos/scenes/fluidised_bed.toml, 11,172
             spheres) with gas entering at 1.6 m/s (above lift-off), 150 gas steps
             (0.3 s from rest: the bed lifts off and bubbles) of the scene's solver
-            (GMRES + lagged LU, 2 ms steps of 196 DEM steps).
+            (GMRES + block ILU(0), 2 ms steps of 196 DEM steps).
 The serial run is the plain serial code (Simulation), the 2-rank run
 DistributedSimulation under mpiexec; each in its own process, interleaved, best of
 --repeats. Where the 2-rank time goes: the halo (ghost refresh), the redistributions

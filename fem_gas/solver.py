@@ -66,19 +66,6 @@ ILU = {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14,
        "ksp_gmres_restart": 60, "ksp_gmres_modifiedgramschmidt": True, "ksp_max_it": 600,
        "pc_type": "bjacobi", "sub_pc_type": "ilu", "ksp_error_if_not_converged": True}
 
-#: For large problems (LU fill grows as N^(4/3) and beyond): flexible GMRES with a
-#: multiplicative (block Gauss-Seidel) field split, ILU on the velocity block (mass
-#: and drag dominated at coupling time steps) and GAMG on the pressure block, which
-#: PSPG makes a tau-weighted Laplacian. Measured on the 2x refined paper grid
-#: (120k dofs): 81 iterations, 3.6 s per solve against ~7 s for MUMPS; on the paper
-#: grid (15k dofs) LU stays cheaper (54 iterations, 0.29 s). A Schur-complement split
-#: (selfp) diverged on the bed problem.
-FIELDSPLIT = {"ksp_type": "fgmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14,
-              "ksp_gmres_restart": 100, "ksp_max_it": 1000, "pc_type": "fieldsplit",
-              "pc_fieldsplit_type": "multiplicative",
-              "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "bjacobi",
-              "fieldsplit_p_ksp_type": "preonly", "fieldsplit_p_pc_type": "gamg",
-              "ksp_error_if_not_converged": True}
 
 
 @dataclass(frozen=True)

@@ -132,11 +132,19 @@ def _plan(args, scene: dict | None, comm) -> int:
         return 2
     import os
 
+    from coupling.loop import CouplingError
+    from dem_core import InstabilityError
+    from fem_gas.solver import GasSolveError
     from gasgrain.plan import plan_rows, print_plan
 
     print(f"gasgrain: planning {args.scene} ({scene['scene']['study']} study): timing a few "
           f"coupled steps of each case ...", flush=True)
-    print_plan(plan_rows(scene, args.cache), args.jobs or os.cpu_count() or 1)
+    try:
+        rows = plan_rows(scene, args.cache)
+    except (InstabilityError, CouplingError, GasSolveError) as e:
+        print(f"gasgrain run --plan: a timed step stopped: {e}", file=sys.stderr)
+        return 2
+    print_plan(rows, args.jobs or os.cpu_count() or 1)
     return 0
 
 

@@ -77,24 +77,36 @@ def test_bad_fields_and_boundaries_are_refused():
         GasProperties(viscosity=0.0)
 
 
-@pytest.mark.parametrize("options", ["DIRECT", "LAGGED_LU", "FIELDSPLIT"])
+#: A field split as a user would pass it (petsc_options): Schur complement, its
+#: preconditioner from A00's lumped inverse, LU on both blocks.
+SCHUR_SPLIT = {"ksp_type": "fgmres", "ksp_rtol": 1e-10, "ksp_max_it": 300,
+               "pc_type": "fieldsplit", "pc_fieldsplit_type": "schur",
+               "pc_fieldsplit_schur_fact_type": "full",
+               "pc_fieldsplit_schur_precondition": "selfp",
+               "mat_schur_complement_ainv_type": "lump",
+               "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "lu",
+               "fieldsplit_p_ksp_type": "preonly", "fieldsplit_p_pc_type": "lu",
+               "ksp_error_if_not_converged": True}
+
+
+@pytest.mark.parametrize("options", ["DIRECT", "LAGGED_LU", "ILU", "SCHUR_SPLIT"])
 def test_every_solver_option_set_gives_the_plug_flow(options):
-    """The shipped option sets on the nodal (equal-order) layout: each reaches the
-    exact plug-flow gradient (the Krylov ones to their rtol 1e-8, so 1e-6 on the
-    slope); a field split's inner solvers get their own options (GAMG on p), which
-    PETSc reads only when the split creates them at the first solve."""
+    """The shipped option sets, and a user's field split, on the nodal (equal-order)
+    layout: each reaches the exact plug-flow gradient (the Krylov ones to rtol
+    1e-8 or better, so 1e-6 on the slope). A field split's inner solvers get the
+    options given for them, which PETSc reads only when the split creates them, at
+    the first solve."""
     from fem_gas import solver as gas_solver
 
+    opts = SCHUR_SPLIT if options == "SCHUR_SPLIT" else getattr(gas_solver, options)
     beta = ergun_gradient(EPS, U, D) * EPS ** 2 / U
     gm = box_mesh(size=(0.102, 0.306, 0.102), cells=(3, 9, 3))
     s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
-                                                "walls": "slip"},
-                  petsc_options=getattr(gas_solver, options))
+                                                "walls": "slip"}, petsc_options=opts)
     s.set_fields(eps=EPS, beta=beta)
     s.solve_steady()
     y = s.Q.tabulate_dof_coordinates()[:, 1]
     assert np.polyfit(y, s.p.x.array, 1)[0] == pytest.approx(
         -ergun_gradient(EPS, U, D) - RHO * 9.81, rel=1e-6)
-    if options == "FIELDSPLIT":
-        inner = s.ksp.getPC().getFieldSplitSubKSP()
-        assert [k.getPC().getType() for k in inner] == ["bjacobi", "gamg"]
+    if options == "SCHUR_SPLIT":
+        assert [k.getPC().getType() for k in s.ksp.getPC().getFieldSplitSubKSP()] == ["lu", "lu"]

@@ -1,10 +1,14 @@
 """`gasgrain run` under mpiexec: every run of the study decomposed over the ranks.
 
 Reference: the same scene run serially. The DEM is bit-identical whatever the
-decomposition (tests/dem_core/test_parallel_dem.py) and the gas differs only by
-the linear solver's round-off, so every sampled figure must agree with the serial
-run's to far below the GMRES tolerance (rtol 1e-8) of the lagged-LU gas solve: the
-bound is 1e-8 relative (measured here: ~2e-14). A decomposed run killed with SIGKILL
+decomposition (tests/dem_core/test_parallel_dem.py) and the gas differs only within
+its solver's tolerance: GMRES to rtol 1e-10 on block ILU(0), whose blocks differ
+between 1 and 2 ranks (block Jacobi), each answer within ~3e-10 of the exact one
+(benchmarks/README.md). Carried through the run's 200 coupled steps this gave
+differences up to 5e-9 of each sampled figure's largest value (the expansion, a
+rise of 5e-4 of the bed's height, the most); the bound is 1e-7, far below any
+figure's physical meaning and 10^6 below the samples' own spread in time. A
+decomposed run killed with SIGKILL
 resumes from its per-rank checkpoints on the same number of ranks and ends with the
 uninterrupted run's record (same bound); on another number of ranks the resume is
 refused, naming the checkpoint.
@@ -46,7 +50,7 @@ def assert_same_samples(a: dict, b: dict) -> None:
     for key in SAMPLED:
         x, y = np.asarray(a[key]), np.asarray(b[key])
         scale = np.abs(x).max()
-        assert np.abs(x - y).max() <= 1e-8 * scale, key
+        assert np.abs(x - y).max() <= 1e-7 * scale, key
 
 
 @pytest.fixture(scope="module")
