@@ -5,7 +5,7 @@ Per (case, inflow) run: its particles, DEM and gas steps, and core-hours project
 from rates measured here and now. For each case, a few coupled steps of its run at
 the highest inflow (the dearest gas solves) are timed with the run's own code, after
 one step that compiles and factorises; the DEM's share scales with the particles, the
-gas's with the gas steps. A bed that is not settled yet (no cached bed) is stood in
+gas's (with the exchange and the loop's own work: "gas+exch.") with the gas steps. A bed that is not settled yet (no cached bed) is stood in
 for by a simple cubic lattice of its particles filling the bed's height: its N is then
 an estimate at a solids fraction of 0.60, its DEM rate per particle-step the
 lattice's. Settling (once per bed, then cached) and output are not in the figures.
@@ -97,7 +97,7 @@ def plan_rows(scene: dict, cache: Path) -> list[dict]:
 
 def print_plan(rows: list[dict], jobs: int) -> None:
     print(f"{'run':28s} {'particles':>10s} {'DEM steps':>10s} {'gas steps':>9s} "
-          f"{'DEM core-h':>10s} {'gas core-h':>10s} {'core-h':>8s}")
+          f"{'DEM core-h':>10s} {'gas+exch.':>10s} {'core-h':>8s}")
     for r in rows:
         n = f"~{r['particles']}" if r["estimated"] else str(r["particles"])
         print(f"{r['run']:28s} {n:>10s} {r['dem_steps']:10d} {r['gas_steps']:9d} "
