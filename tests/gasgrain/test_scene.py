@@ -67,6 +67,9 @@ def test_overrides_and_presets():
     ("[gas]\npetsc_options = 3", ["gas.petsc_options", "expected dict"]),
     ("[gas]\nhold_forces = 'sometimes'", ["gas.hold_forces", "'auto'"]),
     ("[gas]\nhold_forces = 1", ["gas.hold_forces", "expected True or False or 'auto'"]),
+    ("[gas]\nsolver = 'ilu'\ndiscretisation = 'taylor-hood'",
+     ["gas.solver = 'ilu'", "equal-order", "'lagged_lu' or 'auto'"]),
+    ("[gas]\nsolver = 'amg'", ["gas.solver", "'auto', 'ilu', 'lu', 'lagged_lu'"]),
 ])
 def test_bad_values_name_the_field_and_the_fix(tmp_path, text, words):
     with pytest.raises(SceneError) as err:
