@@ -84,7 +84,7 @@ def coupled6(steps: int, inflow: float = 1.6) -> dict:
 
     from coupling import CoupledSimulation
     from gasgrain import scene as scenes
-    from gasgrain.fluidised_bed import (Case, _dem_dt, _gas_solver, gas_dt_for, gas_mesh,
+    from gasgrain.fluidised_bed import (Case, dem_dt, _gas_solver, gas_dt_for, gas_mesh,
                                         new_simulation, settled_bed)
 
     comm = MPI.COMM_WORLD
@@ -103,7 +103,7 @@ def coupled6(steps: int, inflow: float = 1.6) -> dict:
     else:
         sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"], replicated=True)
     sim.set_contact_history(bed["history"])
-    sim.dt = _dem_dt(scene, sim)
+    sim.dt = dem_dt(scene, sim)
     run = CoupledSimulation(sim, _gas_solver(scene, inflow, gm),
                             gas_dt=gas_dt_for(scene, case, bed))
     run.step(2)  # the first LU factorisation and list builds, untimed

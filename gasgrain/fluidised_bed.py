@@ -105,7 +105,7 @@ def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
     return sim
 
 
-def _dem_dt(scene: dict, sim: Simulation) -> float:
+def dem_dt(scene: dict, sim: Simulation) -> float:
     return sim.default_dt(scene["contact"]["dt_fraction"])
 
 
@@ -371,7 +371,7 @@ def coupled_run(scene: dict, case: Case, bed: dict, inflow: float, gm, restart=N
         sim.add_particles(bed["x"], bed["r"], material=bed["materials"],
                           **({"replicated": True} if decomposed else {}))
         sim.set_contact_history(bed["history"])
-        sim.dt = _dem_dt(scene, sim)
+        sim.dt = dem_dt(scene, sim)
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
     gas = _gas_solver(scene, inflow, gm)
     open_top = scene["vessel"]["top"] == "open"

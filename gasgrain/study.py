@@ -28,7 +28,8 @@ from pathlib import Path
 from mpi4py import MPI
 
 from gasgrain.analysis import analyse_case
-from gasgrain.fluidised_bed import (RunResult, cases_of, result_from_json, result_json,
+from gasgrain.fluidised_bed import (RunResult, cases_of, dem_dt, new_simulation,
+                                    result_from_json, result_json,
                                     run_duration, run_inflow, run_name, settled_bed)
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
@@ -217,16 +218,38 @@ def _settle_on_root(scene, beds, cache) -> dict:
     return {k: settled_bed(scene, c, cache)["packing"] for k, c in beds.items()}
 
 
+def _dem_work_per_second(scene: dict, case, bed: dict) -> float:
+    """Particles x DEM steps per simulated second of the case: what sets a run's cost
+    on beds of different sizes."""
+    sim = new_simulation(scene, case)
+    sim.add_particles(bed["x"][:1], bed["r"][:1], material=bed["materials"][:1])
+    return len(bed["r"]) / dem_dt(scene, sim)
+
+
+def share_runs(work: list[float], groups: int) -> list[list[int]]:
+    """Runs (by index) for each group: the dearest first, each to the group with the
+    least work so far (ties to the lowest group), so that the groups end together."""
+    shares, totals = [[] for _ in range(groups)], [0.0] * groups
+    for i in sorted(range(len(work)), key=lambda i: -work[i]):
+        g = totals.index(min(totals))
+        shares[g].append(i)
+        totals[g] += work[i]
+    return shares
+
+
 def _run_in_groups(scene, beds, todo, cache, out, ranks_per_run, finished) -> dict:
-    """Settle the beds, then split the world into groups of `ranks_per_run` ranks; group
-    g runs todo[g::groups], each run decomposed over its ranks (serial for one rank),
-    and reports each finished run on a line. Returns the beds' packing figures once
-    every group is done."""
+    """Settle the beds, then split the world into groups of `ranks_per_run` ranks that
+    share the runs by their DEM work (share_runs); each runs its share decomposed over
+    its ranks (serial for one rank), dearest first, and reports each finished run on a
+    line. Returns the beds' packing figures once every group is done."""
     world = MPI.COMM_WORLD
     packing = _settle_on_root(scene, beds, cache)
     g, groups = world.rank // ranks_per_run, world.size // ranks_per_run
     group = world.Split(color=g, key=world.rank)
-    mine = todo[g::groups]
+    rate = {c.name: _dem_work_per_second(scene, c, settled_bed(scene, c, cache))
+            for c in {c.name: c for c, _ in todo}.values()}
+    work = [rate[c.name] * run_duration(scene, u) for c, u in todo]
+    mine = [todo[i] for i in share_runs(work, groups)[g]]
     for i, (case, u) in enumerate(mine):
         r = run_inflow(scene, case, settled_bed(scene, case, cache), u, out,
                        run_dir=out / "runs", comm=group)

@@ -155,3 +155,14 @@ def test_two_groups_of_two_ranks_run_and_resume(studies, kill_after, tmp_path):
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert_same_samples(record(tmp / "ranks2"), record(out))
     assert (out / "runs" / "resolved_6mm_U0.8.json").exists()
+
+
+def test_groups_share_the_runs_by_their_work():
+    """Dearest first, each to the least loaded group: one 2 mm-like run against ten
+    small ones fills one group alone; equal runs alternate; every run is given once."""
+    from gasgrain.study import share_runs
+
+    assert share_runs([10.0] + [1.0] * 10, 2) == [[0], list(range(1, 11))]
+    assert share_runs([1.0, 1.0, 1.0, 1.0], 2) == [[0, 2], [1, 3]]
+    shares = share_runs([3.0, 7.0, 2.0, 5.0, 1.0], 3)
+    assert sorted(i for s in shares for i in s) == list(range(5)) and shares[0] == [1]
