@@ -67,7 +67,6 @@ ILU = {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14,
        "pc_type": "bjacobi", "sub_pc_type": "ilu", "ksp_error_if_not_converged": True}
 
 
-
 @dataclass(frozen=True)
 class GasProperties:
     density: float = 1.2            #: rho_g [kg/m^3]

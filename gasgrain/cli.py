@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -130,8 +131,6 @@ def _plan(args, scene: dict | None, comm) -> int:
               "measures serial rates; a decomposed run costs them / its efficiency)",
               file=sys.stderr)
         return 2
-    import os
-
     from coupling.loop import CouplingError
     from dem_core import InstabilityError
     from fem_gas.solver import GasSolveError

@@ -5,10 +5,10 @@ Per (case, inflow) run: its particles, DEM and gas steps, and core-hours project
 from rates measured here and now. For each case, a few coupled steps of its run at
 the highest inflow (the dearest gas solves) are timed with the run's own code, after
 one step that compiles and factorises; the DEM's share scales with the particles, the
-gas's (with the exchange and the loop's own work: "gas+exch.") with the gas steps. A bed that is not settled yet (no cached bed) is stood in
-for by a simple cubic lattice of its particles filling the bed's height: its N is then
-an estimate at a solids fraction of 0.60, its DEM rate per particle-step the
-lattice's. Settling (once per bed, then cached) and output are not in the figures.
+gas's (with the exchange and the loop's own work: "gas+exch.") with the gas steps. A
+bed that is not settled yet (no cached bed) is stood in for by a simple cubic lattice
+of its particles filling the bed's height: its N is then an estimate at a solids
+fraction of 0.60, its DEM rate per particle-step the lattice's. Settling (once per bed, then cached) and output are not in the figures.
 """
 
 from __future__ import annotations
@@ -37,8 +37,7 @@ class CaseRates:
     dem_dt: float
     gas_dt: float
     dem_s_per_particle_step: float
-    gas_s_per_step: float
-    other_s_per_step: float  # the exchange and the loop's own work
+    gas_s_per_step: float    # with the exchange and the loop's own work
 
 
 def lattice_bed(scene: dict, case: Case) -> dict:
@@ -61,11 +60,11 @@ def measure_case(scene: dict, case: Case, cache: Path) -> CaseRates:
     sim, gas, run = coupled_run(scene, case, bed, max(scene["cases"]["inflow"]), gas_mesh(scene))
     run.step()  # compiles, factorises: not what a step costs
     t = run.timing
-    dem0, gas0, exch0, ps0 = t.dem_s, t.gas_s, t.exchange_s, t.particle_steps
+    dem0, ps0 = t.dem_s, t.particle_steps
     t0 = time.perf_counter()
     run.step(TIMED_STEPS)
     wall = time.perf_counter() - t0
-    dem, gas_s = t.dem_s - dem0, t.gas_s - gas0
+    dem = t.dem_s - dem0
     n = len(bed["r"])
     if not settled:  # the bed's count at the assumed packing
         size = scene["vessel"]["size"]
@@ -73,8 +72,7 @@ def measure_case(scene: dict, case: Case, cache: Path) -> CaseRates:
         n = int(round(ASSUMED_SOLIDS * volume / (np.pi / 6 * case.diameter ** 3)))
     return CaseRates(particles=n, estimated=not settled, dem_dt=sim.dt, gas_dt=run.gas_dt,
                      dem_s_per_particle_step=dem / (t.particle_steps - ps0),
-                     gas_s_per_step=gas_s / TIMED_STEPS,
-                     other_s_per_step=(wall - dem - gas_s) / TIMED_STEPS)
+                     gas_s_per_step=(wall - dem) / TIMED_STEPS)
 
 
 def plan_rows(scene: dict, cache: Path) -> list[dict]:
@@ -87,7 +85,7 @@ def plan_rows(scene: dict, cache: Path) -> list[dict]:
             gas_steps = int(round(duration / rates.gas_dt))
             dem_steps = int(round(duration / rates.dem_dt))
             dem_s = rates.particles * dem_steps * rates.dem_s_per_particle_step
-            gas_s = gas_steps * (rates.gas_s_per_step + rates.other_s_per_step)
+            gas_s = gas_steps * rates.gas_s_per_step
             rows.append(dict(run=run_name(case, u), particles=rates.particles,
                              estimated=rates.estimated, dem_steps=dem_steps,
                              gas_steps=gas_steps, dem_core_h=dem_s / 3600,
