@@ -93,7 +93,8 @@ def main() -> None:
     args = ap.parse_args()
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
-    from gasgrain.fluidised_bed import Case, settled_bed
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import settled_bed
     from gasgrain.paper import TABLE3
 
     scene = scene_for(args.time, args.set)

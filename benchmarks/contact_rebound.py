@@ -44,7 +44,8 @@ def rebound_error(restitution: float, fraction: float, phase: float) -> float:
 def bed_seconds(fraction: float, simulated: float) -> float:
     """DEM-only seconds per simulated second of the demo's settled 6 mm bed at t_c/f."""
     from benchmarks.features import CACHE, demo_scene
-    from gasgrain.fluidised_bed import Case, new_simulation, settled_bed
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import new_simulation, settled_bed
 
     scene = demo_scene()
     case = Case(0.006, 0.006)

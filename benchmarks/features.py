@@ -74,7 +74,8 @@ def dem_variants(scene: dict, bed: dict) -> dict:
     """name -> () -> (simulation, advance(n)); every one starts from the settled bed."""
     from coupling.loop import coupling_interval_for
     from dem_core import ContactLaw
-    from gasgrain.fluidised_bed import Case, contact_law, new_simulation
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import contact_law, new_simulation
 
     case = Case(0.006, 0.006)
     size = np.asarray(scene["vessel"]["size"], float)
@@ -167,7 +168,8 @@ def time_gas_solve(scene: dict, bed: dict, steps: int, repeats: int) -> dict:
     """Coupled steps against the same DEM with held gas forces and a gas-free twin,
     interleaved on one evolving state (a packed bed near lift-off changes little)."""
     from coupling import CoupledSimulation
-    from gasgrain.fluidised_bed import Case, _gas_solver, gas_dt_for, new_simulation
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import _gas_solver, gas_dt_for, new_simulation
 
     case = Case(0.006, 0.006)
 
@@ -198,7 +200,8 @@ def time_gas_solve(scene: dict, bed: dict, steps: int, repeats: int) -> dict:
 
 
 def time_output(scene: dict, bed: dict, duration: float, repeats: int) -> dict:
-    from gasgrain.fluidised_bed import Case, run_inflow
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import run_inflow
 
     case = Case(0.006, 0.006)
     walls = {"output off": [], "checkpoints and series": [], "output on": []}
@@ -296,7 +299,8 @@ def main() -> None:
         return
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
-    from gasgrain.fluidised_bed import Case, settled_bed
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import settled_bed
 
     scene = demo_scene()
     bed = settled_bed(scene, Case(0.006, 0.006), CACHE)

@@ -32,8 +32,8 @@ CACHE = HERE.parent / "results" / "checkpoints"
 def run(label: str, overrides: list[str], inflow: float) -> dict:
     from coupling import CouplingWarning
     from dem_core import InstabilityError
-    from gasgrain.fluidised_bed import (cases_of, gas_dt_for, holds_gas_forces, run_inflow,
-                                        settled_bed)
+    from gasgrain.cases import cases_of
+    from gasgrain.fluidised_bed import gas_dt_for, holds_gas_forces, run_inflow, settled_bed
     from gasgrain.scene import load
 
     scene = load(SCENE_FILE, BED + overrides)
@@ -66,7 +66,8 @@ def main() -> None:
     import dolfinx_solver  # noqa: F401  (before dolfinx)
 
     from gasgrain.correlations import ergun_liftoff_velocity
-    from gasgrain.fluidised_bed import cases_of, lift_off_response_time, settled_bed
+    from gasgrain.cases import cases_of
+    from gasgrain.fluidised_bed import lift_off_response_time, settled_bed
     from gasgrain.scene import load
 
     scene = load(SCENE_FILE, BED)

@@ -84,8 +84,9 @@ def coupled6(steps: int, inflow: float = 1.6) -> dict:
 
     from coupling import CoupledSimulation
     from gasgrain import scene as scenes
-    from gasgrain.fluidised_bed import (Case, dem_dt, _gas_solver, gas_dt_for, gas_mesh,
-                                        new_simulation, settled_bed)
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import (dem_dt, _gas_solver, gas_dt_for, gas_mesh, new_simulation,
+                                        settled_bed)
 
     comm = MPI.COMM_WORLD
     scene, case = scenes.load(SCENE), Case(0.006, 0.006)

@@ -111,7 +111,8 @@ def scene_for(scales, overrides: dict, quick: bool) -> dict:
 def settings_of(scene: dict, row: dict) -> dict:
     """The knobs of one case as a user sets them, and what they imply (n_c, h/d)."""
     from coupling.loop import coupling_interval_for
-    from gasgrain.fluidised_bed import Case, contact_law
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import contact_law
 
     case = Case(row["diameter"], row["fine_diameter"])
     mass = scene["particles"]["density"] * np.pi / 6.0 * case.diameter ** 3
@@ -127,7 +128,8 @@ def settings_of(scene: dict, row: dict) -> dict:
 
 def run_bed(quick: bool, only: set | None = None) -> list[dict]:
     """The points of every sweep (of those labelled in `only`, if given)."""
-    from gasgrain.fluidised_bed import Case, settled_bed
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import settled_bed
     from gasgrain.study import run_study
 
     points = []

@@ -162,6 +162,25 @@ def layout_of(discretisation: str, V, Q):
     return NodalLayout(V, Q) if discretisation == "equal-order" else BlockLayout(V, Q)
 
 
+def configure_ksp(ksp, opts: dict, prefix: str, field_rows) -> None:
+    """PETSc options `opts` for `ksp` (its operator set), under a prefix of its own;
+    a field split gets the splits "u" and "p" of field_rows() (global rows of u, p)."""
+    ksp.setOptionsPrefix(prefix)  # first: a field split's inner solvers inherit it
+    if opts.get("pc_type") == "fieldsplit":
+        comm = ksp.getOperators()[0].getComm()
+        u_rows, p_rows = field_rows()
+        ksp.getPC().setType("fieldsplit")  # before the splits: they belong to it
+        ksp.getPC().setFieldSplitIS(("u", PETSc.IS().createGeneral(u_rows, comm=comm)),
+                                    ("p", PETSc.IS().createGeneral(p_rows, comm=comm)))
+    store = PETSc.Options()
+    for k, val in opts.items():
+        store[prefix + k] = val
+    ksp.setFromOptions()
+    # Each Krylov solve starts from a guess (LinearSystem.solve): with a kept LU on
+    # the paper's grid, 2-3 iterations instead of 3-4 from zero.
+    ksp.setInitialGuessNonzero(ksp.getType() != PETSc.KSP.Type.PREONLY)
+
+
 class LinearSystem:
     """The assembled system of one layout and its Krylov solver; the preconditioner is
     kept between solves when the caller asks (see fem_gas.solver.LAGGED_LU)."""
@@ -177,27 +196,10 @@ class LinearSystem:
         self.ksp = PETSc.KSP().create(self.A.getComm())
         self.ksp.setOperators(self.A)
         self.ksp.setConvergenceHistory()  # residuals of the last solve, for failure reports
-        self._configure(opts, prefix)
-
-    def _configure(self, opts: dict, prefix: str) -> None:
-        """PETSc options, under a prefix of this solver's own."""
-        self.ksp.setOptionsPrefix(prefix)  # first: a field split's inner solvers inherit it
-        if opts.get("pc_type") == "fieldsplit":
-            comm = self.A.getComm()
-            u_rows, p_rows = self.layout.field_rows(self.A)
-            self.ksp.getPC().setType("fieldsplit")  # before the splits: they belong to it
-            self.ksp.getPC().setFieldSplitIS(("u", PETSc.IS().createGeneral(u_rows, comm=comm)),
-                                             ("p", PETSc.IS().createGeneral(p_rows, comm=comm)))
-        store = PETSc.Options()
-        for k, val in opts.items():
-            store[prefix + k] = val
-        self.ksp.setFromOptions()
+        configure_ksp(self.ksp, opts, prefix, lambda: self.layout.field_rows(self.A))
         # A field split's inner solvers read their options when they are created, at
         # the first solve: the options stay until then.
         self._unread_options = [prefix + k for k in opts]
-        # Each Krylov solve starts from a guess (solve()): with a kept LU on the
-        # paper's grid, 2-3 iterations instead of 3-4 from zero.
-        self.ksp.setInitialGuessNonzero(self.ksp.getType() != PETSc.KSP.Type.PREONLY)
 
     def assemble(self) -> None:
         A, b = self.A, self.b

@@ -66,6 +66,17 @@ ILU = {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14,
        "ksp_gmres_restart": 60, "ksp_gmres_modifiedgramschmidt": True, "ksp_max_it": 600,
        "pc_type": "bjacobi", "sub_pc_type": "ilu", "ksp_error_if_not_converged": True}
 
+#: The option sets a scene's gas.solver names ("auto": ILU for equal order, whose
+#: node blocks have a diagonal; the lagged LU for Taylor-Hood, whose pressure block has none).
+OPTION_SETS = {"ilu": ILU, "lu": DIRECT, "lagged_lu": LAGGED_LU}
+
+
+def solver_options(solver: str, discretisation: str, extra: dict) -> tuple[str, dict]:
+    """The option set `solver` resolves to and its options with `extra` on top."""
+    if solver == "auto":
+        solver = "ilu" if discretisation == "equal-order" else "lagged_lu"
+    return solver, dict(OPTION_SETS[solver], **extra)
+
 
 @dataclass(frozen=True)
 class GasProperties:

@@ -23,6 +23,33 @@ from pathlib import Path
 from gasgrain.scene import SceneError, load, schema_markdown
 
 
+def _launcher_rank() -> int:
+    """This process's rank as mpiexec's launcher tells it (0 without mpiexec)."""
+    return int(os.environ.get("PMI_RANK", os.environ.get("OMPI_COMM_WORLD_RANK", "0")))
+
+
+def folder_problem(path: Path, what: str) -> str | None:
+    """Why `path` cannot be a folder to write in, or None. Tried by making it (and a
+    file in it) and taking away what the trial made: nothing is left behind."""
+    if path.exists() and not path.is_dir():
+        return f"{what} {path} is a file, not a folder; give a folder (new or existing)"
+    made = [p for p in [path, *path.parents] if not p.exists()]
+    probe = path / ".gasgrain-write-test"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe.write_bytes(b"")
+    except OSError as e:
+        return (f"{what} {path} cannot be written ({e.strerror or e}); give a folder you "
+                f"can write to")
+    finally:
+        if probe.is_file():
+            probe.unlink()
+        for p in made:  # deepest first
+            if p.is_dir():
+                p.rmdir()
+    return None
+
+
 def fresh_folder(path: Path) -> Path:
     """path itself when it is new or empty, else path-2, path-3, ...: an earlier run's
     output is never overwritten."""
@@ -68,6 +95,10 @@ def main(argv: list[str] | None = None) -> int:
     if (args.scene is None) == (args.resume is None):
         print("gasgrain run: give a scene file, or --resume DIR (not both)", file=sys.stderr)
         return 2
+    if args.jobs is not None and args.jobs < 1:
+        print(f"gasgrain run: --jobs {args.jobs}: give the number of runs side by side, "
+              f"1 or more (default: the number of cores)", file=sys.stderr)
+        return 2
     if args.resume is not None and (args.overrides or args.output):
         print("gasgrain run --resume: the folder's own scene is used; --set and -o do "
               "not apply", file=sys.stderr)
@@ -76,8 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.scene is not None:
         try:
             scene = load(args.scene, args.overrides)
-        except SceneError as e:
-            print(f"gasgrain: {e}", file=sys.stderr)
+        except SceneError as e:  # before MPI starts: under mpiexec, rank 0 alone says so
+            if _launcher_rank() == 0:
+                print(f"gasgrain: {e}", file=sys.stderr)
             return 2
     from mpi4py import MPI
 
@@ -101,13 +133,17 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
         return 2
     say = print if comm.rank == 0 else (lambda *a, **k: None)
+    out, problem = _folders(args, comm)
+    if problem:
+        say(f"gasgrain run: {problem}", file=sys.stderr)
+        return 2
     from coupling.loop import CouplingError
     from dem_core import InstabilityError
     from fem_gas.solver import GasSolveError
     from gasgrain.checkpoint import CheckpointError
     from gasgrain.study import NotAStudyFolder
     try:
-        out, summary = _study(args, scene, comm, say)
+        out, summary = _study(args, scene, out, comm, say)
     except NotAStudyFolder as e:  # every rank has it (rank 0's verdict)
         say(f"gasgrain: {e}", file=sys.stderr)
         return 2
@@ -123,6 +159,23 @@ def main(argv: list[str] | None = None) -> int:
         print_summary(summary)
         print(f"wrote {out}/summary.json, tables, figures and snapshots")
     return 0
+
+
+def _folders(args, comm) -> tuple[Path | None, str | None]:
+    """The new study's folder (None on resume), picked by rank 0 for all ranks, and
+    why it, the resumed one or the cache cannot be written in, if so."""
+    out, problem = None, None
+    if comm.rank == 0:
+        problem = folder_problem(args.cache, "--cache")
+        if problem is None and args.resume is None:
+            wanted = args.output or Path("results") / args.scene.stem
+            problem = folder_problem(wanted, "-o")
+            if problem is None:
+                out = fresh_folder(wanted)
+                problem = folder_problem(out, "-o")
+        elif problem is None and args.resume.is_dir():  # a missing one: NotAStudyFolder
+            problem = folder_problem(args.resume, "--resume")
+    return comm.bcast((out, problem))
 
 
 def _plan(args, scene: dict | None, comm) -> int:
@@ -147,15 +200,14 @@ def _plan(args, scene: dict | None, comm) -> int:
     return 0
 
 
-def _study(args, scene: dict | None, comm, say) -> tuple[Path, dict]:
-    """Run or resume the study of `args`; returns its folder and summary."""
+def _study(args, scene: dict | None, out: Path | None, comm, say) -> tuple[Path, dict]:
+    """Run or resume the study of `args` (a new one in `out`); returns its folder and
+    summary."""
     from gasgrain.study import resume_study, run_study
 
     if args.resume is not None:
         say(f"gasgrain: resuming {args.resume}", flush=True)
         return args.resume, resume_study(args.resume, args.cache, args.jobs, args.ranks_per_run)
-    # one folder for all ranks: rank 0 picks it before anything is written there
-    out = comm.bcast(fresh_folder(args.output or Path("results") / args.scene.stem))
     k = args.ranks_per_run or comm.size
     ranks = (f", each run on {k} MPI rank(s), {comm.size // k} side by side" if k < comm.size
              else f", each run on {comm.size} MPI ranks" if comm.size > 1 else "")

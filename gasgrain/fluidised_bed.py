@@ -48,37 +48,9 @@ from dem_core.packing import measure_packing
 from dem_core.parallel import DistributedSimulation
 from gasgrain import checkpoint
 from gasgrain.bed_measures import BedMeasures
+from gasgrain.cases import Case, run_duration, run_name
 from gasgrain.correlations import G, ergun_liftoff_velocity
 from gasgrain.materials import bed_density, contact_model
-
-
-@dataclass(frozen=True)
-class Case:
-    """One bed: particles of `diameter`, whose drag is that of fine particles of
-    `fine_diameter` (equal for a resolved run; s = diameter / fine_diameter)."""
-
-    diameter: float
-    fine_diameter: float
-
-    @property
-    def scale(self) -> float:
-        return self.diameter / self.fine_diameter
-
-    @property
-    def coarse(self) -> bool:
-        return self.scale > 1.0 + 1e-12
-
-    @property
-    def name(self) -> str:
-        mm = lambda d: f"{d * 1e3:g}mm"  # noqa: E731
-        return f"cg_{mm(self.fine_diameter)}_in_{mm(self.diameter)}" if self.coarse \
-            else f"resolved_{mm(self.diameter)}"
-
-
-def cases_of(scene: dict) -> list[Case]:
-    c = scene["cases"]
-    return ([Case(d, d) for d in c["resolved"]]
-            + [Case(coarse, fine) for fine, coarse in c["coarse_grain"]])
 
 
 def contact_law(scene: dict, case: Case) -> ContactModel:
@@ -171,18 +143,6 @@ def settled_bed(scene: dict, case: Case, folder: Path) -> dict:
 
 
 # -- one inflow velocity --------------------------------------------------------------
-def run_name(case: Case, inflow: float) -> str:
-    return f"{case.name}_U{inflow:g}"
-
-
-def run_duration(scene: dict, inflow: float) -> float:
-    """Simulated seconds of the run at `inflow`: cases.duration, one for all or one
-    per inflow."""
-    c = scene["cases"]
-    d = c["duration"]
-    return d[c["inflow"].index(inflow)] if isinstance(d, list) else d
-
-
 @dataclass
 class RunResult:
     case: str
@@ -255,16 +215,13 @@ def gas_mesh(scene: dict, comm: MPI.Comm = MPI.COMM_WORLD):
 
 def _gas_solver(scene: dict, inflow: float, gm=None):
     from fem_gas import GasProperties, GasSolver, Inlet, Wall
-    from fem_gas.solver import DIRECT, ILU, LAGGED_LU
+    from fem_gas.solver import solver_options
 
     g_scene = scene["gas"]
     gm = gm or gas_mesh(scene)
-    solver = g_scene["solver"]
-    if solver == "auto":
-        solver = "ilu" if g_scene["discretisation"] == "equal-order" else "lagged_lu"
+    solver, options = solver_options(g_scene["solver"], g_scene["discretisation"],
+                                     g_scene["petsc_options"])
     lagged = solver == "lagged_lu"
-    options = dict({"ilu": ILU, "lu": DIRECT, "lagged_lu": LAGGED_LU}[solver],
-                   **g_scene["petsc_options"])
     walls = Wall(weak=True) if g_scene["walls"] == "wall" else "slip"
     return GasSolver(gm, GasProperties(g_scene["density"], g_scene["viscosity"], (0.0, -G, 0.0)),
                      {"inlet": Inlet((0.0, inflow, 0.0)), "outlet": "outlet", "walls": walls},

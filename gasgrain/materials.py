@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dem_core import ContactModel, Material
 
-from gasgrain.scene_schema import MATERIAL_KEYS, SceneError, check_value
+from gasgrain.scene_schema import MATERIAL_KEYS, SceneError, check_value, short, shown
 
 #: The Table-1 keys that define the one material of a scene without [[materials]].
 IMPLICIT_KEYS = {("particles", "density"): "density", ("contact", "stiffness"): "stiffness",
@@ -35,17 +35,18 @@ def validate_materials(raw: dict, out: dict) -> None:
         out["materials"] = [_material(k, t) for k, t in enumerate(tables)]
     names = [m["name"] for m in out["materials"]]
     if len(set(names)) != len(names):
-        raise SceneError(f"[[materials]] names must be unique, got {names}")
+        raise SceneError(f"[[materials]] names must be unique, got {shown(names)}")
     p = out["particles"]
     p["materials"] = p["materials"] or names[:1]
     for name in p["materials"] + ([out["vessel"]["wall_material"]] if out["vessel"]["wall_material"] else []):
         if name not in names:
-            raise SceneError(f"material {name!r} is not defined; the [[materials]] are {names}")
+            raise SceneError(f"material {shown(name)} is not defined; the [[materials]] are "
+                             f"{shown(names)}")
     if not p["fractions"]:
         p["fractions"] = [1.0 / len(p["materials"])] * len(p["materials"])
     if len(p["fractions"]) != len(p["materials"]):
-        raise SceneError(f"particles.fractions = {p['fractions']} needs one number fraction per "
-                         f"particles.materials entry {p['materials']}")
+        raise SceneError(f"particles.fractions = {shown(p['fractions'])} needs one number "
+                         f"fraction per particles.materials entry {shown(p['materials'])}")
     c = out["contact"]
     if c["scale_contacts"] and c["model"] != "linear":
         raise SceneError("contact.scale_contacts = true scales the linear law's stiffness; it "
@@ -63,7 +64,7 @@ def _material(k: int, table: dict) -> dict:
     where = f"materials[{k}]"
     for name in table:
         if name not in MATERIAL_KEYS:
-            raise SceneError(f"unknown key {where}.{name}; known: {', '.join(MATERIAL_KEYS)}")
+            raise SceneError(f"unknown key {where}.{short(name)}; known: {', '.join(MATERIAL_KEYS)}")
     out = {}
     for name, key in MATERIAL_KEYS.items():
         if name in table:

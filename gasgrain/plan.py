@@ -19,11 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from gasgrain.fluidised_bed import (Case, cases_of, coupled_run, gas_mesh, new_simulation,
-                                    run_duration, run_name, settled_bed, settled_path)
+from gasgrain.cases import Case, cases_of, run_duration, run_name
+from gasgrain.fluidised_bed import coupled_run, gas_mesh, new_simulation, settled_bed, settled_path
+from gasgrain.scene_checks import ASSUMED_SOLIDS, estimated_particles
 
-#: Solids fraction assumed for a bed not settled yet (random packing of spheres).
-ASSUMED_SOLIDS = 0.60
 #: Coupled steps timed per case, after the first.
 TIMED_STEPS = 3
 
@@ -66,10 +65,8 @@ def measure_case(scene: dict, case: Case, cache: Path) -> CaseRates:
     wall = time.perf_counter() - t0
     dem = t.dem_s - dem0
     n = len(bed["r"])
-    if not settled:  # the bed's count at the assumed packing
-        size = scene["vessel"]["size"]
-        volume = size[0] * size[2] * bed["packing"]["height"]
-        n = int(round(ASSUMED_SOLIDS * volume / (np.pi / 6 * case.diameter ** 3)))
+    if not settled:
+        n = estimated_particles(scene, case.diameter)
     return CaseRates(particles=n, estimated=not settled, dem_dt=sim.dt, gas_dt=run.gas_dt,
                      dem_s_per_particle_step=dem / (t.particle_steps - ps0),
                      gas_s_per_step=(wall - dem) / TIMED_STEPS)

@@ -15,27 +15,47 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from gasgrain.scene_checks import (check_finite, check_petsc_options, check_runs_distinct,
+                                   check_scale)
 from gasgrain.scene_schema import (DT_FRACTION_MIN, MATERIAL_KEYS, PRESETS, SCHEMA,  # noqa: F401
-                                   SceneError, check_value)
+                                   SceneError, check_value, short, shown)
+
+#: A scene is a few kB of TOML: anything far larger is not one, and parsing and echoing
+#: it would take long.
+MAX_SCENE_BYTES = 1_000_000
+MAX_OVERRIDE_CHARS = 10_000
 
 
 def _did_you_mean(name: str, options) -> str:
+    if name in SCHEMA:
+        return f"; [{name}] is a section of its own: write its keys under [{name}]"
+    home = [s for s, keys in SCHEMA.items() if name in keys and keys is not options]
+    if home:
+        return f"; {name} is a key of [{home[0]}]: move it there"
     close = difflib.get_close_matches(name, list(options), n=1)
     return f"; did you mean '{close[0]}'?" if close else f"; known: {', '.join(sorted(options))}"
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
     """'gas.gas_dt=1e-3' -> (['gas', 'gas_dt'], 0.001); a bare key means [scene]."""
+    if len(text) > MAX_OVERRIDE_CHARS:
+        raise SceneError(f"--set {shown(text)}: longer than {MAX_OVERRIDE_CHARS} characters; "
+                         f"put long values in the scene file")
     if "=" not in text:
-        raise SceneError(f"--set {text!r}: write key=value, e.g. gas.gas_dt=1e-3")
+        raise SceneError(f"--set {shown(text)}: write key=value, e.g. gas.gas_dt=1e-3")
     name, raw = (s.strip() for s in text.split("=", 1))
     path = name.split(".")
+    if not all(path):
+        raise SceneError(f"--set {shown(text)}: write key=value with a key such as "
+                         f"gas.gas_dt or study")
     if len(path) == 1:
         path = ["scene"] + path
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw  # a bare word is a string: study=full
+    except RecursionError:
+        raise SceneError(f"--set {shown(text)}: nested deeper than any scene value") from None
     return path, value
 
 
@@ -43,19 +63,20 @@ def validate(raw: dict) -> dict:
     """Defaults filled in and every value checked; returns {section: {key: value}}."""
     from gasgrain.materials import validate_materials
 
+    check_finite(raw)
     out = {}
     for section in raw:
         if section == "materials":
             continue  # [[materials]]: an array of tables, checked by validate_materials
         if section not in SCHEMA:
-            raise SceneError(f"unknown section [{section}]" + _did_you_mean(section, SCHEMA))
+            raise SceneError(f"unknown section [{short(section)}]" + _did_you_mean(section, SCHEMA))
         if not isinstance(raw[section], dict):
             raise SceneError(f"[{section}] must be a table of keys")
     for section, keys in SCHEMA.items():
         given = raw.get(section, {})
         for name in given:
             if name not in keys:
-                raise SceneError(f"unknown key {section}.{name}" + _did_you_mean(name, keys))
+                raise SceneError(f"unknown key {section}.{short(name)}" + _did_you_mean(name, keys))
         out[section] = {name: (check_value(f"{section}.{name}", key, given[name])
                                if name in given else key.default)
                         for name, key in keys.items()}
@@ -66,12 +87,12 @@ def validate(raw: dict) -> dict:
     cases = out["cases"]
     durations = cases["duration"] if isinstance(cases["duration"], list) else [cases["duration"]]
     if isinstance(cases["duration"], list) and len(durations) != len(cases["inflow"]):
-        raise SceneError(f"cases.duration = {cases['duration']} has {len(durations)} entries "
-                         f"for {len(cases['inflow'])} inflows {cases['inflow']}: give one per "
+        raise SceneError(f"cases.duration = {shown(cases['duration'])} has {len(durations)} entries "
+                         f"for {len(cases['inflow'])} inflows {shown(cases['inflow'])}: give one per "
                          f"inflow, or a single number for all")
     if cases["sample_after"] >= min(durations):
         raise SceneError(f"cases.sample_after = {cases['sample_after']} must be below "
-                         f"cases.duration = {cases['duration']} (s)")
+                         f"cases.duration = {shown(cases['duration'])} (s)")
     if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
         raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
                          "least one case")
@@ -80,9 +101,12 @@ def validate(raw: dict) -> dict:
                          f"(got {out['gas']['discretisation']!r}: its pressure block has no "
                          f"diagonal for ILU); use 'lagged_lu' or 'auto'")
     validate_materials(raw, out)
+    check_runs_distinct(out)
+    check_scale(out)
     if not out["vessel"]["mesh"]:
         size, cells = out["vessel"]["size"], out["vessel"]["cells"]
         check_cell_size(min(s / n for s, n in zip(size, cells)), out, "vessel.cells")
+    check_petsc_options(out)
     return out
 
 
@@ -105,7 +129,8 @@ def check_cell_size(h_min: float, scene: dict, where: str) -> None:
 
 
 def check_mesh(scene: dict, base: Path) -> None:
-    """vessel.mesh: readable, with the boundary groups the bed needs, filling the box,
+    """vessel.mesh: readable, with the boundary groups the bed needs and no others,
+    filling the box,
     and cells no smaller than the contact cut-off. Resolves the path against `base`."""
     from meshes.box import BOUNDARY_NAMES
 
@@ -125,6 +150,11 @@ def check_mesh(scene: dict, base: Path) -> None:
     if missing:
         raise SceneError(f"vessel.mesh = {str(path)!r} has no boundary group {missing}; it has "
                          f"{sorted(gm.boundaries)}; the bed needs {list(BOUNDARY_NAMES)}")
+    extra = sorted(set(gm.boundaries) - set(BOUNDARY_NAMES))
+    if extra:
+        raise SceneError(f"vessel.mesh = {str(path)!r} has boundary group(s) {extra} that the "
+                         f"bed has no condition for; its boundary groups must be "
+                         f"{list(BOUNDARY_NAMES)} (merge the others into 'walls')")
     x = gm.mesh.geometry.x
     size = scene["vessel"]["size"]
     lo, hi = x.min(axis=0), x.max(axis=0)
@@ -138,6 +168,9 @@ def load(path: str | Path, overrides: list[str] = ()) -> dict:
     """Read, override and validate a scene file."""
     path = Path(path)
     try:
+        if path.stat().st_size > MAX_SCENE_BYTES:
+            raise SceneError(f"scene file {path} is {path.stat().st_size / 1e6:.1f} MB; a scene "
+                             f"is a few kB of TOML (at most {MAX_SCENE_BYTES / 1e6:g} MB)")
         raw = tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise SceneError(f"scene file {path} does not exist") from None
@@ -145,15 +178,21 @@ def load(path: str | Path, overrides: list[str] = ()) -> dict:
         raise SceneError(f"scene file {path} cannot be read: {e}") from None
     except tomllib.TOMLDecodeError as e:
         raise SceneError(f"scene file {path} is not valid TOML: {e}") from None
+    except RecursionError:
+        raise SceneError(f"scene file {path} nests arrays or tables deeper than any scene "
+                         f"value (a scene's values are at most a list of lists)") from None
     for text in overrides:
         keys, value = parse_override(text)
-        if len(keys) != 2:
-            raise SceneError(f"--set {text!r}: use section.key=value (sections: "
-                             f"{', '.join(SCHEMA)})")
-        table = raw.setdefault(keys[0], {})
-        if not isinstance(table, dict):
-            raise SceneError(f"--set {text!r}: [{keys[0]}] is not a table")
-        table[keys[1]] = value
+        nested = keys[:2] == ["gas", "petsc_options"] and len(keys) == 3
+        if len(keys) != 2 and not nested:
+            raise SceneError(f"--set {shown(text)}: use section.key=value (sections: "
+                             f"{', '.join(SCHEMA)}; or gas.petsc_options.NAME=value)")
+        table = raw
+        for key in keys[:-1]:
+            table = table.setdefault(key, {})
+            if not isinstance(table, dict):
+                raise SceneError(f"--set {shown(text)}: {key} is not a table")
+        table[keys[-1]] = value
     scene = validate(raw)
     if scene["vessel"]["mesh"]:
         check_mesh(scene, path.parent)

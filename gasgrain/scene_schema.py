@@ -65,7 +65,16 @@ def three_whole(v):
 DT_FRACTION_MIN = 3.0
 
 
+#: The finest DEM step a scene may ask for: the rebound error, 0.42 (dt/t_c)/e
+#: (docs/validation/dem_contact.md), is then 4e-4/e, and a run costs 50x the default's.
+DT_FRACTION_MAX = 1000.0
+
+
 def stable_dt_fraction(v):
+    if v > DT_FRACTION_MAX:
+        return (f"dt = t_c/{v:g} would cost {v / 20:.3g}x the default's run time; at "
+                f"t_c/{DT_FRACTION_MAX:g} the rebound error is already 4e-4/e: use at most "
+                f"{DT_FRACTION_MAX:g}")
     return None if v >= DT_FRACTION_MIN else (
         f"dt = t_c/{v:g} is beyond the largest stable DEM step, t_c/{DT_FRACTION_MIN:g} "
         f"(measured: benchmarks/dt_stability.py); use >= 10, 20 is the default")
@@ -236,6 +245,16 @@ PRESETS = {
 }
 
 
+def short(text: str, limit: int = 60) -> str:
+    """`text` shortened to about `limit` characters for an error message."""
+    return text if len(text) <= limit else f"{text[:limit - 20]}... ({len(text)} characters)"
+
+
+def shown(value, limit: int = 60) -> str:
+    """repr(value), shortened (a value in an error message)."""
+    return short(repr(value), limit)
+
+
 def _is_number(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
@@ -247,25 +266,25 @@ def check_value(where: str, key: Key, value):
         elif isinstance(value, list) and value and all(_is_number(x) for x in value):
             value = [float(x) for x in value]
         else:
-            raise SceneError(f"{where} = {value!r}: expected a number or a list of numbers, "
+            raise SceneError(f"{where} = {shown(value)}: expected a number or a list of numbers, "
                              f"one per inflow ({key.unit})")
     elif key.kind is float:
         if not _is_number(value):
-            raise SceneError(f"{where} = {value!r}: expected a number ({key.unit or 'no unit'})")
+            raise SceneError(f"{where} = {shown(value)}: expected a number ({key.unit or 'no unit'})")
         value = float(value)
     elif key.kind is int:
         if not isinstance(value, int) or isinstance(value, bool):
-            raise SceneError(f"{where} = {value!r}: expected a whole number")
+            raise SceneError(f"{where} = {shown(value)}: expected a whole number")
     elif key.kind is list:
         if not isinstance(value, list) or (key.numbers and not all(_is_number(x) for x in value)):
-            raise SceneError(f"{where} = {value!r}: expected a list of numbers")
+            raise SceneError(f"{where} = {shown(value)}: expected a list of numbers")
     elif not isinstance(value, key.kind):
         expected = (" or ".join(map(repr, key.choices)) if key.choices
                     else key.kind.__name__)
-        raise SceneError(f"{where} = {value!r}: expected {expected}")
+        raise SceneError(f"{where} = {shown(value)}: expected {expected}")
     if key.choices and value not in key.choices:
-        raise SceneError(f"{where} = {value!r}: must be one of {', '.join(map(repr, key.choices))}")
+        raise SceneError(f"{where} = {shown(value)}: must be one of {', '.join(map(repr, key.choices))}")
     problem = key.check(value) if key.check else None
     if problem:
-        raise SceneError(f"{where} = {value!r}: {problem}" + (f" ({key.unit})" if key.unit else ""))
+        raise SceneError(f"{where} = {shown(value)}: {problem}" + (f" ({key.unit})" if key.unit else ""))
     return value

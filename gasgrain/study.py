@@ -28,9 +28,9 @@ from pathlib import Path
 from mpi4py import MPI
 
 from gasgrain.analysis import analyse_case
-from gasgrain.fluidised_bed import (RunResult, cases_of, dem_dt, new_simulation,
-                                    result_from_json, result_json,
-                                    run_duration, run_inflow, run_name, settled_bed)
+from gasgrain.cases import cases_of, run_duration, run_name
+from gasgrain.fluidised_bed import (RunResult, dem_dt, new_simulation, result_from_json,
+                                    result_json, run_inflow, settled_bed)
 from gasgrain.figures import gradient_figure
 from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress

@@ -96,7 +96,8 @@ def test_high_inflow_carries_particles_out_through_an_open_top(tmp_path):
     a box without a lid: they are carried out within 0.2 s (measured: all 272; checked:
     more than half); the loop checks inserted = present + left after every step, and
     the run records the count."""
-    from gasgrain.fluidised_bed import cases_of, run_inflow, settled_bed
+    from gasgrain.cases import cases_of
+    from gasgrain.fluidised_bed import run_inflow, settled_bed
     from gasgrain.scene import load
 
     scene = load(SCENE,

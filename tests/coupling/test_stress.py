@@ -39,8 +39,8 @@ from dem_core import Simulation
 from dem_core.simulation import fine_drag
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
 from gasgrain.correlations import ergun_liftoff_velocity
-from gasgrain.fluidised_bed import (cases_of, gas_dt_for, holds_gas_forces, run_inflow,
-                                    settled_bed)
+from gasgrain.cases import cases_of
+from gasgrain.fluidised_bed import gas_dt_for, holds_gas_forces, run_inflow, settled_bed
 from gasgrain.scene import load
 from tests.support.demos import SCENE
 

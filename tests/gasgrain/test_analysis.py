@@ -15,7 +15,8 @@ import pytest
 
 from gasgrain.analysis import analyse_case, inertia_share
 from gasgrain.correlations import G, ergun_gradient, ergun_liftoff_velocity, liftoff_gradient
-from gasgrain.fluidised_bed import Case, RunResult
+from gasgrain.cases import Case
+from gasgrain.fluidised_bed import RunResult
 from gasgrain.scene import load
 from tests.support.demos import SCENE
 

@@ -15,7 +15,7 @@ import pytest
 from gasgrain.analysis import analyse_case
 from gasgrain.correlations import (ergun_gradient, ergun_liftoff_velocity, liftoff_gradient,
                                    wen_yu_velocity)
-from gasgrain.fluidised_bed import Case
+from gasgrain.cases import Case
 from gasgrain.scene import load
 from tests.support.demos import SCENE
 

@@ -19,7 +19,8 @@ import pytest
 
 from gasgrain.analysis import inertia_share
 from gasgrain.correlations import liftoff_gradient
-from gasgrain.fluidised_bed import cases_of, run_inflow
+from gasgrain.cases import cases_of
+from gasgrain.fluidised_bed import run_inflow
 from gasgrain.scene import load
 from tests.support.demos import SCENE
 

@@ -25,7 +25,8 @@ import pytest
 
 from gasgrain.analysis import inertia_share
 from gasgrain.correlations import ergun_gradient, liftoff_gradient
-from gasgrain.fluidised_bed import cases_of, run_inflow, save_settled, settled_path
+from gasgrain.cases import cases_of
+from gasgrain.fluidised_bed import run_inflow, save_settled, settled_path
 from gasgrain.scene import load
 from gasgrain.study import run_study
 from tests.support.demos import SCENE

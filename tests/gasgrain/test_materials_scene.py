@@ -17,7 +17,8 @@ import sys
 import numpy as np
 import pytest
 
-from gasgrain.fluidised_bed import cases_of, contact_law, load_settled, settled_path
+from gasgrain.cases import cases_of
+from gasgrain.fluidised_bed import contact_law, load_settled, settled_path
 from gasgrain.materials import bed_density
 from gasgrain.scene import SceneError, load
 from tests.support.demos import ROOT

@@ -31,7 +31,8 @@ def plan(tmp, cache):
 
 @pytest.fixture(scope="module")
 def scene_and_bed(tmp_path_factory):
-    from gasgrain.fluidised_bed import cases_of, gas_dt_for, settled_bed
+    from gasgrain.cases import cases_of
+    from gasgrain.fluidised_bed import gas_dt_for, settled_bed
     from gasgrain.scene import load
 
     tmp = tmp_path_factory.mktemp("plan")

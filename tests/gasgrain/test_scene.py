@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from gasgrain.cli import fresh_folder, main
-from gasgrain.fluidised_bed import run_duration
+from gasgrain.cases import run_duration
 from gasgrain.scene import PRESETS, SceneError, load, parse_override, schema_markdown
 from tests.support.demos import ROOT, SCENE
 
