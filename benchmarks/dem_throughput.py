@@ -5,6 +5,10 @@ Scenes (the paper's box 0.102 x 0.306 x 0.102 m, six plane walls, skin 0.1 d):
            they fall and settle; Table 1 linear law, dt = t_c/20;
   dense3   a settled, dense bed of 3 mm particles (settled untimed by us first, cached
            in benchmarks/work/), timed over a fixed number of steps; linear law;
+  dense2   a dense bed of ~307,000 particles of 2 mm, 0.2 m deep: the fluidised-bed
+           study's settled 4 mm bed (settled once, cached in results/checkpoints/),
+           halved and tiled 2 x 2 x 2 to fill the box's floor to the same height (the
+           halved overlaps relax within the first steps), timed as dense3; linear law;
   settle6_hertz  settle6's initial state with Hertz-Mindlin contacts of a soft glass-like
            material and constant rolling torque (gasgrain rolling="constant", LIGGGHTS
            rolling_friction cdt), dt = t_c/20 at 2.5 m/s impacts; the settled bed's
@@ -40,7 +44,7 @@ GLASS = dict(density=2500.0, youngs_modulus=5.0e6, poisson_ratio=0.3, restitutio
              friction=0.5, rolling_friction=0.1)
 # Largest impact speed: free fall over the box height, sqrt(2 g 0.306) = 2.45 m/s.
 IMPACT_VELOCITY = 2.5
-LINEAR_SCENES = ("settle6", "dense3")
+LINEAR_SCENES = ("settle6", "dense3", "dense2")
 SCENES = LINEAR_SCENES + ("settle6_hertz",)
 
 
@@ -110,6 +114,24 @@ def dense_bed(d: float, n: int, settle_s: float) -> tuple[np.ndarray, np.ndarray
     cache.parent.mkdir(exist_ok=True)
     np.savez(cache, x=sim.positions, v=sim.velocities)
     return sim.positions.copy(), sim.velocities.copy()
+
+
+def dense2_bed() -> tuple[np.ndarray, np.ndarray]:
+    """The settled 4 mm bed of the paper's box at half scale, eight copies side by side
+    and on top of each other; at rest."""
+    from gasgrain.cases import Case
+    from gasgrain.fluidised_bed import settled_bed
+    from gasgrain.scene import load
+
+    root = HERE.parent
+    bed = settled_bed(load(root / "demos" / "scenes" / "fluidised_bed.toml"), Case(0.004, 0.004),
+                      root / "results" / "checkpoints")
+    half = 0.5 * bed["x"]
+    top = float((half[:, 1] + 0.5 * bed["r"]).max())  # the upper copies rest on this
+    shifts = [np.array([i * 0.5 * BOX_HI[0], k * top, j * 0.5 * BOX_HI[2]])
+              for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+    x = np.concatenate([half + s for s in shifts])
+    return x, np.zeros_like(x)
 
 
 def rss_mb() -> float:
@@ -189,7 +211,8 @@ import numpy as np, dem_core
 from benchmarks.dem_throughput import time_ours
 s = np.load(sys.argv[2])
 r = time_ours(s["x"], s["v"], float(s["d"]), int(s["steps"]))
-r.pop("positions")
+import hashlib
+r["positions_sha256"] = hashlib.sha256(r.pop("positions").tobytes()).hexdigest()
 print(json.dumps(dict(r, core=dem_core.__file__)))
 """
 
@@ -213,13 +236,16 @@ def compare_cores(name, x, v, d, steps: int, repeats: int, baseline: str) -> dic
         for which in (("new", "old") if i % 2 == 0 else ("old", "new")):
             runs[which].append(time_core("" if which == "new" else baseline, state))
     best = {k: max(r["particle_steps_per_s"] for r in rs) for k, rs in runs.items()}
+    identical = len({r["positions_sha256"] for rs in runs.values() for r in rs}) == 1
     print(f"  cores: new {best['new']:.3g}, old {best['old']:.3g} particle-steps/s, "
-          f"new/old = {best['new'] / best['old']:.3f}")
+          f"new/old = {best['new'] / best['old']:.3f}; final positions "
+          f"{'bit-identical' if identical else 'DIFFER'} across all runs of both")
     return dict(scene=name, steps=steps, new_core=runs["new"][0]["core"],
                 old_core=runs["old"][0]["core"],
                 new_runs_wall_s=[r["wall_s"] for r in runs["new"]],
                 old_runs_wall_s=[r["wall_s"] for r in runs["old"]],
-                particle_steps_per_s=best, ratio_new_over_old=best["new"] / best["old"])
+                particle_steps_per_s=best, ratio_new_over_old=best["new"] / best["old"],
+                positions_bit_identical=identical)
 
 
 def friction_cost(x, v, d, steps: int) -> dict:
@@ -235,6 +261,23 @@ def friction_cost(x, v, d, steps: int) -> dict:
         rates[f"mu={mu:g}"] = len(x) * steps / (time.perf_counter() - t0)
     return dict(scene="dense3", steps=steps, particle_steps_per_s=rates,
                 speedup_without_friction=rates["mu=0"] / rates[f"mu={LAW.friction:g}"])
+
+
+def memory_at(n: int) -> dict:
+    """The core's heap per particle on benchmarks/cost_growth.py's lattice bed of n
+    3 mm spheres (six walls, Table 1's law) after its warm-up steps: each particle's
+    state, its listed pairs and, for the particles touching a wall, their wall slots."""
+    from benchmarks import cost_growth
+
+    x, hi = cost_growth.lattice_bed(n)
+    sim = Simulation(LAW, skin=0.1 * cost_growth.D)
+    sim.add_box(np.zeros(3), hi)
+    sim.add_particles(x, 0.5 * cost_growth.D, DENSITY)
+    sim.step(cost_growth.WARMUP)
+    rec = dict(particles=n, steps=cost_growth.WARMUP, bytes_per_particle=sim.memory_bytes / n,
+               contacts_per_particle=sim.n_contacts / n)
+    print(f"memory at {n} particles: {rec['bytes_per_particle']:.0f} B/particle")
+    return rec
 
 
 def _commit(path: Path) -> str | None:
@@ -316,6 +359,9 @@ def main() -> None:
     if "dense3" in args.scenes:
         x3, v3 = dense_bed(0.003, n3, settle_s=0.05 if args.quick else 0.15)
         scenes.append(("dense3", x3, v3, 0.003, args.dense_steps, 3))
+    if "dense2" in args.scenes and not args.quick:  # its bed takes ~9 min to settle once
+        x2, v2 = dense2_bed()
+        scenes.append(("dense2", x2, v2, 0.002, args.dense_steps, 1))
     if "settle6_hertz" in args.scenes:
         probe = make_sim(x6[:1], v6[:1], d6, hertz_model(), GLASS["density"])
         probe.step(0)  # the default dt (t_c/20 of the pairs present) is set at the first step
@@ -327,7 +373,8 @@ def main() -> None:
         results.append(run_scene(name, x, v, d, steps, repeats, args.peer))
         if args.baseline_core and name in LINEAR_SCENES:
             baseline.append(compare_cores(name, x, v, d, steps, repeats, args.baseline_core))
-    out_doc = dict(threads=1, results=results)
+    out_doc = dict(threads=1, results=results,
+                   memory=memory_at(20_000 if args.quick else 300_000))
     if "dense3" in args.scenes:
         x3, v3 = dense_bed(0.003, n3, settle_s=0.05 if args.quick else 0.15)
         fc = friction_cost(x3, v3, 0.003, min(args.dense_steps, 1000))

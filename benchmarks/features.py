@@ -72,7 +72,7 @@ def box_triangles(hi) -> TriangleSurface:
 
 def dem_variants(scene: dict, bed: dict) -> dict:
     """name -> () -> (simulation, advance(n)); every one starts from the settled bed."""
-    from coupling.loop import coupling_interval_for
+    from coupling.policy import coupling_interval_for
     from dem_core import ContactLaw
     from gasgrain.cases import Case
     from gasgrain.fluidised_bed import contact_law, new_simulation

@@ -5,7 +5,7 @@ Scene: tests/coupling/test_stress.py's coarse grain of d_f = 50 um in 3 mm parti
 Ergun/Eq. 34 lift-off velocity for 0.2 s, sampled over the last 0.1 s. Its drag
 response time at lift-off is tau_p = 0.75 ms, so the scenes cap gas_dt at tau_p/2.
 Three runs: the forces held at that capped step (what holding unconditionally would do),
-held at the "auto" bound gas_dt = 0.02 tau_p (coupling.loop.HOLD_TAU_FRACTION), and
+held at the "auto" bound gas_dt = 0.02 tau_p (coupling.policy.HOLD_TAU_FRACTION), and
 re-evaluated at every DEM step at tau_p/2 (what "auto" picks here). Recorded: whether
 the run finished, the plateau against the bed weight per height, the shortest
 response time the loop saw (CouplingWarning) and the coupled loop's seconds.

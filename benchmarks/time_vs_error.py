@@ -110,7 +110,7 @@ def scene_for(scales, overrides: dict, quick: bool) -> dict:
 
 def settings_of(scene: dict, row: dict) -> dict:
     """The knobs of one case as a user sets them, and what they imply (n_c, h/d)."""
-    from coupling.loop import coupling_interval_for
+    from coupling.policy import coupling_interval_for
     from gasgrain.cases import Case
     from gasgrain.fluidised_bed import contact_law
 

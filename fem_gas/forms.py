@@ -44,6 +44,7 @@ class FormFields:
     bdf: list            # c0, c1, c2: d_t(y) = c0 y + c1 y_n + c2 y_nm1
     convection: object   # 1 or 0
     gravity: object
+    cell_size: object    # h: the cells' diameter (DG0, GasMesh.cell_diameter)
     density: float
     viscosity: float
 
@@ -104,8 +105,8 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
     if mass_source is not None:
         L_p += -q * mass_source * dxs
 
+    h = f.cell_size
     if discretisation == "equal-order":
-        h = ufl.CellDiameter(mesh)
         speed = ufl.sqrt(ufl.dot(w, w) + 1e-30)
         tau = 1.0 / ufl.sqrt((rho * eps * c0) ** 2 + (2 * rho * eps * speed / h) ** 2
                              + (12 * eps * eta / h ** 2) ** 2 + f.beta ** 2)
@@ -146,7 +147,6 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
     # Brinkman layer is ~0.4 mm) they act as a resolved wall would, where a strong
     # u = 0 on linear elements would block the whole first cell.
     if slip or weak_walls:
-        h = ufl.CellDiameter(mesh)
         normal = lambda z: ufl.dot(z, n) * n  # noqa: E731
         for ds, penalty, part in ([(d, pen, normal) for d, pen in slip]
                                   + [(d, pen, lambda z: z) for d, pen in weak_walls]):

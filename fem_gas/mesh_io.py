@@ -10,7 +10,8 @@ import dolfinx_solver  # noqa: F401  (must precede dolfinx/petsc4py)
 import gmsh
 from dolfinx.io import gmsh as dolfinx_gmsh
 import numpy as np
-from dolfinx import graph
+from dolfinx import fem, graph
+from dolfinx.cpp.mesh import cell_num_vertices
 from dolfinx.mesh import Mesh, MeshTags, entities_to_geometry
 from mpi4py import MPI
 
@@ -33,6 +34,25 @@ class GasMesh:
         x = mesh.geometry.x
         local = np.linalg.norm(x[nodes[:, 0]] - x[nodes[:, 1]], axis=1).min(initial=np.inf)
         return float(mesh.comm.allreduce(local, op=MPI.MIN))
+
+    def cell_diameter(self) -> fem.Function:
+        """Each cell's largest distance between two of its vertices, as a DG0 field:
+        UFL's CellDiameter for straight cells, and for a curved (second-order) cell
+        that of the straight cell through its vertices, which FFCx cannot evaluate."""
+        mesh = self.mesh
+        tdim = mesh.topology.dim
+        cells = mesh.topology.index_map(tdim)
+        local = np.arange(cells.size_local + cells.num_ghosts, dtype=np.int32)
+        corners = entities_to_geometry(mesh, tdim, local)[:, :cell_num_vertices(mesh.topology.cell_type)]
+        x = mesh.geometry.x[corners]  # (cells, vertices, 3); basix numbers vertices first
+        d2 = np.zeros(len(local))
+        for a in range(x.shape[1]):
+            for b in range(a + 1, x.shape[1]):
+                e = x[:, a] - x[:, b]
+                d2 = np.maximum(d2, e[:, 0] * e[:, 0] + e[:, 1] * e[:, 1] + e[:, 2] * e[:, 2])
+        h = fem.Function(fem.functionspace(mesh, ("DG", 0)), name="cell_diameter")
+        h.x.array[h.function_space.dofmap.list[local, 0]] = np.sqrt(d2)
+        return h
 
     def tag(self, name: str) -> int:
         if name not in self.boundaries:
@@ -75,7 +95,7 @@ def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0):
         conn = np.asarray(cells[0])
         if nodes is None or conn.size == 0:
             return graph.adjacencylist(np.zeros(0, dtype=np.int32))._cpp_object
-        per_cell = mesh_cell_nodes(cell_types[0])
+        per_cell = cell_num_vertices(cell_types[0])
         centroid = nodes[conn.reshape(-1, per_cell)].mean(axis=1)[:, axis]
         order = np.argsort(centroid, kind="stable")
         dest = np.empty(len(order), dtype=np.int32)
@@ -83,11 +103,6 @@ def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0):
         return graph.adjacencylist(dest)._cpp_object
 
     return partition
-
-
-def mesh_cell_nodes(cell_type) -> int:
-    """Nodes of a linear cell of this dolfinx cell type."""
-    return {"tetrahedron": 4, "hexahedron": 8}[cell_type.name]
 
 
 def mesh_from_gmsh_model(comm: MPI.Comm = MPI.COMM_WORLD, rank: int = 0,

@@ -245,7 +245,7 @@ class GasSolver:
             eps_nm1=self._eps_nm1, beta=self.beta, solid_velocity=self.solid_velocity,
             body_force=self.body_force, bdf=self._c, convection=self._conv,
             gravity=fem.Constant(self.mesh, np.asarray(self.props.gravity, dtype=PETSc.ScalarType)),
-            density=self.props.density, viscosity=self.props.viscosity)
+            cell_size=self.gas_mesh.cell_diameter(), density=self.props.density, viscosity=self.props.viscosity)
         # The boundary terms (Nitsche walls, backflow, tractions) at the cells' own
         # quadrature degree: on hexahedra exact for their products of eps, grad u and
         # v (2 x 2 points per facet for Q1), on tetrahedra as inexact as the cells'.

@@ -232,7 +232,7 @@ def _gas_solver(scene: dict, inflow: float, gm=None):
 
 def lift_off_response_time(scene: dict, case: Case, bed: dict) -> float:
     """The drag response time of the bed's particles at their Ergun/Eq. 34 lift-off [s]."""
-    from coupling.loop import response_time
+    from coupling.policy import response_time
 
     g = scene["gas"]
     void = 1.0 - bed["packing"]["bulk"]
@@ -244,16 +244,16 @@ def lift_off_response_time(scene: dict, case: Case, bed: dict) -> float:
 
 def gas_dt_for(scene: dict, case: Case, bed: dict) -> float:
     """gas.gas_dt, capped at half the drag response time of the bed's particles at
-    their Ergun/Eq. 34 lift-off (coupling.loop: the coupling's stability limit)."""
-    from coupling.loop import stable_gas_dt
+    their Ergun/Eq. 34 lift-off (coupling.policy: the coupling's stability limit)."""
+    from coupling.policy import stable_gas_dt
 
     return stable_gas_dt(scene["gas"]["gas_dt"], lift_off_response_time(scene, case, bed))
 
 
 def holds_gas_forces(scene: dict, case: Case, bed: dict) -> bool:
     """gas.hold_forces, with "auto" resolved: held where the gas step is short against
-    the lift-off response time (coupling.loop.can_hold_forces)."""
-    from coupling.loop import can_hold_forces, stable_gas_dt
+    the lift-off response time (coupling.policy.can_hold_forces)."""
+    from coupling.policy import can_hold_forces, stable_gas_dt
 
     setting = scene["gas"]["hold_forces"]
     if setting != "auto":

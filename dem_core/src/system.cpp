@@ -201,11 +201,9 @@ Index DemSystem::remove_particles(std::vector<Index> rows) {
     return std::binary_search(gone.begin(), gone.end(), id);
   };
   compact_rows(keep);
-  if (!wall_key_.empty()) {
-    const Index slots = p_.size() * kWallSlots;
-    wall_key_.assign(static_cast<std::size_t>(slots), -1);
-    wall_history_.setZero(width_, slots);
-    wall_normal_.setZero(3, slots);
+  if (wall_slots_.enabled()) {  // the kept rows' wall histories come back below, by id
+    wall_slots_.clear();
+    wall_slots_.resize(p_.size());
   }
   pairs.erase(std::remove_if(pairs.begin(), pairs.end(), [&](const PairHistory& s) {
                 return removed(s.id_a) || removed(s.id_b);

@@ -9,9 +9,9 @@ std::size_t DemSystem::memory_bytes() const {
   const std::size_t doubles = n * (5 * 3 + 5) + static_cast<std::size_t>(
       gas_.velocity.size() + gas_.pressure_gradient.size() + gas_.force.size() +
       gas_.fraction.size() + gas_.scale.size()) + static_cast<std::size_t>(
-      history_.size() + history_prev_.size() + wall_history_.size() + wall_normal_.size());
-  return sizeof(double) * doubles +
-         sizeof(std::int64_t) * (p_.id.capacity() + wall_key_.capacity()) +
+      history_.size() + history_prev_.size());
+  return sizeof(double) * doubles + wall_slots_.memory_bytes() +
+         sizeof(std::int64_t) * p_.id.capacity() +
          sizeof(std::int32_t) * p_.material.capacity() + sizeof(Index) * wall_near_.capacity() +
          sizeof(double) * pair_damping_.capacity() + in_contact_.capacity() +
          nl_.memory_bytes() + nl_prev_.memory_bytes();
@@ -42,9 +42,9 @@ double DemSystem::contact_energy() const {
       find_wall_contacts(i, found);
       for (const WallContact& c : found) {
         const double* h = none;
-        for (Index q = 0; W > 0 && q < kWallSlots && !wall_key_.empty(); ++q)
-          if (wall_key_[static_cast<std::size_t>(i * kWallSlots + q)] == c.key)
-            h = &wall_history_(0, i * kWallSlots + q);
+        const std::int32_t b = W > 0 && wall_slots_.enabled() ? wall_slots_.block(i) : -1;
+        for (int q = 0; b >= 0 && q < kWallSlots; ++q)
+          if (wall_slots_.keys(b)[q] == c.key) h = wall_slots_.history(b, q);
         const int mw = wall_material_[static_cast<std::size_t>(c.key >> 32)];
         e += Model::energy(c.overlap, p_.radius[i],
                            table_.pair(p_.material[static_cast<std::size_t>(i)], mw), h);

@@ -260,11 +260,15 @@ void DemSystem::wall_forces(double hist_dt) {
   for (const Index i : wall_near_) {
     scratch_.clear();
     find_wall_contacts(i, scratch_);
-    std::int64_t* keys = W > 0 ? &wall_key_[static_cast<std::size_t>(i * kWallSlots)] : nullptr;
     if (scratch_.empty()) {
-      if constexpr (W > 0)
-        if (keys[0] != -1) std::fill(keys, keys + kWallSlots, -1);
+      if constexpr (W > 0) wall_slots_.release(i);  // its wall contacts, if any, are over
       continue;
+    }
+    std::int32_t block = -1;  // last step's slots of row i, if it touched a wall
+    const std::int64_t* keys = nullptr;
+    if constexpr (W > 0) {
+      block = wall_slots_.block(i);
+      if (block >= 0) keys = wall_slots_.keys(block);
     }
     const double ri = p_.radius[i];
     const PairCoefficients* coeffs = &table_.pair(p_.material[static_cast<std::size_t>(i)], 0);
@@ -290,15 +294,14 @@ void DemSystem::wall_forces(double hist_dt) {
       c.vn = fused_dot(c.v_rel, c.normal);
       double h[W > 0 ? W : 1] = {};
       if constexpr (W > 0) {
-        const Index base = i * kWallSlots;
         int match = -1;
-        for (int q = 0; q < kWallSlots && match < 0; ++q)
+        for (int q = 0; keys && q < kWallSlots && match < 0; ++q)
           if (keys[q] == wc.key) match = q;
-        for (int q = 0; q < kWallSlots && match < 0; ++q)
+        for (int q = 0; keys && q < kWallSlots && match < 0; ++q)
           if (keys[q] != -1 && (keys[q] >> 32) == (wc.key >> 32) &&
-              wall_normal_.col(base + q).dot(wc.normal) > 0.9)
+              Eigen::Map<const Vec3>(wall_slots_.normal(block, q)).dot(wc.normal) > 0.9)
             match = q;
-        if (match >= 0) std::copy_n(&wall_history_(0, base + match), W, h);
+        if (match >= 0) std::copy_n(wall_slots_.history(block, match), W, h);
       }
       const ContactForces out = Model::template evaluate<Rotation>(
           c, coeffs[wall_material(wc.key >> 32)], h, hist_dt, dt_);
@@ -321,12 +324,13 @@ void DemSystem::wall_forces(double hist_dt) {
     (V3::load(p_.force.col(i).data()) + fi).store(p_.force.col(i).data());
     if constexpr (Rotation) (V3::load(p_.torque.col(i).data()) + ti).store(p_.torque.col(i).data());
     if constexpr (W > 0) {
-      const Index base = i * kWallSlots;
+      block = wall_slots_.acquire(i);
+      std::int64_t* slot_keys = wall_slots_.keys(block);
       for (int q = 0; q < kWallSlots; ++q) {
-        keys[q] = q < used ? new_key[q] : -1;
+        slot_keys[q] = q < used ? new_key[q] : -1;
         if (q < used) {
-          std::copy_n(new_hist[q], W, &wall_history_(0, base + q));
-          wall_normal_.col(base + q) = new_normal[q];
+          std::copy_n(new_hist[q], W, wall_slots_.history(block, q));
+          Eigen::Map<Vec3>(wall_slots_.normal(block, q)) = new_normal[q];
         }
       }
     }

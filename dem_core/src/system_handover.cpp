@@ -85,22 +85,7 @@ void DemSystem::redistribute(const std::vector<char>& keep,
     listed.insert(listed.end(), pending_history_.begin(), pending_history_.end());
     pending_history_ = std::move(listed);
   }
-  if (!wall_key_.empty()) {  // wall slots move with their rows
-    Index out = 0;
-    for (Index i = 0; i < p_.n_owned; ++i) {
-      if (!rows[static_cast<std::size_t>(i)]) continue;
-      for (Index q = 0; q < kWallSlots; ++q) {
-        const Index from = i * kWallSlots + q, to = out * kWallSlots + q;
-        wall_key_[static_cast<std::size_t>(to)] = wall_key_[static_cast<std::size_t>(from)];
-        wall_history_.col(to) = wall_history_.col(from);
-        wall_normal_.col(to) = wall_normal_.col(from);
-      }
-      ++out;
-    }
-    wall_key_.resize(static_cast<std::size_t>(out * kWallSlots));
-    wall_history_.conservativeResize(width_, out * kWallSlots);
-    wall_normal_.conservativeResize(3, out * kWallSlots);
-  }
+  if (wall_slots_.enabled()) wall_slots_.keep_rows(rows, p_.n_owned);  // blocks move with their rows
   compact_rows(rows);
   const auto append = [&](const Eigen::Ref<const Block>& b, const std::vector<std::int64_t>& ids,
                           bool ghost) {

@@ -38,11 +38,8 @@ void put_values(Eigen::MatrixXd& h, Index k, const HistoryValues& v, double sign
 
 void DemSystem::size_wall_slots() {
   if (!friction_on() || (planes_.empty() && meshes_.empty())) return;
-  const Index old = static_cast<Index>(wall_key_.size()), total = p_.size() * kWallSlots;
-  wall_key_.resize(static_cast<std::size_t>(total), -1);
-  wall_history_.conservativeResize(width_, total);
-  wall_normal_.conservativeResize(3, total);
-  wall_history_.rightCols(total - old).setZero();
+  wall_slots_.enable(width_);
+  wall_slots_.resize(p_.size());
 }
 
 void DemSystem::set_pair_history(std::vector<PairHistory> history) {
@@ -108,30 +105,32 @@ std::vector<PairHistory> DemSystem::pair_history() {
 
 std::vector<WallHistory> DemSystem::wall_history_of(const std::vector<Index>& rows) const {
   std::vector<WallHistory> out;
-  if (wall_key_.empty()) return out;
-  for (const Index r : rows)
-    for (Index q = 0; q < kWallSlots; ++q) {
-      const Index slot = r * kWallSlots + q;
-      if (wall_key_.at(static_cast<std::size_t>(slot)) != -1)
-        out.push_back({p_.id[r], wall_key_[static_cast<std::size_t>(slot)],
-                       values_of(wall_history_, slot), wall_normal_.col(slot)});
+  if (!wall_slots_.enabled()) return out;
+  for (const Index r : rows) {
+    const std::int32_t b = wall_slots_.block(r);
+    for (int q = 0; b >= 0 && q < kWallSlots; ++q) {
+      if (wall_slots_.keys(b)[q] == -1) continue;
+      WallHistory w{p_.id[r], wall_slots_.keys(b)[q], {}, Vec3(wall_slots_.normal(b, q))};
+      std::copy_n(wall_slots_.history(b, q), width_, w.values.begin());
+      out.push_back(w);
     }
+  }
   return out;
 }
 
 std::vector<WallHistory> DemSystem::wall_history() const {
-  std::vector<Index> rows(wall_key_.size() / kWallSlots);
+  std::vector<Index> rows(static_cast<std::size_t>(wall_slots_.rows()));
   for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = static_cast<Index>(r);
   return wall_history_of(rows);
 }
 
 void DemSystem::set_wall_history(const std::vector<WallHistory>& history) {
   if (history.empty()) return;
-  if (wall_key_.empty())
+  if (!wall_slots_.enabled())
     throw std::invalid_argument("wall contact history given, but this system has no walls or no friction");
   const auto rows = rows_by_id(p_);
   for (const WallHistory& w : history) require_id(rows, w.id);
-  std::fill(wall_key_.begin(), wall_key_.end(), -1);
+  wall_slots_.clear();
   add_history({}, history);
 }
 
@@ -140,18 +139,19 @@ void DemSystem::add_history(const std::vector<PairHistory>& pairs,
   if (!friction_on()) return;  // no history is kept without friction
   pending_history_.insert(pending_history_.end(), pairs.begin(), pairs.end());
   if (!pairs.empty()) list_valid_ = false;
-  if (walls.empty() || wall_key_.empty()) return;
+  if (walls.empty() || !wall_slots_.enabled()) return;
   const auto rows = rows_by_id(p_);
   for (const WallHistory& w : walls) {
     const auto it = rows.find(w.id);
     if (it == rows.end() || it->second >= p_.n_owned) continue;  // another rank's particle
-    const Index base = it->second * kWallSlots;
-    Index q = 0;
-    while (q < kWallSlots && wall_key_[static_cast<std::size_t>(base + q)] != -1) ++q;
+    const std::int32_t b = wall_slots_.acquire(it->second);
+    std::int64_t* keys = wall_slots_.keys(b);
+    int q = 0;
+    while (q < kWallSlots && keys[q] != -1) ++q;
     if (q == kWallSlots) continue;  // as in the force loop: contacts beyond the slots keep none
-    wall_key_[static_cast<std::size_t>(base + q)] = w.key;
-    put_values(wall_history_, base + q, w.values);
-    wall_normal_.col(base + q) = w.normal;
+    keys[q] = w.key;
+    std::copy_n(w.values.begin(), width_, wall_slots_.history(b, q));
+    Eigen::Map<Vec3>(wall_slots_.normal(b, q)) = w.normal;
   }
 }
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from coupling import CoupledSimulation
-from coupling.loop import DEFAULT_GAS_DT
+from coupling.policy import DEFAULT_GAS_DT
 from tests.support.beds import small_bed
 
 

@@ -3,7 +3,7 @@
 References: (1) fine particles whose drag response time is below the scene's gas
 step: a coarse grain of d_f = 50 um in 3 mm particles (s = 60; tau_p = 0.76 ms at
 lift-off against the 2 ms gas step) at 3x its Ergun/Eq. 34 lift-off velocity. At
-2 ms the coupling is unstable (it blew up within 8 steps: coupling.loop explains
+2 ms the coupling is unstable (it blew up within 8 steps: coupling.policy explains
 why), so the run caps the gas step at tau_p / 2 and re-evaluates the drag at every
 DEM step (hold_forces "auto": held forces, explicit over the gas step, went unstable
 here at tau_p / 2); it must then stay bounded and its fluidised bed's time-mean

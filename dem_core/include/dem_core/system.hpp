@@ -6,6 +6,7 @@
 #include "dem_core/handover.hpp"
 #include "dem_core/neighbor_list.hpp"
 #include "dem_core/particles.hpp"
+#include "dem_core/wall_slots.hpp"
 #include "dem_core/walls.hpp"
 #include <vector>
 
@@ -173,15 +174,16 @@ class DemSystem {
   /// Heap bytes held by particles, neighbour lists, histories and wall slots.
   std::size_t memory_bytes() const;
   /// Contact histories held (per listed pair and per wall slot); 0 without friction.
-  Index history_size() const { return width_ ? history_.cols() + wall_history_.cols() : 0; }
+  Index history_size() const { return width_ ? history_.cols() + wall_slots_.slots() : 0; }
 
  private:
-  static constexpr int kWallSlots = 6;
+  static constexpr int kWallSlots = WallSlots::kSlots;
 
   void prepare(bool with_forces);
   /// Keep the rows with keep[i] (particles and their held gas state), in order.
   void compact_rows(const std::vector<char>& keep);
-  /// kWallSlots tangential-history slots per particle, only with friction and walls.
+  /// Wall-contact history for every row (a block per row at a wall), only with
+  /// friction and walls.
   void size_wall_slots();
   void refresh_list();
   void place_pending_history();
@@ -223,9 +225,7 @@ class DemSystem {
   // reset once, when the contact ends (a pair apart holds a zero history)
   std::vector<std::uint8_t> in_contact_;
   std::vector<PairHistory> pending_history_;  // set_pair_history, until the next build
-  std::vector<std::int64_t> wall_key_;  // kWallSlots per particle, -1 = free
-  Eigen::MatrixXd wall_history_;  // width_ x slots
-  Mat3X wall_normal_;
+  WallSlots wall_slots_;  // histories of the wall contacts, only with friction and walls
   std::vector<WallContact> scratch_;
   Mat3X wall_load_;
   std::vector<Index> wall_near_;  // rows within reach of some wall at the last build
