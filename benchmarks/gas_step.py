@@ -42,7 +42,7 @@ def worker(cells, discretisation, solver_kind, steps) -> dict:
     import numpy as np
 
     from fem_gas import GasProperties, GasSolver, Inlet, Wall, box_mesh
-    from fem_gas.solver import DIRECT, ILU, LAGGED_LU
+    from fem_gas.solver_options import DIRECT, ILU, LAGGED_LU
 
     ergun = (150 * ETA * (1 - EPS) ** 2 * U / (EPS ** 3 * D ** 2)
              + 1.75 * RHO * (1 - EPS) * U ** 2 / (EPS ** 3 * D))

@@ -183,7 +183,7 @@ def configure_ksp(ksp, opts: dict, prefix: str, field_rows) -> None:
 
 class LinearSystem:
     """The assembled system of one layout and its Krylov solver; the preconditioner is
-    kept between solves when the caller asks (see fem_gas.solver.LAGGED_LU)."""
+    kept between solves when the caller asks (see fem_gas.solver_options.LAGGED_LU)."""
 
     def __init__(self, layout, a_blocks, L_blocks, bcs: list, opts: dict, prefix: str,
                  jit_options: dict) -> None:

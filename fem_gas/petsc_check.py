@@ -13,7 +13,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from fem_gas.linear_system import NodalLayout, configure_ksp
-from fem_gas.solver import solver_options
+from fem_gas.solver_options import solver_options
 
 #: PETSc error codes a bad option raises, in words.
 _REASONS = {56: "not supported here", 62: "an invalid argument", 63: "a value out of range",

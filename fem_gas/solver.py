@@ -20,7 +20,6 @@ import numpy as np
 import ufl
 from basix.ufl import element
 from dolfinx import fem
-from dolfinx.io import VTXWriter
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -28,6 +27,7 @@ from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary
 from fem_gas.forms import DISCRETISATIONS, QUADRATURE_DEGREE, FormFields, vans_forms
 from fem_gas.linear_system import LinearSystem, layout_of
 from fem_gas.mesh_io import GasMesh
+from fem_gas.solver_options import DIRECT
 
 #: The forms are compiled on the machine that runs them: tune the kernels for it.
 #: Reassociation lets the compiler vectorise the quadrature sums (matrix assembly
@@ -36,48 +36,6 @@ from fem_gas.mesh_io import GasMesh
 JIT_OPTIONS = {"cffi_extra_compile_args": [
     "-O3", "-march=native", "-g0", "-fno-math-errno", "-fno-trapping-math",
     "-fassociative-math", "-fno-signed-zeros", "-freciprocal-math"]}
-#: MUMPS LU: robust, right for up to ~10^5 unknowns.
-DIRECT = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps",
-          "ksp_error_if_not_converged": True}
-#: GMRES preconditioned by an LU factorisation that is kept while it works: the matrix
-#: changes little from one step to the next (eps, beta, convection), so a few GMRES
-#: iterations replace most factorisations. It is rebuilt every `refactor_every` solves,
-#: or after a solve that needed more than `refactor_above` iterations (a fluidising
-#: bed changes its matrix fast: 22-42 iterations per step with a fixed 10-step lag).
-#: rtol 1e-8: far below the discretisation error, two iterations fewer than 1e-10.
-#: Modified Gram-Schmidt: the classical variant's multi-dot kernel sums in an order
-#: that depends on the vectors' memory alignment, so two processes running the same
-#: case differed in the last bits (3 runs in 10); MGS makes runs, and restarts from a
-#: checkpoint, reproducible bit for bit (10 of 10) at the cost of a few more dots.
-LAGGED_LU = {"ksp_type": "gmres", "ksp_rtol": 1e-8, "ksp_atol": 1e-14,
-             "ksp_gmres_restart": 50, "ksp_gmres_modifiedgramschmidt": True,
-             "ksp_max_it": 200, "pc_type": "lu",
-             "pc_factor_mat_solver_type": "mumps", "ksp_error_if_not_converged": True}
-
-#: GMRES preconditioned by block ILU(0) on the 4 x 4 node blocks of equal order (block
-#: Jacobi across ranks), rebuilt at every solve (it costs about one iteration). The
-#: matrix is mass and drag dominated at coupling time steps, so ILU(0) needs ~30
-#: iterations, each a fraction of an LU solve: on the paper's grid a coupled 6 mm
-#: run's solve took 0.047 / 0.065 s per step at 0.8 / 1.6 m/s against the lagged LU's
-#: 0.100 / 0.173 s, with no factor to store (an LU's is ~110 MB there). rtol 1e-10 on
-#: the preconditioned residual: the answer within 3e-10 of LU's (1e-8 left 3e-8).
-#: Not for Taylor-Hood: its pressure block is zero, and ILU(0) needs a diagonal.
-ILU = {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_atol": 1e-14,
-       "ksp_gmres_restart": 60, "ksp_gmres_modifiedgramschmidt": True, "ksp_max_it": 600,
-       "pc_type": "bjacobi", "sub_pc_type": "ilu", "ksp_error_if_not_converged": True}
-
-#: The option sets a scene's gas.solver names ("auto": ILU for equal order, whose
-#: node blocks have a diagonal; the lagged LU for Taylor-Hood, whose pressure block has none).
-OPTION_SETS = {"ilu": ILU, "lu": DIRECT, "lagged_lu": LAGGED_LU}
-
-
-def solver_options(solver: str, discretisation: str, extra: dict) -> tuple[str, dict]:
-    """The option set `solver` resolves to and its options with `extra` on top."""
-    if solver == "auto":
-        solver = "ilu" if discretisation == "equal-order" else "lagged_lu"
-    return solver, dict(OPTION_SETS[solver], **extra)
-
-
 @dataclass(frozen=True)
 class GasProperties:
     density: float = 1.2            #: rho_g [kg/m^3]
@@ -240,12 +198,21 @@ class GasSolver:
     # -- forms ------------------------------------------------------------------------
     def _build_system(self, momentum_source, mass_source, opts: dict,
                       prefix: str) -> LinearSystem:
-        fields = FormFields(
+        self._fields = FormFields(
             u_n=self._u_n, u_nm1=self._u_nm1, w=self._w, eps=self.eps, eps_n=self._eps_n,
             eps_nm1=self._eps_nm1, beta=self.beta, solid_velocity=self.solid_velocity,
             body_force=self.body_force, bdf=self._c, convection=self._conv,
             gravity=fem.Constant(self.mesh, np.asarray(self.props.gravity, dtype=PETSc.ScalarType)),
-            cell_size=self.gas_mesh.cell_diameter(), density=self.props.density, viscosity=self.props.viscosity)
+            cell_size=self.gas_mesh.cell_diameter(), density=self.props.density,
+            viscosity=self.props.viscosity)
+        self._sources = (momentum_source, mass_source)
+        a, L = vans_forms(*self._layout.arguments(), self._fields, self.discretisation,
+                          *self._sources, *self._boundary_terms())
+        return LinearSystem(self._layout, a, L, self.bcs, opts, prefix, JIT_OPTIONS)
+
+    def _boundary_terms(self, leave_out: str | None = None) -> tuple[list, list, list]:
+        """The (slip, weak wall, outlet) boundary terms of vans_forms, but those of the
+        boundary `leave_out`."""
         # The boundary terms (Nitsche walls, backflow, tractions) at the cells' own
         # quadrature degree: on hexahedra exact for their products of eps, grad u and
         # v (2 x 2 points per facet for Q1), on tetrahedra as inexact as the cells'.
@@ -254,15 +221,27 @@ class GasSolver:
         # ms on the paper's grid).
         ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.gas_mesh.facet_tags,
                          metadata={"quadrature_degree": QUADRATURE_DEGREE[self.discretisation]})
-        slips = [(ds(self.gas_mesh.tag(name)), c.penalty)
-                 for name, c in self.boundaries.items() if isinstance(c, Slip)]
-        weak = [(ds(self.gas_mesh.tag(name)), c.penalty)
-                for name, c in self.boundaries.items() if isinstance(c, Wall) and c.weak]
-        outlets = [(ds(self.gas_mesh.tag(name)), c.traction)
-                   for name, c in self.boundaries.items() if isinstance(c, Outlet)]
-        a, L = vans_forms(*self._layout.arguments(), fields, self.discretisation,
-                          momentum_source, mass_source, slips, weak, outlets)
-        return LinearSystem(self._layout, a, L, self.bcs, opts, prefix, JIT_OPTIONS)
+        terms = {n: c for n, c in self.boundaries.items() if n != leave_out}
+        slips = [(ds(self.gas_mesh.tag(n)), c.penalty) for n, c in terms.items()
+                 if isinstance(c, Slip)]
+        weak = [(ds(self.gas_mesh.tag(n)), c.penalty) for n, c in terms.items()
+                if isinstance(c, Wall) and c.weak]
+        outlets = [(ds(self.gas_mesh.tag(n)), c.traction) for n, c in terms.items()
+                   if isinstance(c, Outlet)]
+        return slips, weak, outlets
+
+    def momentum_residual(self, leave_out: str | None = None):
+        """The discrete momentum equations at the current solution as a linear form in
+        the velocity test function v: r(v) = a((u, p), v) - L(v), without the boundary
+        terms of the group `leave_out`. It vanishes for every v the solve was free to
+        choose; at the unknowns on a boundary with a given velocity, or on `leave_out`
+        with its terms left out, it is the force the gas exerts there
+        (fem_gas.measures.boundary_force)."""
+        test = (ufl.TestFunction(self.V), ufl.TestFunction(self.Q))
+        (a_u, _), (L_u, _) = vans_forms((self.u, self.p), test, self._fields,
+                                        self.discretisation, *self._sources,
+                                        *self._boundary_terms(leave_out))
+        return sum(f for f in a_u if f is not None) - L_u
 
     # -- fields -----------------------------------------------------------------------
     def set_fields(self, eps=None, beta=None, solid_velocity=None, body_force=None) -> None:
@@ -432,25 +411,8 @@ class GasSolver:
                 f"Likely cause: {cause}")
 
     # -- output -----------------------------------------------------------------------
-    def writer(self, folder: str | Path) -> "GasWriter":
+    def writer(self, folder: str | Path):
+        """ParaView output of this solver's fields (fem_gas.writer.GasWriter)."""
+        from fem_gas.writer import GasWriter
+
         return GasWriter(self, Path(folder))
-
-
-class GasWriter:
-    """ParaView output (VTX/ADIOS2): u in u.bp, p and eps in p_eps.bp."""
-
-    def __init__(self, solver: GasSolver, folder: Path) -> None:
-        folder.mkdir(parents=True, exist_ok=True)
-        comm = solver.mesh.comm
-        self._writers = [VTXWriter(comm, folder / "u.bp", [solver.u]),
-                         VTXWriter(comm, folder / "p_eps.bp", [solver.p, solver.eps])]
-        self._solver = solver
-
-    def write(self) -> None:
-        for w in self._writers:
-            w.write(self._solver.time)
-
-    def close(self) -> None:
-        for w in self._writers:
-            w.close()
-

@@ -215,7 +215,7 @@ def gas_mesh(scene: dict, comm: MPI.Comm = MPI.COMM_WORLD):
 
 def _gas_solver(scene: dict, inflow: float, gm=None):
     from fem_gas import GasProperties, GasSolver, Inlet, Wall
-    from fem_gas.solver import solver_options
+    from fem_gas.solver_options import solver_options
 
     g_scene = scene["gas"]
     gm = gm or gas_mesh(scene)

@@ -96,9 +96,9 @@ def test_every_solver_option_set_gives_the_plug_flow(options):
     1e-8 or better, so 1e-6 on the slope). A field split's inner solvers get the
     options given for them, which PETSc reads only when the split creates them, at
     the first solve."""
-    from fem_gas import solver as gas_solver
+    from fem_gas import solver_options
 
-    opts = SCHUR_SPLIT if options == "SCHUR_SPLIT" else getattr(gas_solver, options)
+    opts = SCHUR_SPLIT if options == "SCHUR_SPLIT" else getattr(solver_options, options)
     beta = ergun_gradient(EPS, U, D) * EPS ** 2 / U
     gm = box_mesh(size=(0.102, 0.306, 0.102), cells=(3, 9, 3))
     s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
@@ -110,3 +110,24 @@ def test_every_solver_option_set_gives_the_plug_flow(options):
         -ergun_gradient(EPS, U, D) - RHO * 9.81, rel=1e-6)
     if options == "SCHUR_SPLIT":
         assert [k.getPC().getType() for k in s.ksp.getPC().getFieldSplitSubKSP()] == ["lu", "lu"]
+
+
+def test_point_probe_reads_the_plug_flow():
+    """The plug flow is in the discrete spaces, so a probe anywhere in the bed reads
+    u = U/eps and the linear pressure exactly (to the solver's round-off, 1e-9);
+    a point outside the mesh is refused."""
+    from fem_gas.measures import point_probe
+
+    beta = ergun_gradient(EPS, U, D) * EPS ** 2 / U
+    gm = box_mesh(size=(0.102, 0.306, 0.102), cells=(3, 9, 3))
+    s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
+                                                "walls": "slip"})
+    s.set_fields(eps=EPS, beta=beta)
+    s.solve_steady()
+    points = np.random.default_rng(3).uniform((0, 0, 0), (0.102, 0.306, 0.102), (20, 3))
+    u, p = point_probe(s, points)()
+    slope = -ergun_gradient(EPS, U, D) - RHO * 9.81
+    assert np.allclose(u, (0, U / EPS, 0), atol=1e-9)
+    assert np.allclose(p - p.mean(), slope * (points[:, 1] - points[:, 1].mean()), atol=1e-6)
+    with pytest.raises(ValueError, match=r"probe point \[0.05, 0.4, 0.05\] lies outside"):
+        point_probe(s, [[0.05, 0.4, 0.05]])
