@@ -52,6 +52,8 @@ RUNS = [
                  id="mesh_convergence-equal-order"),
     pytest.param("mesh_convergence", 2, ["-o", "{tmp}"], id="mesh_convergence-mpi2"),
     pytest.param("silo_discharge", 1, [], id="silo_discharge"),
+    pytest.param("sphere_drag", 1, ["-o", "{tmp}"], id="sphere_drag"),
+    pytest.param("sphere_drag", 2, ["-o", "{tmp}"], id="sphere_drag-mpi2"),
     pytest.param("cylinder_bed", 1, [], id="cylinder_bed", marks=slow),
     pytest.param("cylinder_bed", 2, [], id="cylinder_bed-mpi2", marks=slow),
     pytest.param("spouted_bed", 1, [], id="spouted_bed", marks=slow),
@@ -76,6 +78,8 @@ def test_demo_quick_mode(name, ranks, args, tmp_path):
         stem = "equal-order_hex" if "equal-order" in args else "taylor-hood_hex"
         assert (tmp_path / f"{stem}.png").stat().st_size > 1000
         assert (tmp_path / f"{stem}.json").exists()
+    if name == "sphere_drag":
+        assert (tmp_path / "sphere_drag.json").exists()
     if name == "fluidised_bed":
         out = tmp_path / "out"
         for file in ("summary.json", "table2.csv", "resolved_6mm.csv", "resolved_6mm.png"):
