@@ -12,7 +12,8 @@ total gas force on the particles (drag plus pressure-gradient force), within 1 %
 (measured: 0.01-0.13 % equal order, 0.61 % Taylor-Hood). Both for the equal-order
 gas on the paper's 10.2 mm cells and for Taylor-Hood (Q2/Q1, the exchange's fields
 in Q1) on 20.4 mm cells (5 x 15 x 5: 12k unknowns, about the equal-order grid's
-15k). The march must have reached its steady state: the gradient moves by less than
+15k; the slow tier). Equal order with the scenes' block-ILU GMRES, Taylor-Hood with
+LU. The march must have reached its steady state: the gradient moves by less than
 1e-3 over its last five steps (a hundredth of the Ergun band).
 """
 
@@ -25,6 +26,7 @@ from mpi4py import MPI
 
 from coupling import GasParticleExchange
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
+from fem_gas.solver_options import ILU
 
 ETA, RHO, D = 1.8e-5, 1.2, 0.006
 LO, HI = 0.03, 0.17  # where the gradient is measured [m]
@@ -46,13 +48,14 @@ def ergun(void, u):
 
 @pytest.mark.parametrize("u_in, discretisation, cells", [
     (0.2, "equal-order", 10), (0.4, "equal-order", 10), (0.6, "equal-order", 10),
-    (0.4, "taylor-hood", 5)])
+    pytest.param(0.4, "taylor-hood", 5, marks=pytest.mark.slow)])
 def test_pressure_gradient_and_momentum_balance(frozen_bed, u_in, discretisation, cells):
     sim = frozen_bed
     gm = box_mesh(cells=(cells, 3 * cells, cells))
     gas = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, u_in, 0)),
                                                   "outlet": "outlet", "walls": "slip"},
-                    discretisation=discretisation, field_degree=1)
+                    discretisation=discretisation, field_degree=1,
+                    petsc_options=ILU if discretisation == "equal-order" else None)
     ex = GasParticleExchange(sim, gas)
     y = gas.Q.tabulate_dof_coordinates()[:, 1]
     inside = (y > LO) & (y < HI)

@@ -47,6 +47,7 @@ from tests.support.demos import SCENE
 ETA, RHO = 1.8e-5, 1.2
 
 
+@pytest.mark.slow
 def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
     u_lift = ergun_liftoff_velocity(0.42, 5e-5, 1000.0, RHO, ETA)
     scene = load(SCENE, ["vessel.size=[0.03,0.09,0.03]", "vessel.cells=[3,9,3]",

@@ -18,6 +18,7 @@ re-evaluated one once the particle no longer accelerates): reference (1) again.
 import pytest
 
 
+@pytest.mark.slow  # the demo's --quick run (tests/demos) checks the coarsest box every make test
 def test_two_way_terminal_velocity_moves_by_the_gas_deficit(falling_demo):
     coarse, fine = falling_demo.two_way(3), falling_demo.two_way(5)
     for r in (coarse, fine):

@@ -27,7 +27,8 @@ def study(discretisation, hexahedra, sizes):
     return result
 
 
-@pytest.mark.parametrize("hexahedra", [True, False], ids=["hex", "tet"])
+@pytest.mark.parametrize("hexahedra", [True, pytest.param(False, marks=pytest.mark.slow)],
+                         ids=["hex", "tet"])
 def test_taylor_hood_orders(hexahedra):
     r = study("taylor-hood", hexahedra, (2, 4, 6, 8))
     assert r.orders("u L2")[-1] == pytest.approx(3.0, abs=0.15)
@@ -35,7 +36,8 @@ def test_taylor_hood_orders(hexahedra):
     assert r.orders("p L2")[-1] >= 2.0 - 0.15
 
 
-@pytest.mark.parametrize("hexahedra", [True, False], ids=["hex", "tet"])
+@pytest.mark.parametrize("hexahedra", [True, pytest.param(False, marks=pytest.mark.slow)],
+                         ids=["hex", "tet"])
 def test_equal_order_orders(hexahedra):
     r = study("equal-order", hexahedra, (4, 8, 12, 16))
     assert r.orders("u H1")[-1] == pytest.approx(1.0, abs=0.15)

@@ -43,7 +43,8 @@ def short_scene(*overrides):
                         "cases.resolved=[0.006]", "cases.coarse_grain=[]", *overrides])
 
 
-@pytest.mark.parametrize("gas", [(), ('gas.discretisation="taylor-hood"', "vessel.cells=[5,15,5]")],
+@pytest.mark.parametrize("gas", [(), pytest.param(('gas.discretisation="taylor-hood"',
+                                                   "vessel.cells=[5,15,5]"), marks=pytest.mark.slow)],
                          ids=["equal-order", "taylor-hood"])
 def test_packed_bed_follows_ergun(bed, tmp_path, gas):
     scene = short_scene(*gas)
