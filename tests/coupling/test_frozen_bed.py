@@ -47,7 +47,8 @@ def ergun(void, u):
 
 
 @pytest.mark.parametrize("u_in, discretisation, cells", [
-    (0.2, "equal-order", 10), (0.4, "equal-order", 10), (0.6, "equal-order", 10),
+    pytest.param(0.2, "equal-order", 10, marks=pytest.mark.slow), (0.4, "equal-order", 10),
+    pytest.param(0.6, "equal-order", 10, marks=pytest.mark.slow),
     pytest.param(0.4, "taylor-hood", 5, marks=pytest.mark.slow)])
 def test_pressure_gradient_and_momentum_balance(frozen_bed, u_in, discretisation, cells):
     sim = frozen_bed

@@ -8,7 +8,7 @@ explained in the text above them); a demo that passes prints "checks passed" and
 its figures as 'RESULT {json}'. Here: exit status 0, those two lines, the rank count,
 and the files the demo says it writes. Runs whose cost the fast tier cannot carry
 are marked slow: equal order's mesh convergence (tests/fem_gas/test_manufactured.py
-checks its orders every run), the vessel demos (tests/gasgrain/test_materials_scene.py couples
+checks its orders every run), the silo and the vessel demos (tests/gasgrain/test_materials_scene.py couples
 the cylinder, a gmsh vessel, serially and on 2 ranks in the fast tier), the
 decomposed fluidised-bed study.
 """
@@ -52,7 +52,7 @@ RUNS = [
     pytest.param("mesh_convergence", 1, ["--discretisation", "equal-order", "-o", "{tmp}"],
                  id="mesh_convergence-equal-order", marks=slow),
     pytest.param("mesh_convergence", 2, ["-o", "{tmp}"], id="mesh_convergence-mpi2"),
-    pytest.param("silo_discharge", 1, [], id="silo_discharge"),
+    pytest.param("silo_discharge", 1, [], id="silo_discharge", marks=slow),
     pytest.param("sphere_drag", 1, ["-o", "{tmp}"], id="sphere_drag"),
     pytest.param("sphere_drag", 2, ["-o", "{tmp}"], id="sphere_drag-mpi2"),
     pytest.param("cylinder_bed", 1, [], id="cylinder_bed", marks=slow),

@@ -139,6 +139,7 @@ def test_one_rank_per_run_equals_the_serial_pool(studies, tmp_path):
     assert summary["ranks_per_run"] == 1 and summary["cases"][0]["inflow"] == [0.6, 0.8]
 
 
+@pytest.mark.slow  # oversubscribed: 4 ranks on the 2 cores
 def test_two_groups_of_two_ranks_run_and_resume(studies, kill_after, tmp_path):
     """mpiexec -n 4 --ranks-per-run 2 (oversubscribed here): killed inside its runs,
     resumed with the same layout; the run at 0.6 m/s, decomposed over its group's two

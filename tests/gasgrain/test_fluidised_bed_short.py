@@ -84,6 +84,7 @@ def test_bed_lifts_well_above_liftoff(bed):
     assert gas == pytest.approx(1.0 + walls + inertia, abs=0.02)
 
 
+@pytest.mark.slow  # the demo's --quick run (tests/demos) checks the main outputs every make test
 def test_study_writes_every_output(bed, tmp_path):
     """The whole study path (`gasgrain run`): pool, tables, figures, summary.json."""
     scene = load(SCENE, ["cases.duration=0.02", "cases.sample_after=0.01",
