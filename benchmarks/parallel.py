@@ -7,7 +7,12 @@ Scenes:
   coupled6  the demo's settled 6 mm bed (demos/scenes/fluidised_bed.toml, 11,172
             spheres) with gas entering at 1.6 m/s (above lift-off), 150 gas steps
             (0.3 s from rest: the bed lifts off and bubbles) of the scene's solver
-            (GMRES + block ILU(0), 2 ms steps of 196 DEM steps).
+            (GMRES + block ILU(0), 2 ms steps of 196 DEM steps);
+  coupled2  the resolved 2 mm bed of Table 3 (coarse_grain_speedup's tiled timing bed,
+            306,936 spheres) at 0.4 m/s (packed), 3 gas steps (6 ms) after one
+            untimed: its seconds per simulated second;
+  coupled2_tc10  the same at a DEM step of t_c/10 (contact.dt_fraction = 10) instead
+            of the default t_c/20.
 The serial run is the plain serial code (Simulation), the 2-rank run
 DistributedSimulation under mpiexec; each in its own process, interleaved, best of
 --repeats. Where the 2-rank time goes: the halo (ghost refresh), the redistributions
@@ -78,45 +83,57 @@ def _dem_parts(sim, comm) -> dict:
         "owned_per_rank": comm.allgather(sim.n_particles)}
 
 
-def coupled6(steps: int, inflow: float = 1.6) -> dict:
+def coupled(steps: int, case, inflow: float, warmup: int, tiled: bool = False,
+            overrides=()) -> dict:
+    """`steps` gas steps of the fluidised-bed scene's coupled run of `case` from its
+    settled bed (tiled: coarse_grain_speedup's 2 mm timing bed, built from the settled
+    4 mm bed), after `warmup` untimed steps (list builds, the first preconditioner)."""
     import dolfinx_solver  # noqa: F401
     from mpi4py import MPI
 
-    from coupling import CoupledSimulation
+    from benchmarks.coarse_grain_speedup import tiled_bed
     from gasgrain import scene as scenes
     from gasgrain.cases import Case
-    from gasgrain.fluidised_bed import (dem_dt, _gas_solver, gas_dt_for, gas_mesh, new_simulation,
-                                        settled_bed)
+    from gasgrain.fluidised_bed import coupled_run, gas_mesh, settled_bed
 
     comm = MPI.COMM_WORLD
-    scene, case = scenes.load(SCENE), Case(0.006, 0.006)
+    base = scenes.load(SCENE)  # the bed is settled (and cached) with the scene's own settings
+    settled = Case(0.004, 0.004) if tiled else case
     if comm.rank == 0:
-        settled_bed(scene, case, CACHE)  # settles once (serially) if not cached
+        settled_bed(base, settled, CACHE)  # settles once (serially) if not cached
     comm.Barrier()
-    bed = settled_bed(scene, case, CACHE)
-    gm = gas_mesh(scene)
-    part = _partition(gm)
-    sim = new_simulation(scene, case, part)
-    g = scene["gas"]
-    sim.enable_gas(g["drag"], g["density"], g["viscosity"])
-    if part is None:
-        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
-    else:
-        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"], replicated=True)
-    sim.set_contact_history(bed["history"])
-    sim.dt = dem_dt(scene, sim)
-    run = CoupledSimulation(sim, _gas_solver(scene, inflow, gm),
-                            gas_dt=gas_dt_for(scene, case, bed))
-    run.step(2)  # the first LU factorisation and list builds, untimed
+    bed = settled_bed(base, settled, CACHE)
+    if tiled:
+        bed = tiled_bed(bed, base["vessel"]["size"])
+    scene = scenes.load(SCENE, list(overrides))
+    sim, _, run = coupled_run(scene, case, bed, inflow, gas_mesh(scene, comm))
+    gas_dt = run.gas_dt
+    run.step(warmup)
     before = dict(vars(run.timing))
     wall = _timed(run, lambda: run.step(steps), comm)
     phases = {k: comm.allreduce(getattr(run.timing, k) - before[k], op=MPI.MAX)
               for k in ("dem_s", "exchange_s", "gas_s")}
     return dict(n=len(bed["x"]), gas_steps=steps, dem_steps_per_gas_step=run.coupling_interval,
-                inflow=inflow, wall_s=wall, **phases, **_dem_parts(sim, comm))
+                dem_dt=sim.dt, gas_dt=gas_dt, hold_forces=sim.gas_forces_held,
+                inflow=inflow, wall_s=wall,
+                seconds_per_simulated_s=wall / (steps * gas_dt), **phases,
+                **_dem_parts(sim, comm))
 
 
-WORKERS = {"dense3": dense3, "coupled6": coupled6}
+def coupled6(steps: int) -> dict:
+    from gasgrain.cases import Case
+
+    return coupled(steps, Case(0.006, 0.006), 1.6, warmup=2)
+
+
+def coupled2(steps: int, overrides=()) -> dict:
+    from gasgrain.cases import Case
+
+    return coupled(steps, Case(0.002, 0.002), 0.4, warmup=1, tiled=True, overrides=overrides)
+
+
+WORKERS = {"dense3": dense3, "coupled6": coupled6, "coupled2": coupled2,
+           "coupled2_tc10": lambda steps: coupled2(steps, ["contact.dt_fraction=10"])}
 
 
 def launch(scene: str, ranks: int, steps: int) -> dict:
@@ -135,7 +152,8 @@ def main() -> None:
     ap.add_argument("--worker", choices=sorted(WORKERS))
     ap.add_argument("--steps", type=int, default=None)
     ap.add_argument("--repeats", type=int, default=2)
-    ap.add_argument("--scenes", nargs="+", default=["dense3", "coupled6"])
+    ap.add_argument("--scenes", nargs="+", default=["dense3", "coupled6"],
+                    choices=sorted(WORKERS))
     args = ap.parse_args()
     if args.worker:
         from mpi4py import MPI
@@ -144,7 +162,8 @@ def main() -> None:
         if MPI.COMM_WORLD.rank == 0:
             print("RESULT " + json.dumps(result))
         return
-    steps = {"dense3": 1000, "coupled6": 150}  # coupled6: 0.3 s, the bed lifts and bubbles
+    # coupled6: 0.3 s, the bed lifts and bubbles; coupled2: 6 ms of a packed bed
+    steps = {"dense3": 1000, "coupled6": 150, "coupled2": 3, "coupled2_tc10": 3}
     results = []
     for scene in args.scenes:
         n = args.steps or steps[scene]
@@ -159,7 +178,10 @@ def main() -> None:
                             all_wall_s={r: [x["wall_s"] for x in runs[r]] for r in runs}))
         print(f"{scene}: speedup on 2 ranks {results[-1]['speedup']:.2f}", flush=True)
     out = HERE / "results" / "parallel.json"
-    out.write_text(json.dumps(results, indent=2) + "\n")
+    done = {r["scene"] for r in results}  # rows of scenes not run now are kept
+    kept = [r for r in json.loads(out.read_text()) if r["scene"] not in done] \
+        if out.exists() else []
+    out.write_text(json.dumps(kept + results, indent=2) + "\n")
     print(f"wrote {out}")
 
 

@@ -7,10 +7,18 @@ Two discretisations:
   stabilisation uses the strong momentum residual
       R = rho d_t(eps u) + rho [eps (grad u) w + u div(eps w) / 2 - u d_t(eps) / 2]
           + eps grad p + beta u - F
-  (without its viscous part, which linear elements cannot represent), weighted by
-      tau = [(rho eps c0)^2 + (2 rho eps |w| / h)^2 + (12 eps eta / h^2)^2 + beta^2]^(-1/2),
-  so it vanishes for any exact solution (consistent: plug flow through a uniform bed
-  is reproduced exactly) and scales correctly from Stokes to Darcy to convection.
+  (without its viscous part, which linear elements cannot represent), so it vanishes
+  for any exact solution (consistent: plug flow through a uniform bed is reproduced
+  exactly). Its weight is the velocity subscale u' (the PSPG/SUPG terms are
+  (u', grad q) and -(u', rho eps (grad v) w)), tracked in time at the quadrature
+  points (the time-dependent subscales of Codina et al. 2007, in their linear form):
+  a backward-Euler step of rho eps d_t(u') + u' / tau_s = -R,
+      u' = tau (rho eps u'_n / dt - R),   tau = 1 / (rho eps / dt + 1 / tau_s),
+      tau_s = [(2 rho eps |w| / h)^2 + (12 eps eta / h^2)^2 + beta^2]^(-1/2),
+  which scales from Stokes to Darcy to convection. At a steady state u' = -tau_s R
+  whatever dt: time stepping reaches the steady solve's answer. (A quasi-static u' =
+  -tau R with dt inside tau, the common choice, makes the steady state depend on dt:
+  19-54 % of the peak velocity at 10 and 2 ms steps on a frozen bed.)
 """
 
 from __future__ import annotations
@@ -47,6 +55,8 @@ class FormFields:
     cell_size: object    # h: the cells' diameter (DG0, GasMesh.cell_diameter)
     density: float
     viscosity: float
+    subscale: object = None       # u'_n at the quadrature points (equal order)
+    subscale_rate: object = None  # 1 / dt of the subscale's step; 0 in a steady solve
 
 
 def drag_measure(discretisation: str, domain=None):
@@ -60,25 +70,11 @@ def drag_measure(discretisation: str, domain=None):
     return ufl.dx(domain=domain, metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
 
 
-def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=None,
-               mass_source=None, slip=(), weak_walls=(), outlets=()):
-    """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p] for the trial functions
-    (u, p) and test functions (v, q) of fem_gas.linear_system's layout. `slip` and
-    `weak_walls` list (ds measure of a boundary, penalty) for free-slip walls and for
-    no-slip walls imposed weakly; `outlets` (ds, traction vector or None)."""
-    if discretisation not in DISCRETISATIONS:
-        raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
-                         f"{discretisation!r}")
-    rho, eta = f.density, f.viscosity
-    (u, p), (v, q) = trial, test
-    mesh = f.eps.function_space.mesh
-    c0, c1, c2 = f.bdf
+def _momentum(u, f: FormFields):
+    """(inertia, given): the momentum equation's terms acting on the velocity u (drag
+    and pressure apart) and its known terms."""
+    rho, c0, c1, c2 = f.density, *f.bdf
     eps, w = f.eps, f.w
-    dx = ufl.dx(metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
-    dxs = ufl.dx(metadata={"quadrature_degree": SOURCE_QUADRATURE_DEGREE})
-    tau_visc = lambda z: eta * (ufl.grad(z) + ufl.grad(z).T)  # noqa: E731
-
-    # momentum: parts that act on u, on p, and what is known (drag kept apart)
     # Convection in Temam's skew-symmetric form: the conservative d_t(eps u) +
     # div(eps u w) minus half of u (d_t eps + div(eps w)), which vanishes by
     # continuity. The discrete continuity residual is never exactly zero (PSPG,
@@ -89,13 +85,66 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
         eps * ufl.grad(u) * w + 0.5 * u * ufl.div(eps * w) - 0.5 * dt_eps * u)
     given = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
              + f.body_force + rho * eps * f.gravity)
+    return inertia, given
+
+
+def _strong_residual(u, f: FormFields):
+    """(the strong momentum residual's part acting on u, its known part); the pressure
+    term eps grad p and any manufactured source apart."""
+    inertia, given = _momentum(u, f)
+    return inertia + f.beta * u, given + f.beta * f.solid_velocity
+
+
+def subscale_tau(f: FormFields):
+    """tau of the subscale's step (module docstring): 1 / (rho eps / dt + 1 / tau_s)."""
+    rho, eps, h = f.density, f.eps, f.cell_size
+    speed = ufl.sqrt(ufl.dot(f.w, f.w) + 1e-30)
+    steady = ufl.sqrt((2 * rho * eps * speed / h) ** 2
+                      + (12 * eps * f.viscosity / h ** 2) ** 2 + f.beta ** 2)  # 1 / tau_s
+    return 1.0 / (rho * eps * f.subscale_rate + steady)
+
+
+def subscale_memory(f: FormFields):
+    """rho eps u'_n / dt: what the subscale's step knows (it enters as a known force)."""
+    return f.density * f.eps * f.subscale_rate * f.subscale
+
+
+def subscale_update(u, p, f: FormFields, momentum_source=None):
+    """u' at the new level for the solution (u, p): tau (rho eps u'_n / dt - R)."""
+    r_u, known = _strong_residual(u, f)
+    residual = r_u + f.eps * ufl.grad(p) - known
+    if momentum_source is not None:
+        residual = residual - momentum_source
+    return subscale_tau(f) * (subscale_memory(f) - residual)
+
+
+def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=None,
+               mass_source=None, slip=(), weak_walls=(), outlets=()):
+    """Block forms [[a_uu, a_up], [a_pu, a_pp]] and [L_u, L_p] for the trial functions
+    (u, p) and test functions (v, q) of fem_gas.linear_system's layout. `slip` and
+    `weak_walls` list (ds measure of a boundary, penalty) for free-slip walls and for
+    no-slip walls imposed weakly; `outlets` (ds, traction vector or None)."""
+    if discretisation not in DISCRETISATIONS:
+        raise ValueError(f"discretisation must be one of {DISCRETISATIONS}, got "
+                         f"{discretisation!r}")
+    if discretisation == "equal-order" and f.subscale is None:
+        raise ValueError("equal order needs FormFields.subscale and subscale_rate")
+    rho, eta = f.density, f.viscosity
+    (u, p), (v, q) = trial, test
+    mesh = f.eps.function_space.mesh
+    c0, c1, c2 = f.bdf
+    eps, w = f.eps, f.w
+    dx = ufl.dx(metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
+    dxs = ufl.dx(metadata={"quadrature_degree": SOURCE_QUADRATURE_DEGREE})
+    tau_visc = lambda z: eta * (ufl.grad(z) + ufl.grad(z).T)  # noqa: E731
+
+    # momentum: parts that act on u, on p, and what is known (drag kept apart)
+    inertia, given = _momentum(u, f)
     dx_drag = drag_measure(discretisation)
     a_uu = ((ufl.inner(inertia, v) + eps * ufl.inner(tau_visc(u), ufl.grad(v))) * dx
             + ufl.inner(f.beta * u, v) * dx_drag)
     L_u = ufl.inner(given, v) * dx + ufl.inner(f.beta * f.solid_velocity, v) * dx_drag
-    # the strong residual (for the stabilisation): the parts acting on u, and the rest
-    r_u = inertia + f.beta * u
-    known = given + f.beta * f.solid_velocity
+    r_u, known = _strong_residual(u, f)  # for the stabilisation
     a_up = -p * ufl.div(eps * v) * dx
     a_pu = -q * ufl.div(eps * u) * dx
     L_p = q * (c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1) * dx
@@ -107,9 +156,8 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
 
     h = f.cell_size
     if discretisation == "equal-order":
-        speed = ufl.sqrt(ufl.dot(w, w) + 1e-30)
-        tau = 1.0 / ufl.sqrt((rho * eps * c0) ** 2 + (2 * rho * eps * speed / h) ** 2
-                             + (12 * eps * eta / h ** 2) ** 2 + f.beta ** 2)
+        tau = subscale_tau(f)
+        known = known + subscale_memory(f)
         pspg = -tau * ufl.grad(q)
         supg = tau * rho * f.convection * ufl.grad(v) * (eps * w)
         r_p = eps * ufl.grad(p)

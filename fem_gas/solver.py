@@ -24,10 +24,12 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary, vector_values
-from fem_gas.forms import DISCRETISATIONS, QUADRATURE_DEGREE, FormFields, vans_forms
+from fem_gas.forms import (DISCRETISATIONS, QUADRATURE_DEGREE, FormFields, subscale_update,
+                           vans_forms)
 from fem_gas.linear_system import LinearSystem, layout_of
 from fem_gas.mesh_io import GasMesh
 from fem_gas.solver_options import DIRECT
+from fem_gas.subscales import Subscales
 
 #: The forms are compiled on the machine that runs them: tune the kernels for it.
 #: Reassociation lets the compiler vectorise the quadrature sums (matrix assembly
@@ -134,6 +136,8 @@ class GasSolver:
         self.timing = StepTiming()
         self._c = [fem.Constant(mesh, PETSc.ScalarType(0.0)) for _ in range(3)]  # BDF
         self._conv = fem.Constant(mesh, PETSc.ScalarType(1.0 if convection else 0.0))
+        self._subscales = (Subscales(mesh, QUADRATURE_DEGREE[discretisation], 3)
+                           if discretisation == "equal-order" else None)
 
         names = set(gas_mesh.boundaries)
         given = boundaries or {}
@@ -205,6 +209,11 @@ class GasSolver:
             gravity=fem.Constant(self.mesh, np.asarray(self.props.gravity, dtype=PETSc.ScalarType)),
             cell_size=self.gas_mesh.cell_diameter(), density=self.props.density,
             viscosity=self.props.viscosity)
+        if self._subscales is not None:
+            self._fields.subscale = self._subscales.previous
+            self._fields.subscale_rate = self._subscales.rate
+            self._subscales.bind(subscale_update(self.u, self.p, self._fields, momentum_source),
+                                 JIT_OPTIONS)
         self._sources = (momentum_source, mass_source)
         a, L = vans_forms(*self._layout.arguments(), self._fields, self.discretisation,
                           *self._sources, *self._boundary_terms())
@@ -295,21 +304,30 @@ class GasSolver:
     _STATE_FIELDS = ("u", "p", "_u_n", "_u_nm1", "eps", "_eps_n", "_eps_nm1", "beta",
                      "solid_velocity", "body_force")
 
+    def _state_functions(self) -> dict:
+        """{checkpoint key: Function} of the fields a run continues from."""
+        out = {f"gas{name}" if name.startswith("_") else f"gas_{name}": getattr(self, name)
+               for name in self._STATE_FIELDS}
+        if self._subscales is not None:
+            out["gas_subscale"] = self._subscales.current
+        return out
+
     def capture_state(self) -> dict[str, np.ndarray]:
         """Copies of the fields and the clock. The kept preconditioner (LAGGED_LU) is
         rebuilt at the next solve, here as in a run restarted from this state, so that
         both continue with the same factorisation."""
-        state = {f"gas{name}" if name.startswith("_") else f"gas_{name}":
-                 getattr(self, name).x.array.copy() for name in self._STATE_FIELDS}
+        state = {key: f.x.array.copy() for key, f in self._state_functions().items()}
         state["gas_clock"] = np.array([self.time, self.steps], dtype=float)
         self._since_factor = 0
         return state
 
     def restore_state(self, state: dict[str, np.ndarray]) -> None:
         """Continue from capture_state() of a solver on the same mesh and partition."""
-        for name in self._STATE_FIELDS:
-            key = f"gas{name}" if name.startswith("_") else f"gas_{name}"
-            target = getattr(self, name).x.array
+        for key, f in self._state_functions().items():
+            if key not in state:
+                raise ValueError(f"checkpoint has no field {key}: written by a gasgrain "
+                                 f"older than this solver's formulation; start the run again")
+            target = f.x.array
             if state[key].shape != target.shape:
                 raise ValueError(f"checkpoint field {key} has {state[key].shape[0]} values, "
                                  f"this mesh {target.shape[0]}: not the same gas mesh")
@@ -328,11 +346,15 @@ class GasSolver:
         c = (1.5 / dt, -2.0 / dt, 0.5 / dt) if bdf2 else (1.0 / dt, -1.0 / dt, 0.0)
         for const, val in zip(self._c, c):
             const.value = val
+        if self._subscales is not None:
+            self._subscales.start_step(dt)
         # convection about the extrapolated velocity
         un, unm1 = self._u_n.x.array, self._u_nm1.x.array
         self._w.x.array[:] = 2.0 * un - unm1 if bdf2 else un
         self.time += dt
         self._solve_linear()
+        if self._subscales is not None:
+            self._subscales.advance()
         # shift the histories
         self._u_nm1.x.array[:] = un
         self._u_n.x.array[:] = self.u.x.array
@@ -345,6 +367,8 @@ class GasSolver:
         iteration on the convection velocity; returns the iterations used."""
         for const in self._c:
             const.value = 0.0
+        if self._subscales is not None:
+            self._subscales.start_step(None)
         for it in range(1, max_iterations + 1):
             self._w.x.array[:] = self.u.x.array
             before = self.u.x.petsc_vec.copy()
@@ -353,6 +377,8 @@ class GasSolver:
             scale = self.u.x.petsc_vec.norm()
             if change <= rtol * max(scale, 1e-300) or not self._conv.value:
                 self._u_n.x.array[:] = self._u_nm1.x.array[:] = self.u.x.array
+                if self._subscales is not None:
+                    self._subscales.advance()
                 return it
         raise RuntimeError(f"steady gas solve: Picard did not converge in {max_iterations} "
                            f"iterations (last relative change {change / scale:.3g}); lower "
