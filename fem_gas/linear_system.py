@@ -198,8 +198,11 @@ class LinearSystem:
         self.ksp.setConvergenceHistory()  # residuals of the last solve, for failure reports
         configure_ksp(self.ksp, opts, prefix, lambda: self.layout.field_rows(self.A))
         # A field split's inner solvers read their options when they are created, at
-        # the first solve: the options stay until then.
+        # the first solve: the options stay until then. A system never solved (a run
+        # stopped before its first step) would leave them, and PETSc would list them
+        # as unused at exit: that list is switched off.
         self._unread_options = [prefix + k for k in opts]
+        PETSc.Options()["options_left"] = 0
 
     def assemble(self) -> None:
         A, b = self.A, self.b

@@ -325,8 +325,8 @@ class GasSolver:
         """Continue from capture_state() of a solver on the same mesh and partition."""
         for key, f in self._state_functions().items():
             if key not in state:
-                raise ValueError(f"checkpoint has no field {key}: written by a gasgrain "
-                                 f"older than this solver's formulation; start the run again")
+                raise ValueError(f"checkpoint has no field {key}: it was written by a "
+                                 f"gasgrain older than this gas solver's formulation")
             target = f.x.array
             if state[key].shape != target.shape:
                 raise ValueError(f"checkpoint field {key} has {state[key].shape[0]} values, "

@@ -332,9 +332,16 @@ def coupled_run(scene: dict, case: Case, bed: dict, inflow: float, gm, restart=N
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
     gas = _gas_solver(scene, inflow, gm)
     open_top = scene["vessel"]["top"] == "open"
-    run = CoupledSimulation(sim, gas, gas_dt=gas_dt_for(scene, case, bed),
-                            filter_length=g_scene["filter_length"] or None, restart=restart,
-                            exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
+    try:
+        run = CoupledSimulation(sim, gas, gas_dt=gas_dt_for(scene, case, bed),
+                                filter_length=g_scene["filter_length"] or None, restart=restart,
+                                exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
+    except ValueError as e:
+        if restart is None:
+            raise
+        raise checkpoint.CheckpointError(
+            f"{e} (delete run {run_name(case, inflow)}'s .ckpt files in the study's runs/ "
+            f"folder to start that run afresh)") from None
     return sim, gas, run
 
 
