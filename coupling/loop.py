@@ -79,6 +79,10 @@ class CoupledSimulation:
                  exits: Callable[[np.ndarray], np.ndarray] | None = None,
                  restart: dict | None = None) -> None:
         self.comm: MPI.Comm = gas.mesh.comm
+        if gas.dim != 3:
+            raise ValueError(f"the gas mesh is {gas.dim}D but the particles move in 3D: "
+                             f"couple them with a 3D gas mesh (2D meshes are for gas-only "
+                             f"runs of fem_gas.GasSolver)")
         self.distributed = isinstance(sim, DistributedSimulation)
         if self.comm.size > 1 and not (self.distributed and sim.comm.size == self.comm.size):
             raise ValueError(

@@ -11,9 +11,10 @@ import numpy as np
 @dataclass(frozen=True)
 class Inlet:
     """Prescribed *superficial* velocity U (m/s): the gas velocity there is U / eps.
-    `velocity` is a 3-vector or a callable x -> (3, n) array (a profile)."""
+    `velocity` is a vector of the mesh's dimension (2 or 3 components) or a callable
+    x -> (d, n) array (a profile); None: 1 m/s along +y."""
 
-    velocity: tuple | Callable = (0.0, 1.0, 0.0)
+    velocity: tuple | Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -44,8 +45,9 @@ class Slip:
 
 @dataclass(frozen=True)
 class Velocity:
-    """Prescribed interstitial velocity: a 3-vector, a callable x -> (3, n) array or a
-    UFL expression, re-evaluated at every step (it may read Constants such as a time)."""
+    """Prescribed interstitial velocity: a vector of the mesh's dimension, a callable
+    x -> (d, n) array or a UFL expression, re-evaluated at every step (it may read
+    Constants such as a time)."""
 
     value: tuple | Callable
 
@@ -66,11 +68,19 @@ def parse_boundary(name: str, spec) -> BoundaryCondition:
                      f"{sorted(_BY_NAME)} or a fem_gas.boundary class")
 
 
-def vector_values(value, x: np.ndarray) -> np.ndarray:
-    """Evaluate a constant vector or a callable profile at points x (3, n)."""
+def vector_values(value, x: np.ndarray, dim: int) -> np.ndarray:
+    """A constant vector (None: 1 m/s along +y) or a callable profile evaluated at
+    points x (3, n; dolfinx pads 2D points with z = 0) as a (dim, n) array."""
+    if value is None:
+        value = np.eye(dim)[1]
     if callable(value):
-        return np.asarray(value(x), dtype=float).reshape(3, -1)
+        out = np.asarray(value(x), dtype=float)
+        if out.size != dim * x.shape[1]:
+            raise ValueError(f"a boundary velocity profile must return {dim} components "
+                             f"per point (the mesh is {dim}D), got shape {out.shape}")
+        return out.reshape(dim, -1)
     v = np.asarray(value, dtype=float)
-    if v.shape != (3,):
-        raise ValueError(f"a boundary velocity must have three components, got {value!r}")
+    if v.shape != (dim,):
+        raise ValueError(f"a boundary velocity on this {dim}D mesh must have {dim} "
+                         f"components, got {value!r}")
     return np.tile(v[:, None], (1, x.shape[1]))

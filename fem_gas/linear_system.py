@@ -2,10 +2,10 @@
 values on that layout, assembly, and the Krylov solve with a kept preconditioner.
 fem_gas.solver owns the model, the fields and the time stepping.
 
-Equal order puts u and p at the same nodes, so they are one 4-component Lagrange
-field (`NodalLayout`): one form, whose kernel evaluates eps, w, beta and the
-stabilisation's tau once per cell for all four blocks, and a matrix of 4 x 4 node
-blocks, inserted one block at a time (as block forms on V x Q, each entry is inserted
+Equal order puts u and p at the same nodes, so they are one (d + 1)-component
+Lagrange field in d dimensions (`NodalLayout`): one form, whose kernel evaluates eps,
+w, beta and the stabilisation's tau once per cell for all blocks, and a matrix of
+(d + 1) x (d + 1) node blocks (4 x 4 in 3D), inserted one block at a time (as block forms on V x Q, each entry is inserted
 on its own: a third of the assembly on the paper's grid). Taylor-Hood's u and p live
 on different nodes: block forms on V x Q (`BlockLayout`). See docs/theory/vans.md.
 """
@@ -30,9 +30,9 @@ def _node_map(W, S) -> np.ndarray:
 
 
 class NodalLayout:
-    """u and p at the same nodes (equal order): the unknown is U = (u, p) in P1^4."""
+    """u and p at the same nodes (equal order): the unknown is U = (u, p) in P1^(d+1)."""
 
-    #: Preconditioners (and factorisation packages) that take 4 x 4 block storage
+    #: Preconditioners (and factorisation packages) that take node-block storage
     #: (BAIJ: inserted, multiplied and factored a block at a time); the others (a
     #: field split, GAMG, hypre, SuperLU) get the matrix as AIJ.
     _ON_BLOCKS = {"lu", "ilu", "jacobi", "bjacobi", "sor", "none"}
@@ -45,16 +45,19 @@ class NodalLayout:
 
     def __init__(self, V, Q) -> None:
         mesh = V.mesh
-        self.W = fem.functionspace(mesh, element("Lagrange", mesh.basix_cell(), 1, shape=(4,)))
+        self.d = d = V.dofmap.index_map_bs  # velocity components
+        self.W = fem.functionspace(mesh, element("Lagrange", mesh.basix_cell(), 1,
+                                                 shape=(d + 1,)))
         self._v_node, self._q_node = _node_map(self.W, V), _node_map(self.W, Q)
         # each component's own space and, for its dofs, the dofs of W
         self._components = [(Wi, np.asarray(to_w).ravel()) for Wi, to_w in
-                            (self.W.sub(i).collapse() for i in range(4))]
+                            (self.W.sub(i).collapse() for i in range(d + 1))]
         self._copies: list = []  # (source Function, component or None, target, index)
 
     def arguments(self):
         """((u, p) trial, (v, q) test) as UFL expressions of the one unknown."""
-        split = lambda z: (ufl.as_vector([z[0], z[1], z[2]]), z[3])  # noqa: E731
+        d = self.d
+        split = lambda z: (ufl.as_vector([z[i] for i in range(d)]), z[d])  # noqa: E731
         return split(ufl.TrialFunction(self.W)), split(ufl.TestFunction(self.W))
 
     def forms(self, a_blocks, L_blocks):
@@ -66,48 +69,51 @@ class NodalLayout:
     def velocity_bcs(self, g, facets, fdim: int) -> list:
         """u = g (a Function on V) on the facets: one condition per component."""
         bcs = []
-        for i in range(3):
+        for i in range(self.d):
             Wi, to_w = self._components[i]
             dofs = fem.locate_dofs_topological((self.W.sub(i), Wi), fdim, facets)
             gi = fem.Function(Wi)
-            self._copies.append((g, i, gi, self._v_node[to_w // 4]))
+            self._copies.append((g, i, gi, self._v_node[to_w // (self.d + 1)]))
             bcs.append(fem.dirichletbc(gi, dofs, self.W.sub(i)))
         return bcs
 
     def pressure_bcs(self, value, q_dofs) -> list:
         """p = value (a Function on Q) at the Q dofs q_dofs."""
-        W3, to_w = self._components[3]
-        q_of = self._q_node[to_w // 4]
-        w3 = np.flatnonzero(np.isin(q_of, q_dofs)).astype(np.int32)
-        g = fem.Function(W3)
+        Wp, to_w = self._components[self.d]
+        q_of = self._q_node[to_w // (self.d + 1)]
+        wp = np.flatnonzero(np.isin(q_of, q_dofs)).astype(np.int32)
+        g = fem.Function(Wp)
         self._copies.append((value, None, g, q_of))
-        return [fem.dirichletbc(g, [to_w[w3].astype(np.int32), w3], self.W.sub(3))]
+        return [fem.dirichletbc(g, [to_w[wp].astype(np.int32), wp], self.W.sub(self.d))]
 
     def lift(self, b, a, L, bcs) -> None:
         """The boundary values into b (after the copies of the values given on V, Q)."""
         for source, component, target, index in self._copies:
             values = source.x.array if component is None else \
-                source.x.array.reshape(-1, 3)[:, component]
+                source.x.array.reshape(-1, self.d)[:, component]
             target.x.array[:] = values[index]
         fem_petsc.apply_lifting(b, [a], bcs=[bcs])
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         fem_petsc.set_bc(b, bcs)
 
     def set_guess(self, x, u, p) -> None:
-        X = x.array.reshape(-1, 4)
-        X[:, :3] = u.x.array.reshape(-1, 3)[self._v_node[:X.shape[0]]]
-        X[:, 3] = p.x.array[self._q_node[:X.shape[0]]]
+        d = self.d
+        X = x.array.reshape(-1, d + 1)
+        X[:, :d] = u.x.array.reshape(-1, d)[self._v_node[:X.shape[0]]]
+        X[:, d] = p.x.array[self._q_node[:X.shape[0]]]
 
     def distribute(self, x, u, p) -> None:
+        d = self.d
         with x.localForm() as loc:
-            X = loc.array_r.reshape(-1, 4)
-            u.x.array.reshape(-1, 3)[self._v_node] = X[:, :3]
-            p.x.array[self._q_node] = X[:, 3]
+            X = loc.array_r.reshape(-1, d + 1)
+            u.x.array.reshape(-1, d)[self._v_node] = X[:, :d]
+            p.x.array[self._q_node] = X[:, d]
 
     def field_rows(self, A) -> tuple[np.ndarray, np.ndarray]:
         """Global rows of this rank's owned u and p unknowns (for a field split)."""
         rows = np.arange(*A.getOwnershipRange(), dtype=np.int32)
-        return rows[rows % 4 != 3], rows[rows % 4 == 3]
+        n = self.d + 1
+        return rows[rows % n != self.d], rows[rows % n == self.d]
 
 
 class BlockLayout:

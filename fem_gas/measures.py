@@ -27,8 +27,8 @@ def boundary_area(gas_mesh, name: str) -> float:
 
 
 def boundary_force(gas, name: str) -> Callable[[], np.ndarray]:
-    """The force the gas exerts on the boundary group `name` [N, a 3-vector], as a
-    callable that reads the current solution (all ranks).
+    """The force the gas exerts on the boundary group `name` [N, a vector of the
+    mesh's dimension; in 2D per unit depth, N/m], as a callable that reads the current solution (all ranks).
 
     From the discrete momentum residual, not from the gradients of the solution: the
     residual at the velocity unknowns on the boundary (its own boundary terms left
@@ -49,20 +49,23 @@ def boundary_force(gas, name: str) -> Callable[[], np.ndarray]:
         residual = fem.assemble_vector(form)
         residual.scatter_reverse(la.InsertMode.add)
         # the residual there is the boundary's force on the gas: the gas's on it is minus that
-        return -gas.mesh.comm.allreduce(residual.array.reshape(-1, 3)[nodes].sum(axis=0))
+        return -gas.mesh.comm.allreduce(residual.array.reshape(-1, gas.dim)[nodes].sum(axis=0))
 
     return force
 
 
 def point_probe(gas, points) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
-    """The gas velocity (n, 3) and pressure (n,) at n points, as a callable that reads
-    the current solution; the same answer on every rank whichever ranks hold the
+    """The gas velocity (n, d) and pressure (n,) at n points (n, d) of a d-dimensional
+    mesh, as a callable that reads the current solution; the same answer on every rank whichever ranks hold the
     points (one found on several ranks, on a partition boundary, is their mean).
     Refuses points outside the gas mesh, naming the first."""
     from dolfinx import geometry
     from mpi4py import MPI
 
-    x = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
+    d = gas.dim
+    given = np.asarray(points, dtype=float).reshape(-1, d)
+    x = np.zeros((len(given), 3))  # dolfinx takes 3D points (z = 0 in 2D)
+    x[:, :d] = given
     mesh = gas.mesh
     tree = geometry.bb_tree(mesh, mesh.topology.dim)
     colliding = geometry.compute_colliding_cells(mesh, geometry.compute_collisions_points(tree, x), x)
@@ -71,15 +74,15 @@ def point_probe(gas, points) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
     holders = mesh.comm.allreduce(found.astype(np.int64), op=MPI.SUM)
     if (holders == 0).any():
         k = int(np.flatnonzero(holders == 0)[0])
-        raise ValueError(f"probe point {x[k].tolist()} lies outside the gas mesh")
+        raise ValueError(f"probe point {given[k].tolist()} lies outside the gas mesh")
     mine = np.flatnonzero(found)
 
     def values() -> tuple[np.ndarray, np.ndarray]:
-        out = np.zeros((len(x), 4))
+        out = np.zeros((len(x), d + 1))
         if len(mine):
-            out[mine, :3] = gas.u.eval(x[mine], cells[mine]).reshape(-1, 3)
-            out[mine, 3] = gas.p.eval(x[mine], cells[mine]).ravel()
+            out[mine, :d] = gas.u.eval(x[mine], cells[mine]).reshape(-1, d)
+            out[mine, d] = gas.p.eval(x[mine], cells[mine]).ravel()
         out = mesh.comm.allreduce(out, op=MPI.SUM) / holders[:, None]
-        return out[:, :3], out[:, 3]
+        return out[:, :d], out[:, d]
 
     return values

@@ -111,8 +111,27 @@ def mesh_from_gmsh_model(comm: MPI.Comm = MPI.COMM_WORLD, rank: int = 0,
     in slabs along `slab_axis` (see slab_partitioner), or by dolfinx's graph
     partitioner (None)."""
     partitioner = None if slab_axis is None or comm.size == 1 else slab_partitioner(slab_axis, comm, rank)
-    return _from_meshdata(dolfinx_gmsh.model_to_mesh(gmsh.model, comm, rank, gdim=3,
+    return _from_meshdata(dolfinx_gmsh.model_to_mesh(gmsh.model, comm, rank,
+                                                     gdim=_model_dimension(comm, rank),
                                                      partitioner=partitioner))
+
+
+def _model_dimension(comm: MPI.Comm, rank: int) -> int:
+    """3 for a volume mesh; 2 for a surface mesh in the plane z = 0 (a 2D domain, y
+    up). A surface anywhere else, or curves only, are refused."""
+    found = None
+    if comm.rank == rank:
+        dim = gmsh.model.getDimension()
+        z = gmsh.model.mesh.getNodes()[1].reshape(-1, 3)[:, 2] if dim == 2 else np.zeros(1)
+        found = (dim, float(np.abs(z).max(initial=0.0)))
+    dim, z_max = comm.bcast(found, root=rank)
+    if dim == 2 and z_max > 0.0:
+        raise ValueError(f"the mesh is a surface with z up to {z_max:g}: a 2D gas domain "
+                         f"must lie in the plane z = 0 (x, y; y up)")
+    if dim not in (2, 3):
+        raise ValueError(f"the mesh has {dim}D cells: the gas needs a 3D volume or a 2D "
+                         f"surface in the plane z = 0")
+    return dim
 
 
 def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD,
@@ -134,10 +153,11 @@ def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD,
 def box_mesh(size=(0.102, 0.306, 0.102), cells=(10, 30, 10), hexahedra: bool = True,
              comm: MPI.Comm = MPI.COMM_WORLD, slab_axis: int | None = None) -> GasMesh:
     """The box bed of meshes.box_bed, built on rank 0 and distributed (for slab_axis
-    see mesh_from_gmsh_model)."""
-    from meshes.box import box_bed
+    see mesh_from_gmsh_model); with two sizes and two cell counts, the 2D rectangle of
+    meshes.box.rectangle (hexahedra=False: triangles)."""
+    from meshes.box import box_bed, rectangle
 
     with gmsh_session():
         if comm.rank == 0:
-            box_bed(size, cells, hexahedra)
+            (rectangle if len(size) == 2 else box_bed)(size, cells, hexahedra)
         return mesh_from_gmsh_model(comm, 0, slab_axis)

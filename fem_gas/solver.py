@@ -38,19 +38,34 @@ from fem_gas.subscales import Subscales
 JIT_OPTIONS = {"cffi_extra_compile_args": [
     "-O3", "-march=native", "-g0", "-fno-math-errno", "-fno-trapping-math",
     "-fassociative-math", "-fno-signed-zeros", "-freciprocal-math"]}
+
+#: Standard gravity [m/s^2], along -y (y is up in 2D and 3D alike).
+STANDARD_GRAVITY = 9.81
+
+
 @dataclass(frozen=True)
 class GasProperties:
     density: float = 1.2            #: rho_g [kg/m^3]
     viscosity: float = 1.8e-5       #: eta [Pa s]
-    gravity: tuple = (0.0, -9.81, 0.0)
+    gravity: tuple | None = None    #: [m/s^2]; None: 9.81 along -y in the mesh's dimension
 
     def __post_init__(self) -> None:
         if not self.density > 0:
             raise ValueError(f"gas density must be > 0 (kg/m^3), got {self.density}")
         if not self.viscosity > 0:
             raise ValueError(f"gas viscosity must be > 0 (Pa s), got {self.viscosity}")
-        if len(self.gravity) != 3:
-            raise ValueError(f"gravity must have three components, got {self.gravity}")
+        if self.gravity is not None and len(self.gravity) not in (2, 3):
+            raise ValueError(f"gravity must have 2 (2D) or 3 (3D) components, got "
+                             f"{self.gravity}")
+
+    def gravity_vector(self, dim: int) -> np.ndarray:
+        """g in `dim` dimensions; a given g must have that many components."""
+        if self.gravity is None:
+            return -STANDARD_GRAVITY * np.eye(dim)[1]
+        if len(self.gravity) != dim:
+            raise ValueError(f"gravity {tuple(self.gravity)} has {len(self.gravity)} "
+                             f"components but the gas mesh is {dim}D: give {dim}")
+        return np.asarray(self.gravity, dtype=float)
 
 
 class GasSolveError(RuntimeError):
@@ -105,9 +120,11 @@ class GasSolver:
         self.props = properties or GasProperties()
         mesh = gas_mesh.mesh
         self.mesh = mesh
+        self.dim = dim = mesh.geometry.dim  # 2 or 3; y is up
+        self._gravity = self.props.gravity_vector(dim)
         cell = mesh.basix_cell()
         self._degree_u = 2 if discretisation == "taylor-hood" else 1
-        self.V = fem.functionspace(mesh, element("Lagrange", cell, self._degree_u, shape=(3,)))
+        self.V = fem.functionspace(mesh, element("Lagrange", cell, self._degree_u, shape=(dim,)))
         self.Q = fem.functionspace(mesh, element("Lagrange", cell, 1))
         self._layout = layout_of(discretisation, self.V, self.Q)
         # Given fields (eps, beta, v_s, f) live in Lagrange spaces of `field_degree`
@@ -115,7 +132,7 @@ class GasSolver:
         # costs the velocity its second order in L2 when eps varies (observed 1.7).
         kf = self._degree_u if field_degree is None else int(field_degree)
         self.E = fem.functionspace(mesh, element("Lagrange", cell, kf))
-        self.S = fem.functionspace(mesh, element("Lagrange", cell, kf, shape=(3,)))
+        self.S = fem.functionspace(mesh, element("Lagrange", cell, kf, shape=(dim,)))
         self.u, self.p = fem.Function(self.V, name="u"), fem.Function(self.Q, name="p")
         self._u_n, self._u_nm1, self._w = (fem.Function(self.V) for _ in range(3))
         # fields given by the caller (gas fraction at the new and old levels, drag)
@@ -136,7 +153,7 @@ class GasSolver:
         self.timing = StepTiming()
         self._c = [fem.Constant(mesh, PETSc.ScalarType(0.0)) for _ in range(3)]  # BDF
         self._conv = fem.Constant(mesh, PETSc.ScalarType(1.0 if convection else 0.0))
-        self._subscales = (Subscales(mesh, QUADRATURE_DEGREE[discretisation], 3)
+        self._subscales = (Subscales(mesh, QUADRATURE_DEGREE[discretisation], dim)
                            if discretisation == "equal-order" else None)
 
         names = set(gas_mesh.boundaries)
@@ -168,6 +185,9 @@ class GasSolver:
                 continue
             g = fem.Function(self.V)
             if not isinstance(cond, Wall):
+                value = cond.velocity if isinstance(cond, Inlet) else cond.value
+                if not isinstance(value, ufl.core.expr.Expr):  # refused now, not at step 1
+                    vector_values(value, np.zeros((3, 1)), self.dim)
                 self._bc_values.append((g, cond))
             self.bcs += self._layout.velocity_bcs(g, tags.find(self.gas_mesh.tag(name)), fdim)
         self._has_outlet = any(isinstance(c, Outlet) for c in self.boundaries.values())
@@ -189,15 +209,15 @@ class GasSolver:
     def _refresh_bc_values(self) -> None:
         for g, cond in self._bc_values:
             if isinstance(cond, Inlet):  # superficial U -> interstitial U / eps
-                g.interpolate(lambda x: vector_values(cond.velocity, x))
+                g.interpolate(lambda x: vector_values(cond.velocity, x, self.dim))
                 if self._eps_at_u is not self.eps:
                     self._eps_at_u.interpolate(self.eps)
-                g.x.array.reshape(-1, 3)[:] /= self._eps_at_u.x.array[:, None]
+                g.x.array.reshape(-1, self.dim)[:] /= self._eps_at_u.x.array[:, None]
             elif isinstance(cond, Velocity):
                 if isinstance(cond.value, ufl.core.expr.Expr):
                     g.interpolate(fem.Expression(cond.value, self.V.element.interpolation_points))
                 else:
-                    g.interpolate(lambda x: vector_values(cond.value, x))
+                    g.interpolate(lambda x: vector_values(cond.value, x, self.dim))
 
     # -- forms ------------------------------------------------------------------------
     def _build_system(self, momentum_source, mass_source, opts: dict,
@@ -206,7 +226,7 @@ class GasSolver:
             u_n=self._u_n, u_nm1=self._u_nm1, w=self._w, eps=self.eps, eps_n=self._eps_n,
             eps_nm1=self._eps_nm1, beta=self.beta, solid_velocity=self.solid_velocity,
             body_force=self.body_force, bdf=self._c, convection=self._conv,
-            gravity=fem.Constant(self.mesh, np.asarray(self.props.gravity, dtype=PETSc.ScalarType)),
+            gravity=fem.Constant(self.mesh, self._gravity.astype(PETSc.ScalarType)),
             cell_size=self.gas_mesh.cell_diameter(), density=self.props.density,
             viscosity=self.props.viscosity)
         if self._subscales is not None:
@@ -414,7 +434,7 @@ class GasSolver:
         rtol, _, _, max_it = ksp.getTolerances()
         h = self.mesh.h(self.mesh.topology.dim, np.arange(
             self.mesh.topology.index_map(self.mesh.topology.dim).size_local, dtype=np.int32))
-        speed = np.linalg.norm(self._u_n.x.array.reshape(-1, 3), axis=1)
+        speed = np.linalg.norm(self._u_n.x.array.reshape(-1, self.dim), axis=1)
         dt = self._dt if self._c[0].value else 0.0  # 0: a steady solve
         cfl = self.mesh.comm.allreduce(float(speed.max(initial=0.0)), op=MPI.MAX) * dt / \
             self.mesh.comm.allreduce(float(h.min(initial=np.inf)), op=MPI.MIN)

@@ -146,6 +146,9 @@ def check_mesh(scene: dict, base: Path) -> None:
     except Exception as e:  # gmsh and dolfinx raise many kinds on a bad file
         raise SceneError(f"vessel.mesh = {str(path)!r} cannot be read as a gmsh mesh "
                          f"({type(e).__name__}: {e})") from None
+    if gm.mesh.geometry.dim != 3:
+        raise SceneError(f"vessel.mesh = {str(path)!r} is a {gm.mesh.geometry.dim}D mesh; a "
+                         f"bed's particles move in 3D: give a 3D (volume) mesh")
     missing = sorted(set(BOUNDARY_NAMES) - set(gm.boundaries))
     if missing:
         raise SceneError(f"vessel.mesh = {str(path)!r} has no boundary group {missing}; it has "

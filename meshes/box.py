@@ -1,6 +1,7 @@
 """The paper's box bed (or any box) as a gmsh model: hexahedra (structured) or
 tetrahedra, with physical groups "inlet" (y = 0), "outlet" (y = top), "walls" (the
-four sides) and the volume "gas"."""
+four sides) and the volume "gas"; and its 2D counterpart, a rectangle in the plane
+z = 0 (quadrilaterals or triangles; "walls" the two sides, the surface "gas")."""
 
 from __future__ import annotations
 
@@ -43,5 +44,35 @@ def box_bed(size=(0.102, 0.306, 0.102), cells=(10, 30, 10), hexahedra: bool = Tr
             gmsh.model.mesh.setRecombine(2, face)
         gmsh.model.mesh.setTransfiniteVolume(box)
     gmsh.model.mesh.generate(3)
+    if path is not None:
+        gmsh.write(str(path))
+
+
+def rectangle(size=(0.1, 0.3), cells=(10, 30), quadrilaterals: bool = True,
+              path: str | Path | None = None) -> None:
+    """The rectangle [0, size] in the plane z = 0 (y up) in the current gmsh model, a 2D
+    gas domain, with `cells` cells per axis (triangles: that many edge divisions)."""
+    if len(size) != 2 or min(size) <= 0:
+        raise ValueError(f"rectangle size must be two lengths > 0 (m), got {size}")
+    if len(cells) != 2 or min(cells) < 1:
+        raise ValueError(f"rectangle cells must be two integers >= 1, got {cells}")
+    gmsh.model.add("rectangle")
+    surface = gmsh.model.occ.addRectangle(0, 0, 0, *size)
+    gmsh.model.occ.synchronize()
+    sides = {"inlet": [], "outlet": [], "walls": []}
+    for _, tag in gmsh.model.getBoundary([(2, surface)], oriented=False):
+        lo = gmsh.model.getBoundingBox(1, tag)
+        along_x = lo[3] - lo[0] > lo[4] - lo[1]
+        gmsh.model.mesh.setTransfiniteCurve(tag, cells[0 if along_x else 1] + 1)
+        y = gmsh.model.occ.getCenterOfMass(1, tag)[1]
+        key = "walls" if not along_x else ("inlet" if y < 0.5 * size[1] else "outlet")
+        sides[key].append(tag)
+    for name in BOUNDARY_NAMES:
+        gmsh.model.addPhysicalGroup(1, sides[name], name=name)
+    gmsh.model.addPhysicalGroup(2, [surface], name="gas")
+    gmsh.model.mesh.setTransfiniteSurface(surface)
+    if quadrilaterals:
+        gmsh.model.mesh.setRecombine(2, surface)
+    gmsh.model.mesh.generate(2)
     if path is not None:
         gmsh.write(str(path))
