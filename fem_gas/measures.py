@@ -1,7 +1,9 @@
-"""Integral measures of a gas solution over all ranks: boundary means, boundary forces."""
+"""Measures of a gas solution over all ranks: boundary means and forces, probes at
+points and over planes."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import dolfinx_solver  # noqa: F401  (before dolfinx)
@@ -54,28 +56,40 @@ def boundary_force(gas, name: str) -> Callable[[], np.ndarray]:
     return force
 
 
-def point_probe(gas, points) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
-    """The gas velocity (n, d) and pressure (n,) at n points (n, d) of a d-dimensional
-    mesh, as a callable that reads the current solution; the same answer on every rank whichever ranks hold the
-    points (one found on several ranks, on a partition boundary, is their mean).
-    Refuses points outside the gas mesh, naming the first."""
+def _located(mesh, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cell on this rank or -1, number of ranks holding it) for each point x (n, 3)."""
     from dolfinx import geometry
     from mpi4py import MPI
 
-    d = gas.dim
-    given = np.asarray(points, dtype=float).reshape(-1, d)
-    x = np.zeros((len(given), 3))  # dolfinx takes 3D points (z = 0 in 2D)
-    x[:, :d] = given
-    mesh = gas.mesh
     tree = geometry.bb_tree(mesh, mesh.topology.dim)
     colliding = geometry.compute_colliding_cells(mesh, geometry.compute_collisions_points(tree, x), x)
-    found = np.array([len(colliding.links(k)) > 0 for k in range(len(x))])
-    cells = np.array([colliding.links(k)[0] if f else -1 for k, f in enumerate(found)], np.int32)
-    holders = mesh.comm.allreduce(found.astype(np.int64), op=MPI.SUM)
+    cells = np.array([colliding.links(k)[0] if len(colliding.links(k)) else -1
+                      for k in range(len(x))], dtype=np.int32)
+    return cells, mesh.comm.allreduce((cells >= 0).astype(np.int64), op=MPI.SUM)
+
+
+def _padded(points, d: int) -> np.ndarray:
+    """Points (n, d) as the (n, 3) array dolfinx takes (z = 0 in 2D)."""
+    given = np.asarray(points, dtype=float).reshape(-1, d)
+    x = np.zeros((len(given), 3))
+    x[:, :d] = given
+    return x
+
+
+def point_probe(gas, points) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
+    """The gas velocity (n, d) and pressure (n,) at n points (n, d) of a d-dimensional
+    mesh, as a callable that reads the current solution; the same answer on every
+    rank whichever ranks hold the points (one found on several ranks, on a partition
+    boundary, is their mean). Refuses points outside the gas mesh, naming the first."""
+    from mpi4py import MPI
+
+    d, mesh = gas.dim, gas.mesh
+    x = _padded(points, d)
+    cells, holders = _located(mesh, x)
     if (holders == 0).any():
         k = int(np.flatnonzero(holders == 0)[0])
-        raise ValueError(f"probe point {given[k].tolist()} lies outside the gas mesh")
-    mine = np.flatnonzero(found)
+        raise ValueError(f"probe point {x[k, :d].tolist()} lies outside the gas mesh")
+    mine = np.flatnonzero(cells >= 0)
 
     def values() -> tuple[np.ndarray, np.ndarray]:
         out = np.zeros((len(x), d + 1))
@@ -86,3 +100,61 @@ def point_probe(gas, points) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
         return out[:, :d], out[:, d]
 
     return values
+
+
+@dataclass
+class PlaneSample:
+    """Over the section of the gas domain by a plane (a line in 2D): its area [m^2;
+    m in 2D], the area means of p and u, and the superficial flux of gas through it,
+    the integral of eps u.n [m^3/s; m^2/s in 2D]."""
+
+    area: float
+    pressure: float
+    velocity: np.ndarray
+    flux: float
+
+
+def plane_probe(gas, point, normal, samples: int = 100) -> Callable[[], PlaneSample]:
+    """The section of the gas domain by the plane through `point` with `normal`,
+    sampled at the centres of a grid of samples x samples squares (2D: samples
+    segments) over the domain's bounding box as seen in the plane; the squares whose
+    centre lies in the mesh make up the section (exact for a plane across a box, to
+    the grid's resolution at a curved wall). A callable that reads the current
+    solution, the same on every rank."""
+    from mpi4py import MPI
+
+    d, mesh = gas.dim, gas.mesh
+    n = np.asarray(normal, dtype=float).reshape(d)
+    if not np.linalg.norm(n) > 0:
+        raise ValueError(f"plane normal {tuple(normal)} must not be zero")
+    n = n / np.linalg.norm(n)
+    origin = np.asarray(point, dtype=float).reshape(d)
+    tangents = np.linalg.svd(n[None, :])[2][1:]  # d - 1 unit vectors across n
+    x = mesh.geometry.x[:, :d]
+    lo = mesh.comm.allreduce(x.min(axis=0, initial=np.inf), op=MPI.MIN)
+    hi = mesh.comm.allreduce(x.max(axis=0, initial=-np.inf), op=MPI.MAX)
+    corners = np.array(np.meshgrid(*zip(lo, hi))).reshape(d, -1).T - origin
+    reach = corners @ tangents.T  # the bounding box's corners in the plane's coordinates
+    edges = [np.linspace(a, b, samples + 1) for a, b in zip(reach.min(axis=0), reach.max(axis=0))]
+    centres = [0.5 * (e[1:] + e[:-1]) for e in edges]
+    patch = np.prod([e[1] - e[0] for e in edges])
+    grid = np.array(np.meshgrid(*centres, indexing="ij")).reshape(d - 1, -1).T
+    xs = _padded(origin + grid @ tangents, d)
+    cells, holders = _located(mesh, xs)
+    inside = holders > 0
+    mine = np.flatnonzero(cells >= 0)
+    weight = patch / holders[mine]  # a point held by two ranks counts once
+    area = patch * int(inside.sum())
+    if area == 0.0:
+        raise ValueError(f"the plane through {origin.tolist()} with normal {n.tolist()} "
+                         f"does not cut the gas mesh")
+
+    def sample() -> PlaneSample:
+        u = gas.u.eval(xs[mine], cells[mine]).reshape(-1, d) if len(mine) else np.zeros((0, d))
+        p = gas.p.eval(xs[mine], cells[mine]).ravel() if len(mine) else np.zeros(0)
+        eps = gas.eps.eval(xs[mine], cells[mine]).ravel() if len(mine) else np.zeros(0)
+        sums = mesh.comm.allreduce(np.concatenate([[weight @ p, weight @ (eps * (u @ n))],
+                                                   weight @ u]), op=MPI.SUM)
+        return PlaneSample(area, sums[0] / area, sums[2:] / area, sums[1])
+
+    return sample

@@ -112,18 +112,24 @@ def test_every_solver_option_set_gives_the_plug_flow(options):
         assert [k.getPC().getType() for k in s.ksp.getPC().getFieldSplitSubKSP()] == ["lu", "lu"]
 
 
-def test_point_probe_reads_the_plug_flow():
-    """The plug flow is in the discrete spaces, so a probe anywhere in the bed reads
-    u = U/eps and the linear pressure exactly (to the solver's round-off, 1e-9);
-    a point outside the mesh is refused."""
-    from fem_gas.measures import point_probe
-
+@pytest.fixture(scope="module")
+def plug_flow():
     beta = ergun_gradient(EPS, U, D) * EPS ** 2 / U
     gm = box_mesh(size=(0.102, 0.306, 0.102), cells=(3, 9, 3))
     s = GasSolver(gm, GasProperties(RHO, ETA), {"inlet": Inlet((0, U, 0)), "outlet": "outlet",
                                                 "walls": "slip"})
     s.set_fields(eps=EPS, beta=beta)
     s.solve_steady()
+    return s
+
+
+def test_point_probe_reads_the_plug_flow(plug_flow):
+    """The plug flow is in the discrete spaces, so a probe anywhere in the bed reads
+    u = U/eps and the linear pressure exactly (to the solver's round-off, 1e-9);
+    a point outside the mesh is refused."""
+    from fem_gas.measures import point_probe
+
+    s = plug_flow
     points = np.random.default_rng(3).uniform((0, 0, 0), (0.102, 0.306, 0.102), (20, 3))
     u, p = point_probe(s, points)()
     slope = -ergun_gradient(EPS, U, D) - RHO * 9.81
@@ -131,3 +137,26 @@ def test_point_probe_reads_the_plug_flow():
     assert np.allclose(p - p.mean(), slope * (points[:, 1] - points[:, 1].mean()), atol=1e-6)
     with pytest.raises(ValueError, match=r"probe point \[0.05, 0.4, 0.05\] lies outside"):
         point_probe(s, [[0.05, 0.4, 0.05]])
+
+
+def test_plane_probe_measures_the_section(plug_flow):
+    """Across the box the section is the box's cross-section (0.102^2 m^2), the flux
+    eps u.n integrates to U times it, the mean pressure is the linear p at that
+    height, all exact for the plug flow (round-off, checked at 1e-9). An oblique plane
+    (normal (1, 1, 0)) cuts a 0.102 x 0.102 sqrt 2 section whose flux is still U x
+    0.102^2 (mass conservation); its ends need not fall on the sampling grid's edges,
+    so the bound is the grid's resolution, one sample in 100 (measured: exact)."""
+    from fem_gas.measures import plane_probe, point_probe
+
+    s, side = plug_flow, 0.102
+    for y in (0.05, 0.2):
+        cut = plane_probe(s, (0, y, 0), (0, 2, 0))()  # a normal need not be a unit vector
+        assert cut.area == pytest.approx(side ** 2, rel=1e-9)
+        assert cut.flux == pytest.approx(U * side ** 2, rel=1e-9)
+        assert np.allclose(cut.velocity, (0, U / EPS, 0), atol=1e-9)
+        assert cut.pressure == pytest.approx(point_probe(s, [(0.05, y, 0.05)])()[1][0], rel=1e-9)
+    oblique = plane_probe(s, (0.05, 0.1, 0.05), (1, 1, 0))()
+    assert oblique.area == pytest.approx(side ** 2 * np.sqrt(2), rel=1e-2)
+    assert oblique.flux == pytest.approx(U * side ** 2, rel=1e-2)
+    with pytest.raises(ValueError, match="does not cut the gas mesh"):
+        plane_probe(s, (0, 0.5, 0), (0, 1, 0))
