@@ -95,13 +95,17 @@ def _strong_residual(u, f: FormFields):
     return inertia + f.beta * u, given + f.beta * f.solid_velocity
 
 
-def subscale_tau(f: FormFields):
-    """tau of the subscale's step (module docstring): 1 / (rho eps / dt + 1 / tau_s)."""
+def _inverse_steady_tau(f: FormFields):
+    """1 / tau_s (module docstring)."""
     rho, eps, h = f.density, f.eps, f.cell_size
     speed = ufl.sqrt(ufl.dot(f.w, f.w) + 1e-30)
-    steady = ufl.sqrt((2 * rho * eps * speed / h) ** 2
-                      + (12 * eps * f.viscosity / h ** 2) ** 2 + f.beta ** 2)  # 1 / tau_s
-    return 1.0 / (rho * eps * f.subscale_rate + steady)
+    return ufl.sqrt((2 * rho * eps * speed / h) ** 2
+                    + (12 * eps * f.viscosity / h ** 2) ** 2 + f.beta ** 2)
+
+
+def subscale_tau(f: FormFields):
+    """tau of the subscale's step (module docstring): 1 / (rho eps / dt + 1 / tau_s)."""
+    return 1.0 / (f.density * f.eps * f.subscale_rate + _inverse_steady_tau(f))
 
 
 def subscale_memory(f: FormFields):
@@ -167,6 +171,19 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
         # < 0.03 while making assembly dearer. This is the O(tau) inconsistency
         # tests/fem_gas/test_manufactured.py documents.
         a_uu += ufl.inner(r_u, supg) * dx
+        # Grad-div (least squares on the continuity residual d_t eps + div(eps u) - m,
+        # Tezduyar's LSIC), gamma = rho eps |w| h / 2: along a stream, equal order's
+        # Galerkin continuity lets u alternate node to node with p taking up rho |w|
+        # times the difference, a mode the momentum residual does not see; it carried
+        # +-10-14 % of the mass flux above a frozen bed's top. Convective only: a
+        # viscous part (h^2 / 4 tau_s) locks P1 tetrahedra in creeping flow (a
+        # sphere's Stokes drag +11 % instead of +1 %). Free of dt, as the steady state.
+        gamma = 0.5 * rho * eps * ufl.sqrt(ufl.dot(w, w) + 1e-30) * h
+        continuity = c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1  # the known d_t eps
+        a_uu += gamma * ufl.div(eps * u) * ufl.div(eps * v) * dx
+        L_u += -gamma * continuity * ufl.div(eps * v) * dx
+        if mass_source is not None:
+            L_u += gamma * mass_source * ufl.div(eps * v) * dxs
         a_up += ufl.inner(r_p, supg) * dx
         a_pu += ufl.inner(r_u, pspg) * dx
         a_pp = ufl.inner(r_p, pspg) * dx
