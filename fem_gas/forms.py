@@ -70,6 +70,17 @@ def drag_measure(discretisation: str, domain=None):
     return ufl.dx(domain=domain, metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
 
 
+def _dt_eps(f: FormFields):
+    """d_t eps by the step's BDF formula (0 in a steady solve)."""
+    c0, c1, c2 = f.bdf
+    return c0 * f.eps + c1 * f.eps_n + c2 * f.eps_nm1
+
+
+def _speed(f: FormFields):
+    """|w|, kept away from 0 (its derivative at 0)."""
+    return ufl.sqrt(ufl.dot(f.w, f.w) + 1e-30)
+
+
 def _momentum(u, f: FormFields):
     """(inertia, given): the momentum equation's terms acting on the velocity u (drag
     and pressure apart) and its known terms."""
@@ -80,7 +91,7 @@ def _momentum(u, f: FormFields):
     # continuity. The discrete continuity residual is never exactly zero (PSPG,
     # extrapolated w); without the half it pumps kinetic energy in wherever eps
     # varies sharply (one particle on one node: the gas blew up within 0.2 s).
-    dt_eps = c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1
+    dt_eps = _dt_eps(f)
     inertia = rho * c0 * eps * u + rho * f.convection * (
         eps * ufl.grad(u) * w + 0.5 * u * ufl.div(eps * w) - 0.5 * dt_eps * u)
     given = (-rho * (c1 * f.eps_n * f.u_n + c2 * f.eps_nm1 * f.u_nm1)
@@ -98,8 +109,7 @@ def _strong_residual(u, f: FormFields):
 def _inverse_steady_tau(f: FormFields):
     """1 / tau_s (module docstring)."""
     rho, eps, h = f.density, f.eps, f.cell_size
-    speed = ufl.sqrt(ufl.dot(f.w, f.w) + 1e-30)
-    return ufl.sqrt((2 * rho * eps * speed / h) ** 2
+    return ufl.sqrt((2 * rho * eps * _speed(f) / h) ** 2
                     + (12 * eps * f.viscosity / h ** 2) ** 2 + f.beta ** 2)
 
 
@@ -136,7 +146,6 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
     rho, eta = f.density, f.viscosity
     (u, p), (v, q) = trial, test
     mesh = f.eps.function_space.mesh
-    c0, c1, c2 = f.bdf
     eps, w = f.eps, f.w
     dx = ufl.dx(metadata={"quadrature_degree": QUADRATURE_DEGREE[discretisation]})
     dxs = ufl.dx(metadata={"quadrature_degree": SOURCE_QUADRATURE_DEGREE})
@@ -151,7 +160,7 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
     r_u, known = _strong_residual(u, f)  # for the stabilisation
     a_up = -p * ufl.div(eps * v) * dx
     a_pu = -q * ufl.div(eps * u) * dx
-    L_p = q * (c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1) * dx
+    L_p = q * _dt_eps(f) * dx
     a_pp = None
     if momentum_source is not None:
         L_u += ufl.inner(momentum_source, v) * dxs
@@ -178,10 +187,9 @@ def vans_forms(trial, test, f: FormFields, discretisation: str, momentum_source=
         # +-10-14 % of the mass flux above a frozen bed's top. Convective only: a
         # viscous part (h^2 / 4 tau_s) locks P1 tetrahedra in creeping flow (a
         # sphere's Stokes drag +11 % instead of +1 %). Free of dt, as the steady state.
-        gamma = 0.5 * rho * eps * ufl.sqrt(ufl.dot(w, w) + 1e-30) * h
-        continuity = c0 * eps + c1 * f.eps_n + c2 * f.eps_nm1  # the known d_t eps
+        gamma = 0.5 * rho * eps * _speed(f) * h
         a_uu += gamma * ufl.div(eps * u) * ufl.div(eps * v) * dx
-        L_u += -gamma * continuity * ufl.div(eps * v) * dx
+        L_u += -gamma * _dt_eps(f) * ufl.div(eps * v) * dx
         if mass_source is not None:
             L_u += gamma * mass_source * ufl.div(eps * v) * dxs
         a_up += ufl.inner(r_p, supg) * dx
