@@ -111,9 +111,14 @@ class NodalLayout:
 
     def field_rows(self, A) -> tuple[np.ndarray, np.ndarray]:
         """Global rows of this rank's owned u and p unknowns (for a field split)."""
-        rows = np.arange(*A.getOwnershipRange(), dtype=np.int32)
-        n = self.d + 1
-        return rows[rows % n != self.d], rows[rows % n == self.d]
+        return nodal_field_rows(A, self.d)
+
+
+def nodal_field_rows(A, d: int) -> tuple[np.ndarray, np.ndarray]:
+    """Global rows of this rank's owned u and p unknowns of a matrix A laid out as
+    NodalLayout's, d velocity components per node."""
+    rows = np.arange(*A.getOwnershipRange(), dtype=np.int32)
+    return rows[rows % (d + 1) != d], rows[rows % (d + 1) == d]
 
 
 class BlockLayout:

@@ -12,7 +12,7 @@ import dolfinx_solver  # noqa: F401  (must precede petsc4py)
 import numpy as np
 from petsc4py import PETSc
 
-from fem_gas.linear_system import NodalLayout, configure_ksp
+from fem_gas.linear_system import configure_ksp, nodal_field_rows
 from fem_gas.solver_options import solver_options
 
 #: PETSc error codes a bad option raises, in words.
@@ -46,7 +46,7 @@ def _trial(options: dict) -> int | None:
     ksp = PETSc.KSP().create(PETSc.COMM_SELF)
     ksp.setOperators(A)
     try:
-        configure_ksp(ksp, options, _PREFIX, lambda: NodalLayout.field_rows(None, A))
+        configure_ksp(ksp, options, _PREFIX, lambda: nodal_field_rows(A, 3))
         b = A.createVecLeft()
         b.set(1.0)
         ksp.solve(b, A.createVecRight())
