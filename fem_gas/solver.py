@@ -20,14 +20,15 @@ import numpy as np
 import ufl
 from basix.ufl import element
 from dolfinx import fem
-from mpi4py import MPI
 from petsc4py import PETSc
 
 from fem_gas.boundary import Inlet, Outlet, Slip, Velocity, Wall, parse_boundary, vector_values
+from fem_gas.failure_report import failure_report
 from fem_gas.forms import (DISCRETISATIONS, QUADRATURE_DEGREE, FormFields, subscale_update,
                            vans_forms)
 from fem_gas.linear_system import LinearSystem, layout_of
 from fem_gas.mesh_io import GasMesh
+from fem_gas.properties import GasProperties
 from fem_gas.solver_options import DIRECT
 from fem_gas.subscales import Subscales
 
@@ -38,34 +39,6 @@ from fem_gas.subscales import Subscales
 JIT_OPTIONS = {"cffi_extra_compile_args": [
     "-O3", "-march=native", "-g0", "-fno-math-errno", "-fno-trapping-math",
     "-fassociative-math", "-fno-signed-zeros", "-freciprocal-math"]}
-
-#: Standard gravity [m/s^2], along -y (y is up in 2D and 3D alike).
-STANDARD_GRAVITY = 9.81
-
-
-@dataclass(frozen=True)
-class GasProperties:
-    density: float = 1.2            #: rho_g [kg/m^3]
-    viscosity: float = 1.8e-5       #: eta [Pa s]
-    gravity: tuple | None = None    #: [m/s^2]; None: 9.81 along -y in the mesh's dimension
-
-    def __post_init__(self) -> None:
-        if not self.density > 0:
-            raise ValueError(f"gas density must be > 0 (kg/m^3), got {self.density}")
-        if not self.viscosity > 0:
-            raise ValueError(f"gas viscosity must be > 0 (Pa s), got {self.viscosity}")
-        if self.gravity is not None and len(self.gravity) not in (2, 3):
-            raise ValueError(f"gravity must have 2 (2D) or 3 (3D) components, got "
-                             f"{self.gravity}")
-
-    def gravity_vector(self, dim: int) -> np.ndarray:
-        """g in `dim` dimensions; a given g must have that many components."""
-        if self.gravity is None:
-            return -STANDARD_GRAVITY * np.eye(dim)[1]
-        if len(self.gravity) != dim:
-            raise ValueError(f"gravity {tuple(self.gravity)} has {len(self.gravity)} "
-                             f"components but the gas mesh is {dim}D: give {dim}")
-        return np.asarray(self.gravity, dtype=float)
 
 
 class GasSolveError(RuntimeError):
@@ -425,36 +398,10 @@ class GasSolver:
         self.timing.iterations += self.ksp.getIterationNumber()
 
     def _failure_report(self) -> str:
-        ksp = self.ksp
-        reason = ksp.getConvergedReason()
-        names = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items() if isinstance(v, int)}
-        history = ksp.getConvergenceHistory()
-        residuals = (f"residual {history[0]:.3g} -> {history[-1]:.3g}" if len(history)
-                     else f"residual {ksp.getResidualNorm():.3g}")
-        rtol, _, _, max_it = ksp.getTolerances()
-        h = self.mesh.h(self.mesh.topology.dim, np.arange(
-            self.mesh.topology.index_map(self.mesh.topology.dim).size_local, dtype=np.int32))
-        speed = np.linalg.norm(self._u_n.x.array.reshape(-1, self.dim), axis=1)
-        dt = self._dt if self._c[0].value else 0.0  # 0: a steady solve
-        cfl = self.mesh.comm.allreduce(float(speed.max(initial=0.0)), op=MPI.MAX) * dt / \
-            self.mesh.comm.allreduce(float(h.min(initial=np.inf)), op=MPI.MIN)
-        eps_min = self.mesh.comm.allreduce(float(self.eps.x.array.min(initial=1.0)), op=MPI.MIN)
-        finite = all(np.isfinite(a).all() for a in (self._system.b.array_r, self.eps.x.array,
-                                                    self.beta.x.array, self._u_n.x.array))
-        if not finite:
-            cause = "NaN or inf in the inputs (fields, previous velocity)"
-        elif cfl > 5.0:
-            cause = f"a gas step too long for the flow (cell CFL {cfl:.2g}): lower gas_dt"
-        elif reason == PETSc.KSP.ConvergedReason.DIVERGED_MAX_IT:
-            cause = (f"too few iterations for this preconditioner (max {max_it}): a kept LU "
-                     f"that no longer fits (lower refactor_every or use solver 'lu') or an "
-                     f"iterative option too weak for the problem")
-        else:
-            cause = f"an ill-conditioned system (smallest gas fraction {eps_min:.3g})"
-        return (f"gas solve did not converge at step {self.steps + 1} (t = {self.time:.6g} s): "
-                f"KSP {names.get(reason, reason)} after {ksp.getIterationNumber()} iterations, "
-                f"{residuals} (rtol {rtol:g}); cell CFL {cfl:.2g}, smallest eps {eps_min:.3g}. "
-                f"Likely cause: {cause}")
+        return failure_report(self.ksp, self.mesh, self._u_n.x.array.reshape(-1, self.dim),
+                              self._dt if self._c[0].value else 0.0,  # 0: a steady solve
+                              (self._system.b.array_r, self.eps.x.array, self.beta.x.array,
+                               self._u_n.x.array), self.eps.x.array, self.steps + 1, self.time)
 
     # -- output -----------------------------------------------------------------------
     def writer(self, folder: str | Path):
