@@ -12,24 +12,33 @@ import gmsh
 BOUNDARY_NAMES = ("inlet", "outlet", "walls")
 
 
+def _check_grid(shape: str, size, cells, dim: int) -> None:
+    if len(size) != dim or min(size) <= 0:
+        raise ValueError(f"{shape} size must be {dim} lengths > 0 (m), got {size}")
+    if len(cells) != dim or min(cells) < 1:
+        raise ValueError(f"{shape} cells must be {dim} integers >= 1, got {cells}")
+
+
+def _role(y: float, height: float) -> str:
+    """The boundary group of a side whose centre is at height y: the floor is the
+    inlet, the top the outlet, the rest walls."""
+    if abs(y) < 1e-12 * height:
+        return "inlet"
+    return "outlet" if abs(y - height) < 1e-12 * height else "walls"
+
+
 def box_bed(size=(0.102, 0.306, 0.102), cells=(10, 30, 10), hexahedra: bool = True,
             path: str | Path | None = None) -> None:
     """Build the box [0, size] (y up) in the current gmsh model with `cells` cells per
     axis (tetrahedra: that many edge divisions), and write it to `path` if given.
     gmsh must be initialised by the caller (see fem_gas.mesh_io.gmsh_session)."""
-    if len(size) != 3 or min(size) <= 0:
-        raise ValueError(f"box size must be three lengths > 0 (m), got {size}")
-    if len(cells) != 3 or min(cells) < 1:
-        raise ValueError(f"box cells must be three integers >= 1, got {cells}")
+    _check_grid("box", size, cells, 3)
     gmsh.model.add("box_bed")
     box = gmsh.model.occ.addBox(0, 0, 0, *size)
     gmsh.model.occ.synchronize()
     faces = {"inlet": [], "outlet": [], "walls": []}
     for dim, tag in gmsh.model.getBoundary([(3, box)], oriented=False):
-        y = gmsh.model.occ.getCenterOfMass(dim, tag)[1]
-        key = "inlet" if abs(y) < 1e-12 * size[1] else (
-            "outlet" if abs(y - size[1]) < 1e-12 * size[1] else "walls")
-        faces[key].append(tag)
+        faces[_role(gmsh.model.occ.getCenterOfMass(dim, tag)[1], size[1])].append(tag)
     for name in BOUNDARY_NAMES:
         gmsh.model.addPhysicalGroup(2, faces[name], name=name)
     gmsh.model.addPhysicalGroup(3, [box], name="gas")
@@ -52,10 +61,7 @@ def rectangle(size=(0.1, 0.3), cells=(10, 30), quadrilaterals: bool = True,
               path: str | Path | None = None) -> None:
     """The rectangle [0, size] in the plane z = 0 (y up) in the current gmsh model, a 2D
     gas domain, with `cells` cells per axis (triangles: that many edge divisions)."""
-    if len(size) != 2 or min(size) <= 0:
-        raise ValueError(f"rectangle size must be two lengths > 0 (m), got {size}")
-    if len(cells) != 2 or min(cells) < 1:
-        raise ValueError(f"rectangle cells must be two integers >= 1, got {cells}")
+    _check_grid("rectangle", size, cells, 2)
     gmsh.model.add("rectangle")
     surface = gmsh.model.occ.addRectangle(0, 0, 0, *size)
     gmsh.model.occ.synchronize()
@@ -64,9 +70,7 @@ def rectangle(size=(0.1, 0.3), cells=(10, 30), quadrilaterals: bool = True,
         lo = gmsh.model.getBoundingBox(1, tag)
         along_x = lo[3] - lo[0] > lo[4] - lo[1]
         gmsh.model.mesh.setTransfiniteCurve(tag, cells[0 if along_x else 1] + 1)
-        y = gmsh.model.occ.getCenterOfMass(1, tag)[1]
-        key = "walls" if not along_x else ("inlet" if y < 0.5 * size[1] else "outlet")
-        sides[key].append(tag)
+        sides[_role(gmsh.model.occ.getCenterOfMass(1, tag)[1], size[1])].append(tag)
     for name in BOUNDARY_NAMES:
         gmsh.model.addPhysicalGroup(1, sides[name], name=name)
     gmsh.model.addPhysicalGroup(2, [surface], name="gas")
