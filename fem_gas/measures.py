@@ -21,6 +21,15 @@ def boundary_mean(gas, name: str) -> Callable[[], float]:
     return lambda: gas.mesh.comm.allreduce(fem.assemble_scalar(form)) / area
 
 
+def boundary_flux(gas, name: str) -> Callable[[], float]:
+    """Superficial gas volume flow out through the boundary group `name`, the integral
+    of eps u . n (n outward) [m^3/s; in 2D per unit depth], as a callable (all ranks)."""
+    gm = gas.gas_mesh
+    ds = ufl.Measure("ds", domain=gas.mesh, subdomain_data=gm.facet_tags)(gm.tag(name))
+    form = fem.form(gas.eps * ufl.dot(gas.u, ufl.FacetNormal(gas.mesh)) * ds)
+    return lambda: gas.mesh.comm.allreduce(fem.assemble_scalar(form))
+
+
 def boundary_area(gas_mesh, name: str) -> float:
     """Area of the boundary group `name` of a GasMesh as meshed [m^2]."""
     mesh = gas_mesh.mesh

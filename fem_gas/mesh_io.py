@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,6 +13,8 @@ from dolfinx import fem, graph
 from dolfinx.cpp.mesh import cell_num_vertices
 from dolfinx.mesh import Mesh, MeshTags, entities_to_geometry
 from mpi4py import MPI
+
+from meshes.tagging import gmsh_session  # noqa: F401  (fem_gas.mesh_io.gmsh_session)
 
 
 @dataclass
@@ -59,20 +60,6 @@ class GasMesh:
             raise KeyError(f"boundary '{name}' is not in the mesh; it has "
                            f"{sorted(self.boundaries)}")
         return self.boundaries[name]
-
-
-@contextlib.contextmanager
-def gmsh_session(verbose: bool = False):
-    """gmsh initialised (quietly) for the duration of the block, on every rank."""
-    already = gmsh.isInitialized()
-    if not already:
-        gmsh.initialize(interruptible=False)
-    gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
-    try:
-        yield gmsh
-    finally:
-        if not already:
-            gmsh.finalize()
 
 
 def _from_meshdata(data) -> GasMesh:

@@ -114,6 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
+    if scene is not None and not isinstance(scene, dict):
+        return _run_bed(args, scene, comm)
     if args.plan:
         return _plan(args, scene, comm)
     k = args.ranks_per_run
@@ -158,6 +160,47 @@ def main(argv: list[str] | None = None) -> int:
     if comm.rank == 0:
         print_summary(summary)
         print(f"wrote {out}/summary.json, tables, figures and snapshots")
+    return 0
+
+
+def _run_bed(args, scene, comm) -> int:
+    """A kind = "bed" scene: one run, in its own folder."""
+    from gasgrain.bed.run import BedRun
+    from gasgrain.scene_schema import SceneError
+
+    say = print if comm.rank == 0 else (lambda *a, **k: None)
+    unsupported = [flag for flag, given in (("--plan", args.plan), ("--jobs", args.jobs),
+                                            ("--ranks-per-run", args.ranks_per_run)) if given]
+    if unsupported:
+        say(f"gasgrain run: {', '.join(unsupported)} apply to the fluidised-bed study; a "
+            f"bed scene is one run (under mpiexec, decomposed over all ranks)", file=sys.stderr)
+        return 2
+    out, problem = _folders(args, comm)
+    if problem:
+        say(f"gasgrain run: {problem}", file=sys.stderr)
+        return 2
+    if comm.size > 1:
+        sys.excepthook = lambda *info: (sys.__excepthook__(*info), comm.Abort(1))
+    say(f"gasgrain: {args.scene} (bed scene{f', {comm.size} MPI ranks' if comm.size > 1 else ''})"
+        f" -> {out}", flush=True)
+    try:
+        bed = BedRun(scene, out, comm, say)
+    except SceneError as e:  # found when the vessel is meshed: every rank has it
+        say(f"gasgrain: {e}", file=sys.stderr)
+        return 2
+    if comm.rank == 0:
+        (out / "scene.json").write_text(json.dumps(scene.as_dict(), indent=1))
+    summary = bed.run()
+    if comm.rank == 0:
+        left = ", ".join(f"{v['count']} left through {g} ({v['mass'] * 1e3:.4g} g)"
+                         for g, v in summary["left"].items())
+        print(f"{summary['inserted']} particles, {summary['present']} present at the end"
+              + (f", {left}" if left else "") + f"; {summary['wall_s']:.0f} s")
+        for name, p in summary["probes"].items():
+            mean = p["mean_second_half"]
+            print(f"  {name}: final {p['final']:.6g}, mean over the second half "
+                  + ("-" if mean is None else f"{mean:.6g}"))
+        print(f"wrote {out}/summary.json, probes.csv, particles.pvd")
     return 0
 
 
@@ -235,9 +278,9 @@ def add_mesh_commands(sub) -> None:
             elif isinstance(default, tuple):
                 p.add_argument(f"--{name}", type=type(default[0]), nargs=len(default),
                                default=default, help=f"(default {' '.join(map(str, default))})")
-            else:
-                p.add_argument(f"--{name}", type=type(default), default=default,
-                               help=f"(default {default})")
+            else:  # None: an optional length, set by the generator when left out
+                p.add_argument(f"--{name}", type=float if default is None else type(default),
+                               default=default, help=f"(default {default})")
         p.add_argument("-o", "--output", type=Path, required=True, help="the .msh to write")
 
 

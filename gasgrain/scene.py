@@ -10,13 +10,14 @@ value) before validation. docs/guide/scenes.md is generated from SCHEMA
 
 from __future__ import annotations
 
+import copy
 import difflib
 import tomllib
 from pathlib import Path
 from typing import Any
 
-from gasgrain.scene_checks import (check_finite, check_petsc_options, check_runs_distinct,
-                                   check_scale)
+from gasgrain.scene_checks import (check_finite, check_gas_solver, check_petsc_options,
+                                   check_runs_distinct, check_scale)
 from gasgrain.scene_schema import (DT_FRACTION_MIN, MATERIAL_KEYS, PRESETS, SCHEMA,  # noqa: F401
                                    SceneError, check_value, short, shown)
 
@@ -96,10 +97,7 @@ def validate(raw: dict) -> dict:
     if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
         raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
                          "least one case")
-    if out["gas"]["solver"] == "ilu" and out["gas"]["discretisation"] != "equal-order":
-        raise SceneError(f"gas.solver = 'ilu' needs gas.discretisation = 'equal-order' "
-                         f"(got {out['gas']['discretisation']!r}: its pressure block has no "
-                         f"diagonal for ILU); use 'lagged_lu' or 'auto'")
+    check_gas_solver(out["gas"])
     validate_materials(raw, out)
     check_runs_distinct(out)
     check_scale(out)
@@ -167,8 +165,9 @@ def check_mesh(scene: dict, base: Path) -> None:
     check_cell_size(gm.smallest_edge(), scene, "vessel.mesh")
 
 
-def load(path: str | Path, overrides: list[str] = ()) -> dict:
-    """Read, override and validate a scene file."""
+def load(path: str | Path, overrides: list[str] = ()):
+    """Read, override and validate a scene file: a dict for the fluidised-bed study,
+    a gasgrain.bed.model.BedScene for kind = "bed"."""
     path = Path(path)
     try:
         if path.stat().st_size > MAX_SCENE_BYTES:
@@ -184,6 +183,20 @@ def load(path: str | Path, overrides: list[str] = ()) -> dict:
     except RecursionError:
         raise SceneError(f"scene file {path} nests arrays or tables deeper than any scene "
                          f"value (a scene's values are at most a list of lists)") from None
+    overridden = apply_overrides(copy.deepcopy(raw), overrides)
+    if isinstance(overridden.get("scene"), dict) and overridden["scene"].get("kind") == "bed":
+        from gasgrain.bed.scene import quick_applied, read_bed_scene
+
+        raw = quick_applied(raw, overridden)  # under the command line's values
+        return read_bed_scene(apply_overrides(raw, overrides), path.parent)
+    scene = validate(overridden)
+    if scene["vessel"]["mesh"]:
+        check_mesh(scene, path.parent)
+    return scene
+
+
+def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+    """raw with each --set section.key=value written in (raw itself, changed)."""
     for text in overrides:
         keys, value = parse_override(text)
         nested = keys[:2] == ["gas", "petsc_options"] and len(keys) == 3
@@ -196,10 +209,7 @@ def load(path: str | Path, overrides: list[str] = ()) -> dict:
             if not isinstance(table, dict):
                 raise SceneError(f"--set {shown(text)}: {key} is not a table")
         table[keys[-1]] = value
-    scene = validate(raw)
-    if scene["vessel"]["mesh"]:
-        check_mesh(scene, path.parent)
-    return scene
+    return raw
 
 
 def schema_markdown() -> str:
@@ -223,7 +233,22 @@ def schema_markdown() -> str:
     lines += ["", "## Presets (`scene.study`)", ""]
     for name, preset in PRESETS.items():
         lines.append(f"- `{name}`: " + ", ".join(f"{k} = {v}" for k, v in preset.items()))
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + bed_schema_lines()) + "\n"
+
+
+def bed_schema_lines() -> list[str]:
+    """The tables of a kind = "bed" scene (docs/guide/bed_scenes.md explains them)."""
+    from gasgrain.bed.model import TABLES
+    from gasgrain.bed.tables import markdown_rows
+
+    lines = ["", "# Bed scenes (`kind = \"bed\"`)", "",
+             "Any vessel, bed and schedule; `[[materials]]` as above, `[gas]` optional (without "
+             "it the scene runs DEM only), `[quick]` a table laid over the scene's values by "
+             "`--set quick=true`. A guide with examples: `bed_scenes.md`.", ""]
+    for name, cls in TABLES.items():
+        lines += [f"## {name if name.startswith('[[') else f'[{name}]'}", ""]
+        lines += markdown_rows(cls) + [""]
+    return lines
 
 
 if __name__ == "__main__":

@@ -100,6 +100,14 @@ def check_scale(scene: dict) -> None:
                              f"beyond the {MAX_CELLS:.0e} one run can hold; use fewer cells")
 
 
+def check_gas_solver(gas: dict) -> None:
+    """gas.solver and gas.discretisation go together."""
+    if gas["solver"] == "ilu" and gas["discretisation"] != "equal-order":
+        raise SceneError(f"gas.solver = 'ilu' needs gas.discretisation = 'equal-order' "
+                         f"(got {gas['discretisation']!r}: its pressure block has no "
+                         f"diagonal for ILU); use 'lagged_lu' or 'auto'")
+
+
 def check_petsc_options(scene: dict) -> None:
     """gas.petsc_options: flat, of plain values, and accepted by PETSc on a small
     system laid out as the gas solver's (imports PETSc only when options are given)."""

@@ -108,7 +108,9 @@ PER_INFLOW = (float, list)
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "scene": {
-        "kind": Key(str, "fluidised_bed", "", "what the scene runs", choices=("fluidised_bed",)),
+        "kind": Key(str, "fluidised_bed", "", "what the scene runs: 'fluidised_bed' (the paper's "
+                    "study, this page) or 'bed' (any vessel and bed: docs/guide/bed_scenes.md)",
+                    choices=("fluidised_bed", "bed")),
         "study": Key(str, "demo", "", "preset of cases and inflows: 'demo' (reduced, "
                      "<= 15 min on 2 cores) or 'full' (the paper's whole matrix); keys "
                      "of [cases] override it", choices=("demo", "full")),

@@ -16,9 +16,13 @@ BOUNDARY_NAMES = ("orifice", "floor", "walls", "top")
 
 
 def silo(radius: float = 0.05, height: float = 0.2, orifice_radius: float = 0.01,
-         h: float = 0.008, path: str | Path | None = None) -> None:
-    """Build (and write to `path`) the silo in the current gmsh model; tetrahedra ~h."""
-    require_positive(radius=radius, height=height, orifice_radius=orifice_radius, h=h)
+         h: float = 0.008, orifice_h: float | None = None,
+         path: str | Path | None = None) -> None:
+    """Build (and write to `path`) the silo in the current gmsh model; tetrahedra ~h,
+    and ~orifice_h on the orifice (default orifice_radius / 4: its area to ~1 %; a
+    decomposed run needs cells no smaller than the particles' contact cut-off)."""
+    require_positive(radius=radius, height=height, orifice_radius=orifice_radius, h=h,
+                     orifice_h=orifice_h or 1.0)
     if not orifice_radius < radius:
         raise ValueError(f"orifice_radius ({orifice_radius} m) must be below radius "
                          f"({radius} m)")
@@ -40,4 +44,4 @@ def silo(radius: float = 0.05, height: float = 0.2, orifice_radius: float = 0.01
         return "top" if cap == "top" else "walls"
 
     groups = name_boundaries(volume, name_of)
-    mesh_and_write(h, path, fine=(groups["orifice"], orifice_radius / 4))
+    mesh_and_write(h, path, fine=(groups["orifice"], orifice_h or orifice_radius / 4))

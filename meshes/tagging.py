@@ -3,10 +3,25 @@ volume by a rule, set the mesh size, mesh and write."""
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 from typing import Callable
 
 import gmsh
+
+
+@contextlib.contextmanager
+def gmsh_session(verbose: bool = False):
+    """gmsh initialised (quietly) for the duration of the block, on every rank."""
+    already = gmsh.isInitialized()
+    if not already:
+        gmsh.initialize(interruptible=False)
+    gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
+    try:
+        yield gmsh
+    finally:
+        if not already:
+            gmsh.finalize()
 
 
 def name_boundaries(volume: int, name_of: Callable[[int], str]) -> dict[str, list[int]]:

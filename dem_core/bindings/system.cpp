@@ -106,6 +106,7 @@ void bind_system(py::module_& m) {
       .def("add_plane", &DemSystem::add_plane, py::arg("point"), py::arg("normal"),
            py::arg("material") = -1)
       .def("add_mesh", &DemSystem::add_mesh, py::arg("mesh"), py::arg("material") = -1)
+      .def("set_mesh_active", &DemSystem::set_mesh_active, py::arg("mesh"), py::arg("active"))
       .def_property_readonly("history_width", &DemSystem::history_width)
       .def("invalidate", &DemSystem::invalidate)
       .def("set_forces_current", &DemSystem::set_forces_current)

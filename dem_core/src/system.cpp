@@ -84,7 +84,14 @@ void DemSystem::add_mesh(TriangleMesh mesh, int material) {
   if (material >= table_.size()) throw std::invalid_argument("triangle wall: material index out of range");
   wall_material_.push_back(material < 0 ? contact_.wall_material : material);
   meshes_.push_back(std::move(mesh));
+  mesh_active_.push_back(1);
   size_wall_slots();
+  invalidate();
+}
+
+void DemSystem::set_mesh_active(std::size_t mesh, bool active) {
+  if (mesh >= meshes_.size()) throw std::invalid_argument("set_mesh_active: no such triangle wall");
+  mesh_active_[mesh] = active ? 1 : 0;
   invalidate();
 }
 
@@ -111,7 +118,8 @@ void DemSystem::refresh_list() {
     const double reach = p_.radius[i] + skin;
     bool near = false;
     for (const auto& w : planes_) near = near || w.normal.dot(xi - w.point) < reach;
-    for (const auto& m : meshes_) near = near || m.near(xi);
+    for (std::size_t m = 0; m < meshes_.size(); ++m)
+      near = near || (mesh_active_[m] && meshes_[m].near(xi));
     if (near) wall_near_.push_back(i);
   }
   ++builds_;

@@ -247,7 +247,7 @@ void DemSystem::find_wall_contacts(Index i, std::vector<WallContact>& out) const
     if (dist < ri) out.push_back({planes_[w].normal, ri - dist, static_cast<std::int64_t>(w) << 32});
   }
   for (std::size_t m = 0; m < meshes_.size(); ++m)
-    meshes_[m].contacts(xi, ri, static_cast<std::int64_t>(planes_.size() + m) << 32, out);
+    if (mesh_active_[m]) meshes_[m].contacts(xi, ri, static_cast<std::int64_t>(planes_.size() + m) << 32, out);
 }
 
 template <class Model, bool Rotation>

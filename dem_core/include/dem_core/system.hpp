@@ -37,6 +37,9 @@ class DemSystem {
   /// Walls; material -1 takes the settings' wall material.
   void add_plane(const Vec3& point, const Vec3& normal, int material = -1);
   void add_mesh(TriangleMesh mesh, int material = -1);
+  /// An inactive triangle wall touches nothing (an orifice's closure, removed when it
+  /// opens); its contacts end as if the particles had left it.
+  void set_mesh_active(std::size_t mesh, bool active);
   /// Call after changing particle state from outside (positions, radii, velocities):
   /// forces, neighbour list and wall bins are rebuilt before the next step.
   void invalidate() { forces_valid_ = false; list_valid_ = false; }
@@ -215,6 +218,7 @@ class DemSystem {
   Particles p_;
   std::vector<PlaneWall> planes_;
   std::vector<TriangleMesh> meshes_;
+  std::vector<char> mesh_active_;  // one per mesh
   std::vector<int> wall_material_;  // per wall: planes, then meshes
   NeighborList nl_, nl_prev_;
   Mat3X x_at_handover_;  // owned positions at the last redistribute

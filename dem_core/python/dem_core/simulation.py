@@ -118,6 +118,7 @@ class Simulation:
         self._core.overlap_limit = float(overlap_limit)
         self._core.rotation = bool(rotation)
         self._planes: list[tuple[np.ndarray, np.ndarray]] = []  # (point, unit normal)
+        self._surfaces = 0  # triangle walls added
         self._wall_materials: set[int] = set()  # materials of the walls added
         self._checked_n = -1
 
@@ -223,9 +224,19 @@ class Simulation:
             self.add_plane(lo, e, material)
             self.add_plane(hi, -e, material)
 
-    def add_surface(self, surface: TriangleSurface, material: str | None = None) -> None:
-        """A triangulated wall (see TriangleSurface.from_file for gmsh/meshio files)."""
+    def add_surface(self, surface: TriangleSurface, material: str | None = None) -> int:
+        """A triangulated wall (see TriangleSurface.from_file for gmsh/meshio files);
+        returns its index for set_surface_active."""
         self._core.add_mesh(surface._core, self._wall_material(material))
+        self._surfaces += 1
+        return self._surfaces - 1
+
+    def set_surface_active(self, index: int, active: bool) -> None:
+        """Switch a triangulated wall off (it touches nothing: an orifice's closure
+        taken away) or back on."""
+        if not 0 <= index < self._surfaces:
+            raise ValueError(f"no triangle wall {index}: this simulation has {self._surfaces}")
+        self._core.set_mesh_active(index, active)
 
     def invalidate(self) -> None:
         """Recompute forces and neighbours before the next step (after editing arrays)."""

@@ -1,0 +1,100 @@
+"""Where a bed scene's particles start: their sizes drawn per species, then placed
+on a lattice inside the vessel (or read from a CSV), before they settle."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from gasgrain.bed.geometry import VesselGeometry
+from gasgrain.bed.model import BedScene
+from gasgrain.bed.sizes import diameters
+from gasgrain.scene_schema import SceneError
+
+
+@dataclass
+class Particles:
+    x: np.ndarray         # (n, 3) centres [m]
+    d: np.ndarray         # (n,) diameters [m]
+    species: np.ndarray   # (n,) index into scene.species
+
+
+def density_of(scene: BedScene, k: int) -> float:
+    s = scene.species[k]
+    return s.density or next(m["density"] for m in scene.materials if m["name"] == s.material)
+
+
+def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
+    if scene.fill.method == "file":
+        return _from_file(scene, geometry)
+    rng = np.random.default_rng(scene.fill.seed)
+    d = [diameters(s, density_of(scene, k), rng) for k, s in enumerate(scene.species)]
+    species = np.concatenate([np.full(len(dk), k) for k, dk in enumerate(d)])
+    d = np.concatenate(d)
+    order = rng.permutation(len(d))  # species mixed over the sites
+    d, species = d[order], species[order]
+    x = _lattice_sites(scene, geometry, float(d.max()), len(d), rng)
+    return Particles(x, d, species)
+
+
+def _lattice_sites(scene: BedScene, geometry: VesselGeometry, d_max: float, n: int,
+                   rng) -> np.ndarray:
+    """The n lowest (along gravity) sites of a jittered lattice of pitch fill.pitch x
+    d_max in the fill region that hold a sphere of d_max clear of every wall."""
+    f = scene.fill
+    lo = np.maximum(f.region_lo, geometry.lo) if f.region_lo else geometry.lo
+    hi = np.minimum(f.region_hi, geometry.hi) if f.region_hi else geometry.hi
+    if not np.all(lo < hi):
+        raise SceneError(f"fill region {list(f.region_lo)} .. {list(f.region_hi)} lies outside "
+                         f"the vessel ({geometry.lo.round(6).tolist()} .. "
+                         f"{geometry.hi.round(6).tolist()} m)")
+    pitch = f.pitch * d_max
+    axes = [np.arange(a + 0.5 * pitch, b - 0.5 * pitch + 1e-12 * pitch, pitch)
+            for a, b in zip(lo, hi)]
+    sites = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    sites += rng.uniform(-f.jitter, f.jitter, sites.shape) * d_max
+    keep = geometry.contains(sites)
+    sites = sites[keep]
+    sites = sites[geometry.clear_of(list(geometry.groups), sites, 0.5 * d_max * (1 + 2 * f.jitter))]
+    if len(sites) < n:
+        raise SceneError(f"fill: the region holds {len(sites)} lattice sites (pitch "
+                         f"{pitch * 1e3:.3g} mm = fill.pitch x the largest diameter) for "
+                         f"{n} particles; enlarge the fill region, lower fill.pitch (>= 1) or "
+                         f"give fewer particles")
+    down = np.asarray(scene.vessel.gravity, float)
+    height = -sites @ (down / np.linalg.norm(down))
+    return sites[np.argsort(height, kind="stable")[:n]]
+
+
+def _from_file(scene: BedScene, geometry: VesselGeometry) -> Particles:
+    names = {s.name: k for k, s in enumerate(scene.species)}
+    path = Path(scene.fill.file)
+    with path.open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    need = {"x", "y", "z", "diameter"}
+    if not rows or not need <= set(rows[0]):
+        raise SceneError(f"fill.file = {str(path)!r}: needs a header with columns x, y, z, "
+                         f"diameter [, species] and one row per particle")
+    try:
+        x = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
+        d = np.array([float(r["diameter"]) for r in rows])
+    except ValueError as e:
+        raise SceneError(f"fill.file = {str(path)!r}: {e}") from None
+    species = np.zeros(len(rows), int)
+    if "species" in rows[0]:
+        unknown = sorted({r["species"] for r in rows} - set(names))
+        if unknown:
+            raise SceneError(f"fill.file = {str(path)!r}: species {unknown[:3]} are not "
+                             f"[[species]] names ({sorted(names)})")
+        species = np.array([names[r["species"]] for r in rows])
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(d)) and np.all(d > 0)):
+        raise SceneError(f"fill.file = {str(path)!r}: positions must be finite and "
+                         f"diameters > 0 (m)")
+    outside = np.flatnonzero(~geometry.contains(x))
+    if len(outside):
+        raise SceneError(f"fill.file = {str(path)!r}: {len(outside)} centres lie outside the "
+                         f"vessel, e.g. row {outside[0] + 1} at {x[outside[0]].tolist()}")
+    return Particles(x, d, species)

@@ -1,0 +1,179 @@
+"""The vessel as the particles see it, from its gmsh file alone (meshio and numpy; no
+dolfinx, so a DEM-only scene stays free of the gas stack): its tetrahedra (is a point
+inside?), its boundary groups as triangles (walls, and the planes of open
+boundaries and inlets), and the clearance of a point from every wall."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from dem_core import TriangleSurface, _core
+from gasgrain.scene_schema import SceneError
+
+#: Largest distance of a flat group's vertices from their mean plane, relative to
+#: the group's extent: beyond it an open boundary or inlet has no one normal.
+FLATNESS = 1e-6
+#: Points tested against tetrahedra per chunk (bounds the memory of the test).
+CHUNK = 200_000
+
+
+def mesh_vessel(scene, folder: Path, comm) -> Path:
+    """The vessel's .msh: the scene's file, or the generator's written to `folder` by
+    rank 0 (its parameters' errors are the scene's)."""
+    if scene.vessel.mesh:
+        return Path(scene.vessel.mesh)
+    from meshes import VESSELS
+    from meshes.tagging import gmsh_session
+
+    path = folder / "vessel.msh"
+    problem = None
+    if comm.rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+        try:
+            with gmsh_session():
+                VESSELS[scene.vessel.generator](path=path, **scene.vessel.parameters)
+        except (ValueError, TypeError) as e:
+            problem = f"vessel.parameters = {scene.vessel.parameters}: {e}"
+    problem = comm.bcast(problem)
+    if problem:
+        raise SceneError(problem)
+    return path
+
+
+class VesselGeometry:
+    """points (n, 3), tets (m, 4), groups {name: triangles (k, 3)}."""
+
+    def __init__(self, path: Path) -> None:
+        import meshio
+
+        mesh = meshio.read(path)
+        self.path = path
+        self.points = np.asarray(mesh.points[:, :3], float)
+        tag_of = {name: tag for name, (tag, dim) in mesh.field_data.items() if dim == 2}
+        tets, self.groups = [], {name: [] for name in tag_of}
+        for k, block in enumerate(mesh.cells):
+            if block.type == "tetra":
+                tets.append(block.data)
+            elif block.type == "triangle":
+                tags = mesh.cell_data["gmsh:physical"][k]
+                for name, tag in tag_of.items():
+                    self.groups[name].append(block.data[tags == tag])
+        self.tets = np.concatenate(tets).astype(np.int64)
+        self.groups = {n: np.concatenate(t) if t else np.zeros((0, 3), np.int64)
+                       for n, t in self.groups.items()}
+        self.lo, self.hi = self.points.min(axis=0), self.points.max(axis=0)
+        self._grid = None
+
+    # -- inside the vessel --------------------------------------------------------------
+    def contains(self, x: np.ndarray) -> np.ndarray:
+        """True where a point lies in a tetrahedron (a uniform grid of tetrahedra's
+        bounding boxes, then barycentric coordinates)."""
+        x = np.asarray(x, float).reshape(-1, 3)
+        inside = np.zeros(len(x), bool)
+        for start in range(0, len(x), CHUNK):
+            inside[start:start + CHUNK] = self._contains(x[start:start + CHUNK])
+        return inside
+
+    def _contains(self, x: np.ndarray) -> np.ndarray:
+        origin, h, dims, cell_keys, cell_tets = self._tet_grid()
+        ijk = np.floor((x - origin) / h).astype(np.int64)
+        ok = np.all((ijk >= 0) & (ijk < dims), axis=1)
+        keys = np.where(ok, (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2], -1)
+        first = np.searchsorted(cell_keys, keys, "left")
+        last = np.searchsorted(cell_keys, keys, "right")
+        count = np.where(ok, last - first, 0)
+        point = np.repeat(np.arange(len(x)), count)
+        offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        tet = cell_tets[np.repeat(first, count) + offset]
+        v = self.points[self.tets[tet]]  # (pairs, 4, 3)
+        a = np.stack([v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], v[:, 3] - v[:, 0]], axis=2)
+        lam = np.linalg.solve(a, (x[point] - v[:, 0])[:, :, None])[:, :, 0]
+        tol = -1e-12
+        hit = np.all(lam >= tol, axis=1) & (lam.sum(axis=1) <= 1.0 - tol)
+        inside = np.zeros(len(x), bool)
+        inside[point[hit]] = True
+        return inside
+
+    def _tet_grid(self):
+        """Grid cells no smaller than any tetrahedron's box, so each box meets at most
+        2 x 2 x 2 of them: (origin, h, dims, sorted cell keys, their tetrahedra)."""
+        if self._grid is None:
+            v = self.points[self.tets]
+            lo, hi = v.min(axis=1), v.max(axis=1)
+            h = float((hi - lo).max()) * (1.0 + 1e-9)
+            dims = np.maximum(np.ceil((self.hi - self.lo) / h).astype(np.int64), 1)
+            a, b = (np.floor((p - self.lo) / h).astype(np.int64).clip(0, dims - 1)
+                    for p in (lo, hi))
+            keys, tets = [], []
+            for corner in np.ndindex(2, 2, 2):
+                ijk = np.where(np.array(corner, bool), b, a)
+                keys.append((ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2])
+                tets.append(np.arange(len(self.tets)))
+            pairs = np.unique(np.column_stack([np.concatenate(keys), np.concatenate(tets)]),
+                              axis=0)
+            self._grid = (self.lo, h, dims, pairs[:, 0], pairs[:, 1])
+        return self._grid
+
+    def smallest_edge(self) -> float:
+        v = self.points[self.tets]
+        return float(min(np.linalg.norm(v[:, i] - v[:, j], axis=1).min()
+                         for i in range(4) for j in range(i + 1, 4)))
+
+    def check_cells_hold(self, d_max: float, coupled: bool) -> None:
+        """A coupled or decomposed run: cells no smaller than the contact cut-off (the
+        particle-centroid exchange puts a whole particle into one cell; the ghost layer
+        of a rank is one cell deep)."""
+        from dem_core.simulation import SKIN_FRACTION_DEFAULT
+
+        cutoff, edge = (1.0 + SKIN_FRACTION_DEFAULT) * d_max, self.smallest_edge()
+        if edge < cutoff:
+            why = "a coupled run" if coupled else "a run on several MPI ranks"
+            raise SceneError(f"vessel: the smallest cell edge of {self.path.name} is "
+                             f"{edge * 1e3:.3g} mm, below the contact cut-off "
+                             f"{cutoff * 1e3:.3g} mm (largest diameter + skin) that {why} "
+                             f"needs; coarsen the mesh there (e.g. vessel.parameters h, "
+                             f"orifice_h, inlet_h) or use smaller particles")
+
+    # -- the walls --------------------------------------------------------------------
+    def clear_of(self, groups: list[str], x: np.ndarray, radius: float) -> np.ndarray:
+        """True where a sphere of `radius` at x touches no triangle of `groups`: the
+        triangles sampled at spacing s, a centre farther than radius + s from every
+        sample is farther than radius from the surface."""
+        tris = np.concatenate([self.groups[g] for g in groups])
+        s = 0.25 * radius
+        samples = [self.points[tris].mean(axis=1)]
+        corners = self.points[tris]
+        edge = np.max(np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2), axis=1)
+        for n in np.unique(np.ceil(edge / s).astype(int)):
+            c = corners[np.ceil(edge / s).astype(int) == n]
+            ij = np.array([(i, j) for i in range(n + 1) for j in range(n + 1 - i)]) / n
+            w = np.column_stack([1.0 - ij.sum(axis=1), ij])  # barycentric weights
+            samples.append(np.einsum("pk,tkd->tpd", w, c).reshape(-1, 3))
+        near = _core.points_near(np.ascontiguousarray(x), np.concatenate(samples), radius + s)
+        return ~np.asarray(near, bool)
+
+    def surface(self, groups: list[str]) -> TriangleSurface:
+        return TriangleSurface(self.points, np.concatenate([self.groups[g] for g in groups]))
+
+    def plane(self, group: str) -> tuple[np.ndarray, np.ndarray, float]:
+        """A flat group's (centroid, outward unit normal, area), or a SceneError."""
+        tris = self.points[self.groups[group]]
+        cross = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        area = 0.5 * np.linalg.norm(cross, axis=1)
+        centre = (tris.mean(axis=1) * area[:, None]).sum(axis=0) / area.sum()
+        # the normal: the smallest principal axis of the group's vertices
+        verts = self.points[np.unique(self.groups[group])]
+        _, sv, vt = np.linalg.svd(verts - verts.mean(axis=0), full_matrices=False)
+        normal = vt[-1]
+        extent = float(np.ptp(verts, axis=0).max())
+        off = float(np.abs((verts - centre) @ normal).max())
+        if off > FLATNESS * max(extent, 1e-300) + 1e-12:
+            raise SceneError(f"boundary group {group!r} is not flat (its vertices lie up to "
+                             f"{off:.3g} m off their mean plane): an inlet or an open boundary "
+                             f"must be a plane face, e.g. a distributor, an orifice or a lid")
+        step = 1e-3 * max(extent, float(np.ptp(self.points, axis=0).max()) * 1e-3)
+        if self.contains(centre + step * normal)[0]:
+            normal = -normal
+        return centre, normal, float(area.sum())

@@ -1,0 +1,248 @@
+"""The tables of a `kind = "bed"` scene: any vessel, its boundary roles, particle
+species with size distributions, a fill, the settling, optional gas, the run, its
+outputs and probes. Each is a dataclass whose fields carry their scene keys
+(gasgrain.bed.tables); gasgrain.bed.scene reads a TOML file into them."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gasgrain.bed.tables import REQUIRED, key
+from gasgrain.scene_schema import SCHEMA, non_negative, positive
+
+
+def like(section: str, name: str) -> Any:
+    """A field described as the fluidised-bed scene's key section.name (one place per
+    key: the gas and contact keys mean the same in both kinds of scene)."""
+    k = SCHEMA[section][name]
+    return key(k.kind, k.default, k.unit, k.doc, k.check, k.choices, k.numbers)
+
+
+def three_numbers(v):
+    return None if len(v) == 3 else "must be three numbers (x, y, z)"
+
+
+def three_or_none(v):
+    return None if len(v) in (0, 3) else "must be three numbers (x, y, z), or [] for none"
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def schedule(v):
+    """A number, or [[t, value], ...] with t rising from 0 (piecewise linear)."""
+    if _is_number(v):
+        return None if v >= 0 else "must be >= 0"
+    pairs_ok = isinstance(v, list) and v and all(
+        isinstance(p, list) and len(p) == 2 and all(_is_number(x) for x in p) and p[1] >= 0
+        for p in v)
+    if not pairs_ok:
+        return "must be a number >= 0 or a list of [t, value] pairs, e.g. [[0, 0], [0.1, 0.8]]"
+    times = [p[0] for p in v]
+    if times[0] < 0 or any(b <= a for a, b in zip(times, times[1:])):
+        return "needs times >= 0 in rising order"
+    return None
+
+
+def size_table(v):
+    for p in v:
+        if not (isinstance(p, list) and len(p) == 2 and all(_is_number(x) for x in p)
+                and p[0] > 0 and p[1] > 0):
+            return "must be a list of [diameter, mass_fraction] pairs, both > 0"
+    return None
+
+
+def group_pair(v):
+    return None if len(v) == 2 and all(isinstance(x, str) and x for x in v) else \
+        "must be two boundary group names, e.g. ['inlet', 'outlet']"
+
+
+@dataclass
+class SceneTable:
+    kind: str = key(str, "bed", "", "what the scene runs: 'bed' (this page) or "
+                    "'fluidised_bed' (the paper's study)", choices=("bed", "fluidised_bed"))
+    name: str = key(str, "", "", "the run's name (default: the scene file's name)")
+    quick: bool = key(bool, False, "", "apply the [quick] table's values over the scene's (a "
+                      "short version for tests: `--set quick=true`)")
+
+
+@dataclass
+class Vessel:
+    mesh: str = key(str, "", "", "a gmsh .msh of the vessel (relative to the scene file), its "
+                    "boundary as named physical groups; or '' with a generator")
+    generator: str = key(str, "", "", "a built-in vessel mesh (`gasgrain mesh KIND --help` "
+                         "lists its parameters)", choices=("", "box", "cylinder", "spouted", "silo"))
+    parameters: dict = key(dict, {}, "m", "the generator's parameters, e.g. {radius = 0.03, "
+                           "height = 0.15, h = 0.012}")
+    gravity: list = key(list, [0.0, -9.81, 0.0], "m/s^2", "gravity", three_numbers)
+    wall_material: str = key(str, "", "", "material of the walls (a [[materials]] name; '': "
+                             "the first)")
+
+
+@dataclass
+class Boundary:
+    group: str = key(str, REQUIRED, "", "a physical group (surface) of the vessel's mesh")
+    particles: str = key(str, "wall", "", "for the particles: 'wall', or 'open' (those that "
+                         "cross it leave and are counted: an orifice, an outlet)",
+                         choices=("wall", "open"))
+    gas: str = key(str, "wall", "", "for the gas: 'inlet' (superficial velocity along the "
+                   "inward normal), 'outlet' (zero traction), 'wall' (no slip) or 'slip'",
+                   choices=("inlet", "outlet", "wall", "slip"))
+    velocity: Any = key((int, float, list), 0.0, "m/s", "an inlet's superficial velocity: a "
+                        "number, or [[t, U], ...] piecewise linear in the run's time (a ramp, "
+                        "steps)", schedule, numbers=False)
+    open_at: float = key(float, 0.0, "s", "an open boundary is a wall until this time of the "
+                         "run (an orifice opened after the settling)", non_negative)
+
+
+@dataclass
+class Species:
+    name: str = key(str, REQUIRED, "", "the species' name (in outputs)")
+    material: str = key(str, "", "", "its [[materials]] name ('': the first material)")
+    density: float = key(float, 0.0, "kg/m^3", "particle density (0: the material's)",
+                         non_negative)
+    distribution: str = key(str, "single", "", "sizes: 'single' (all `diameter`), 'uniform' "
+                            "(min_diameter..max_diameter), 'normal' (mean `diameter`, `std`), "
+                            "'lognormal' (median `diameter`, `sigma` of ln d) or 'table' "
+                            "(`sizes`)", choices=("single", "uniform", "normal", "lognormal",
+                                                  "table"))
+    diameter: float = key(float, 0.0, "m", "the size (single), mean (normal) or median "
+                          "(lognormal)", non_negative)
+    std: float = key(float, 0.0, "m", "normal: standard deviation", non_negative)
+    sigma: float = key(float, 0.0, "", "lognormal: standard deviation of ln d", non_negative)
+    min_diameter: float = key(float, 0.0, "m", "smallest size drawn (normal, lognormal: default "
+                              "3 deviations below; uniform: required)", non_negative)
+    max_diameter: float = key(float, 0.0, "m", "largest size drawn (normal, lognormal: default "
+                              "3 deviations above; uniform: required)", non_negative)
+    sizes: list = key(list, [], "m", "table: [[diameter, mass_fraction], ...]", size_table,
+                      numbers=False)
+    count: int = key(int, 0, "", "how many particles (or give mass)", non_negative)
+    mass: float = key(float, 0.0, "kg", "their total mass (or give count)", non_negative)
+
+
+@dataclass
+class Fill:
+    method: str = key(str, "lattice", "", "'lattice': a jittered lattice in the region, "
+                      "lowest sites first, species mixed at random, released together; "
+                      "'file': positions and diameters from a CSV", choices=("lattice", "file"))
+    region_lo: list = key(list, [], "m", "lower corner of the fill region, cut by the vessel "
+                          "([]: the vessel's bounds)", three_or_none)
+    region_hi: list = key(list, [], "m", "upper corner of the fill region ([]: the vessel's "
+                          "bounds)", three_or_none)
+    pitch: float = key(float, 1.1, "", "lattice pitch in largest diameters",
+                       lambda v: None if v >= 1.0 else "must be >= 1 (spheres may not overlap)")
+    jitter: float = key(float, 0.04, "", "random shift of each site, in largest diameters",
+                        lambda v: None if 0 <= v < 0.05 else "must lie in [0, 0.05)")
+    file: str = key(str, "", "", "method 'file': a CSV with columns x, y, z, diameter and "
+                    "optionally species (a name), relative to the scene file")
+    seed: int = key(int, 0, "", "random seed of sizes, sites and species", non_negative)
+
+
+@dataclass
+class Settle:
+    max_time: float = key(float, 1.0, "s", "longest settling before the run", non_negative)
+    rest_speed: float = key(float, 0.02, "m/s", "settled when the particles' rms speed falls "
+                            "below this", positive)
+    check_every: float = key(float, 0.01, "s", "interval between rest checks", positive)
+
+
+@dataclass
+class Contact:
+    model: str = like("contact", "model")
+    rolling: str = like("contact", "rolling")
+    impact_velocity: float = like("contact", "impact_velocity")
+    rolling_damping: float = like("contact", "rolling_damping")
+    pairs: list = like("contact", "pairs")
+    stiffness: float = like("contact", "stiffness")
+    restitution: float = like("contact", "restitution")
+    friction: float = like("contact", "friction")
+    rotation: bool = like("contact", "rotation")
+    dt_fraction: float = like("contact", "dt_fraction")
+    overlap_limit: float = like("contact", "overlap_limit")
+
+
+@dataclass
+class Gas:
+    density: float = like("gas", "density")
+    viscosity: float = like("gas", "viscosity")
+    drag: str = like("gas", "drag")
+    gas_dt: float = like("gas", "gas_dt")
+    discretisation: str = like("gas", "discretisation")
+    pressure_gradient_force: bool = like("gas", "pressure_gradient_force")
+    hold_forces: Any = like("gas", "hold_forces")
+    filter_length: float = like("gas", "filter_length")
+    solver: str = like("gas", "solver")
+    refactor_every: int = like("gas", "refactor_every")
+    petsc_options: dict = like("gas", "petsc_options")
+    start: float = key(float, 0.0, "s", "time of the run at which the gas is switched on",
+                       non_negative)
+
+
+@dataclass
+class Run:
+    duration: float = key(float, REQUIRED, "s", "simulated time after the settling", positive)
+
+
+@dataclass
+class Output:
+    sample_every: float = key(float, 0.01, "s", "interval of the probes' time series "
+                              "(probes.csv, flushed per row)", positive)
+    particles_every: float = key(float, 0.0, "s", "interval of ParaView particle files "
+                                 "(particles_*.vtp, particles.pvd); 0: the start and end only",
+                                 non_negative)
+
+
+@dataclass
+class Probe:
+    name: str = key(str, REQUIRED, "", "the probe's column in probes.csv")
+    kind: str = key(str, REQUIRED, "", "'pressure_drop' (area-mean p of between[0] minus "
+                    "between[1]), 'outflow' (mass of particles that left through `boundary`, "
+                    "cumulative), 'gas_flow' (superficial gas volume flow out through "
+                    "`boundary`), 'particles' (count in the vessel), 'bed_height' (98th "
+                    "percentile of the tops along -gravity) or 'kinetic_energy'",
+                    choices=("pressure_drop", "outflow", "gas_flow", "particles",
+                             "bed_height", "kinetic_energy"))
+    between: list = key(list, [], "", "pressure_drop: two boundary groups", group_pair,
+                        numbers=False)
+    boundary: str = key(str, "", "", "outflow, gas_flow: a boundary group")
+
+
+@dataclass
+class BedScene:
+    """A validated bed scene; `base` is the folder its relative paths start from."""
+
+    scene: SceneTable
+    vessel: Vessel
+    boundaries: list[Boundary]
+    species: list[Species]
+    fill: Fill
+    settle: Settle
+    contact: Contact
+    materials: list[dict]
+    gas: Gas | None
+    run: Run
+    output: Output
+    probes: list[Probe]
+    base: Path = Path(".")
+
+    def as_dict(self) -> dict:
+        """Plain data (what scene.json holds)."""
+        out = dataclasses.asdict(self)
+        out["base"] = str(self.base)
+        return out
+
+    def boundary(self, group: str) -> Boundary:
+        return next(b for b in self.boundaries if b.group == group)
+
+
+#: Table name -> dataclass, in the order the schema page lists them ([[...]]: arrays).
+TABLES = {"scene": SceneTable, "vessel": Vessel, "[[boundaries]]": Boundary,
+          "[[species]]": Species, "fill": Fill, "settle": Settle, "contact": Contact,
+          "gas": Gas, "run": Run, "output": Output, "[[probes]]": Probe}
+
+__all__ = ["BedScene", "Boundary", "Contact", "Fill", "Gas", "Output", "Probe", "Run",
+           "SceneTable", "Settle", "Species", "TABLES", "Vessel"]

@@ -1,0 +1,249 @@
+"""Running a bed scene: mesh the vessel, fill it, settle, then the run with its
+schedule (open boundaries opening at their times, the gas on at gas.start, inlet
+velocities piecewise linear in time), its probes and its files.
+
+DEM only and serial, the particles are a plain dem_core.Simulation and nothing of
+the gas stack is imported. With [gas], or under mpiexec, the vessel's mesh is also
+the gas mesh and the particles' decomposition (cut in slabs along x).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from gasgrain.bed.fill import Particles, density_of, initial_particles
+from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
+from gasgrain.bed.model import BedScene
+from gasgrain.bed.probes import Outlets, ProbeSeries
+from gasgrain.materials import contact_model
+from gasgrain.snapshots import write_pvd, write_vtp
+
+#: Assumed void fraction of the settled bed, for the gas step's stability cap (the
+#: drag response time at the Ergun lift-off: coupling.policy).
+BED_VOID = 0.4
+
+
+def schedule_value(value, t: float) -> float:
+    """A number, or the piecewise-linear [[t, v], ...] at t (held beyond its ends)."""
+    if not isinstance(value, list):
+        return float(value)
+    times, values = zip(*value)
+    return float(np.interp(t, times, values))
+
+
+class BedRun:
+    """One run of a bed scene in `out` (rank 0 writes the files)."""
+
+    def __init__(self, scene: BedScene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
+                 say=print) -> None:
+        self.scene, self.out, self.comm, self.say = scene, out, comm, say
+        self.wall0 = time.perf_counter()
+        self.geometry = VesselGeometry(mesh_vessel(scene, out, comm))
+        for b in scene.boundaries:  # flat, or refused before any work
+            if b.particles == "open" or (b.gas == "inlet" and scene.gas is not None):
+                self.geometry.plane(b.group)
+        self.particles = initial_particles(scene, self.geometry)
+        self.gas_mesh = None
+        if scene.gas is not None or comm.size > 1:
+            self.geometry.check_cells_hold(float(self.particles.d.max()), scene.gas is not None)
+            from fem_gas.mesh_io import read_msh
+
+            self.gas_mesh = read_msh(self.geometry.path, comm, slab_axis=0)
+        self.sim = self._simulation()
+        self._add(self.particles)
+        self.sim.dt = self.sim.default_dt(scene.contact.dt_fraction)
+        self.outlets = Outlets(scene, self.geometry, self.sim)
+        self.coupled = None
+
+    # -- building ---------------------------------------------------------------------
+    def _simulation(self):
+        from dem_core import Simulation
+        from dem_core.parallel import DistributedSimulation
+
+        s = self.scene
+        view = {"contact": s.contact.__dict__, "materials": s.materials,
+                "vessel": {"wall_material": s.vessel.wall_material}}
+        kwargs = dict(gravity=tuple(s.vessel.gravity), overlap_limit=s.contact.overlap_limit,
+                      rotation=s.contact.rotation)
+        if self.gas_mesh is None:
+            sim = Simulation(contact_model(view), **kwargs)
+        else:
+            from coupling.partition import MeshPartition
+
+            sim = DistributedSimulation(MeshPartition(self.gas_mesh), contact_model(view),
+                                        **kwargs)
+        walls = [b.group for b in s.boundaries if b.particles == "wall"]
+        if walls:
+            sim.add_surface(self.geometry.surface(walls))
+        # an open boundary is a wall until it opens: its closure, switched off then
+        self.closures = {b.group: sim.add_surface(self.geometry.surface([b.group]))
+                         for b in s.boundaries if b.particles == "open"}
+        return sim
+
+    def _add(self, p: Particles) -> None:
+        s = self.scene
+        density = np.array([density_of(s, k) for k in range(len(s.species))])[p.species]
+        material = [s.species[k].material for k in p.species]
+        kw = {"replicated": True} if self.gas_mesh is not None else {}
+        self.sim.add_particles(p.x, 0.5 * p.d, density, material=material, **kw)
+        self.inserted_mass = float(np.sum(density * math.pi / 6 * p.d ** 3))
+
+    # -- settling ---------------------------------------------------------------------
+    def settle(self) -> dict:
+        """Run without gas, open boundaries closed, until the rms speed is below
+        settle.rest_speed or settle.max_time has passed."""
+        st, sim = self.scene.settle, self.sim
+        chunk = max(1, int(round(st.check_every / sim.dt)))
+        rms = math.inf
+        while sim.time < st.max_time - 0.5 * sim.dt:
+            sim.step(min(chunk, max(1, int(round((st.max_time - sim.time) / sim.dt)))))
+            rms = self._rms_speed()
+            if rms < st.rest_speed:
+                break
+        settled = rms < st.rest_speed or st.max_time == 0
+        self.say(f"  settled: {settled} after {sim.time:.3g} s (rms speed "
+                 f"{rms if math.isfinite(rms) else 0:.3g} m/s)", flush=True)
+        return {"settle_time": sim.time, "settled": bool(settled),
+                "rms_speed": rms if math.isfinite(rms) else 0.0}
+
+    def _rms_speed(self) -> float:
+        v2 = self.comm.allreduce(float((self.sim.velocities ** 2).sum()), op=MPI.SUM)
+        n = self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
+        return math.sqrt(v2 / max(n, 1))
+
+    # -- the run ----------------------------------------------------------------------
+    def _couple(self, t0: float) -> None:
+        from coupling import CoupledSimulation
+        from coupling.policy import can_hold_forces, response_time, stable_gas_dt
+        from fem_gas import GasProperties, GasSolver, Inlet, Slip, Wall
+        from fem_gas.solver_options import solver_options
+        from gasgrain.correlations import ergun_liftoff_velocity
+
+        s, g = self.scene, self.scene.gas
+        d = float(self.particles.d.min())
+        rho_p = min(density_of(s, k) for k in range(len(s.species)))
+        u_lift = ergun_liftoff_velocity(BED_VOID, d, rho_p, g.density, g.viscosity)
+        tau = response_time(g.drag, d, d, rho_p, BED_VOID, u_lift / BED_VOID, g.density,
+                            g.viscosity)
+        gas_dt = stable_gas_dt(g.gas_dt, tau)
+        hold = can_hold_forces(gas_dt, tau) if g.hold_forces == "auto" else g.hold_forces
+        self.sim.enable_gas(g.drag, g.density, g.viscosity, g.pressure_gradient_force, hold)
+        conditions = {}
+        for b in s.boundaries:
+            if b.gas == "inlet":
+                inward = -self.geometry.plane(b.group)[1]
+                conditions[b.group] = Inlet(
+                    lambda x, b=b, n=inward: np.outer(
+                        n * schedule_value(b.velocity, self.sim.time - t0), np.ones(x.shape[1])))
+            else:
+                conditions[b.group] = {"outlet": "outlet", "wall": Wall(weak=True),
+                                       "slip": Slip()}[b.gas]
+        solver, options = solver_options(g.solver, g.discretisation, g.petsc_options)
+        gas = GasSolver(self.gas_mesh, GasProperties(g.density, g.viscosity,
+                                                     tuple(s.vessel.gravity)),
+                        conditions, discretisation=g.discretisation, field_degree=1,
+                        petsc_options=options,
+                        refactor_every=g.refactor_every if solver == "lagged_lu" else 1)
+        self.coupled = CoupledSimulation(self.sim, gas, gas_dt=gas_dt,
+                                         filter_length=g.filter_length or None,
+                                         exits=self.outlets)
+        self.say(f"  gas on at t = {self.sim.time - t0:.3g} s: gas step "
+                 f"{self.coupled.gas_dt * 1e3:.3g} ms, forces "
+                 f"{'held' if hold else 're-evaluated'} over it", flush=True)
+
+    def run(self) -> dict:
+        settling = self.settle()
+        s, sim = self.scene, self.sim
+        root = self.comm.rank == 0
+        series = ProbeSeries(s, self.out / "probes.csv" if root else None, sim, self.outlets)
+        t0, duration = sim.time, s.run.duration
+        snapshots: list[tuple[float, str]] = []
+        self._snapshot(0.0, snapshots)
+        opens = {b.group: b.open_at for b in s.boundaries if b.particles == "open"}
+        next_sample, next_snapshot = 0.0, s.output.particles_every or math.inf
+        series.sample(0.0)
+        next_sample += s.output.sample_every
+        report = duration / 10
+        while (tau := sim.time - t0) < duration - 0.5 * sim.dt:
+            for group, at in list(opens.items()):
+                if tau >= at - 0.5 * sim.dt:
+                    sim.set_surface_active(self.closures[group], False)
+                    del opens[group]
+            if s.gas is not None and self.coupled is None and tau >= s.gas.start - 0.5 * sim.dt:
+                self._couple(t0)
+                series.attach_gas(self.coupled.gas)
+            if self.coupled is not None:
+                self.coupled.step()
+            else:
+                events = [next_sample, duration, *opens.values()]
+                if s.gas is not None:
+                    events.append(s.gas.start)
+                until = min(e for e in events if e > tau + 0.5 * sim.dt)
+                sim.step(max(1, int(round((until - tau) / sim.dt))))
+                self.outlets.remove()
+            tau = sim.time - t0
+            if tau >= next_sample - 0.5 * sim.dt:
+                series.sample(tau)
+                next_sample += s.output.sample_every
+            if tau >= next_snapshot - 0.5 * sim.dt:
+                self._snapshot(tau, snapshots)
+                next_snapshot += s.output.particles_every
+            if tau >= report:
+                self.say(f"  t = {tau:.3g} / {duration:g} s, {self._count()} particles",
+                         flush=True)
+                report += duration / 10
+        self._snapshot(sim.time - t0, snapshots)
+        series.close()
+        summary = self._summary(settling, series)
+        if root:
+            (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
+        return summary
+
+    # -- outputs ----------------------------------------------------------------------
+    def _count(self) -> int:
+        return self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
+
+    def _snapshot(self, tau: float, entries: list) -> None:
+        """particles_<k>.vtp (velocity, diameter, species) and particles.pvd (rank 0)."""
+        if entries and abs(entries[-1][0] - tau) < 1e-12:
+            return
+        sim = self.sim
+        parts = self.comm.gather((sim.positions.copy(), sim.velocities.copy(), sim.radii.copy(),
+                                  sim.ids.copy()), root=0)
+        if self.comm.rank != 0:
+            return
+        x, v, r, ids = (np.concatenate(a) for a in zip(*parts))
+        species = self.particles.species[ids]  # ids number the particles as filled
+        name = f"particles_{len(entries):04d}.vtp"
+        write_vtp(self.out / name, x, {"velocity": v, "diameter": 2 * r, "species": species})
+        entries.append((tau, name))
+        write_pvd(self.out / "particles.pvd", entries)
+
+    def _summary(self, settling: dict, series: ProbeSeries) -> dict:
+        comm, sim = self.comm, self.sim
+        per_rank = comm.allgather(sim.n_particles)
+        present_mass = comm.allreduce(float(sim.masses.sum()), op=MPI.SUM)
+        left = {g: {"count": comm.allreduce(self.outlets.count[g], op=MPI.SUM),
+                    "mass": comm.allreduce(self.outlets.mass[g], op=MPI.SUM)}
+                for g in self.outlets.planes}
+        rows = np.array(series.rows)
+        half = rows[rows[:, 0] >= 0.5 * self.scene.run.duration]
+        probes = {name: {"final": float(rows[-1, k]),
+                         "mean_second_half": float(np.nanmean(half[:, k])) if len(half) and
+                         np.isfinite(half[:, k]).any() else None}
+                  for k, name in enumerate(series.names) if k}
+        return {"name": self.scene.scene.name, "ranks": comm.size,
+                "inserted": len(self.particles.d), "inserted_mass": self.inserted_mass,
+                "present": sum(per_rank), "present_mass": present_mass, "left": left,
+                "species": {sp.name: int((self.particles.species == k).sum())
+                            for k, sp in enumerate(self.scene.species)},
+                **settling, "duration": self.scene.run.duration,
+                "gas": self.scene.gas is not None,
+                "imbalance": max(per_rank) / max(np.mean(per_rank), 1e-300),
+                "probes": probes, "wall_s": time.perf_counter() - self.wall0}
