@@ -67,12 +67,12 @@ def read_bed_scene(raw: dict, base: Path) -> BedScene:
     _check_vessel(scene)
     _check_boundaries(scene)
     _read_materials(scene, raw)
+    _check_fill(scene)
     counted = scene.fill.method != "file"
     for k, s in enumerate(scene.species):
         _check_species(f"species[{k}]", s, counted)
     if counted:
         _check_count(scene)
-    _check_fill(scene)
     _check_gas(scene)
     _check_probes(scene)
     return scene
@@ -89,7 +89,7 @@ def vessel_groups(scene: BedScene) -> list[str]:
     path = Path(scene.vessel.mesh)
     try:
         mesh = meshio.read(path)
-    except Exception as e:  # meshio raises many kinds on a bad file
+    except (Exception, SystemExit) as e:  # meshio raises many kinds (and exits) on a bad file
         raise SceneError(f"vessel.mesh = {str(path)!r} cannot be read as a mesh "
                          f"({type(e).__name__}: {str(e)[:200]})") from None
     groups = sorted(name for name, (_, dim) in mesh.field_data.items() if dim == 2)

@@ -56,7 +56,8 @@ def read_table(cls, where: str, table: Any):
     for name in required_of(cls):
         if name not in table:
             k = known[name]
-            raise SceneError(f"{where} has no {name}: give {k.doc}" + (f" ({k.unit})" if k.unit else ""))
+            label = where if "[" in where else f"[{where}]"
+            raise SceneError(f"{label} has no {name}: give {k.doc}" + (f" ({k.unit})" if k.unit else ""))
     values = {name: check_value(f"{where}.{name}", k, table[name]) if name in table
               else (list(k.default) if isinstance(k.default, list) else k.default)
               for name, k in known.items()}

@@ -1,0 +1,120 @@
+"""The parts of a bed scene's run, each against an independent answer: the vessel's
+inside and wall clearance against the cylinder's analytic shape, the outward normals
+of its flat groups, the size distributions against their moments, and a triangle
+wall switched off (an orifice opening)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dem_core import ContactLaw, Simulation, TriangleSurface
+from gasgrain.bed.geometry import VesselGeometry
+from gasgrain.bed.model import Species
+from gasgrain.bed.sizes import diameters, draw, mean_particle_mass
+from gasgrain.scene_schema import SceneError
+
+R, H, CELL = 0.03, 0.1, 0.01
+
+
+@pytest.fixture(scope="module")
+def cylinder(tmp_path_factory) -> VesselGeometry:
+    from meshes import cylinder_bed
+    from meshes.tagging import gmsh_session
+
+    path = tmp_path_factory.mktemp("vessel") / "cylinder.msh"
+    with gmsh_session():
+        cylinder_bed(radius=R, height=H, h=CELL, path=path)
+    return VesselGeometry(path)
+
+
+def test_inside_the_vessel(cylinder):
+    """Points inside the meshed cylinder: the mesh's facets are chords of the circle,
+    so every point a chord's sagitta (h^2 / 8R, 0.42 mm) inside the circle is in it,
+    and every point outside the circle is not."""
+    x = np.random.default_rng(1).uniform([-1.2 * R, -0.1 * H, -1.2 * R],
+                                         [1.2 * R, 1.1 * H, 1.2 * R], (20000, 3))
+    rho = np.hypot(x[:, 0], x[:, 2])
+    sag = CELL ** 2 / (8 * R) * 1.5  # (1.5: facets up to ~1.2 h long)
+    surely_in = (rho < R - sag) & (x[:, 1] > 1e-9) & (x[:, 1] < H - 1e-9)
+    surely_out = (rho > R) | (x[:, 1] < 0) | (x[:, 1] > H)
+    inside = cylinder.contains(x)
+    assert inside[surely_in].all()
+    assert not inside[surely_out].any()
+
+
+def test_clear_of_the_walls(cylinder):
+    """A sphere of radius r is clear of the side wall where rho < R - sag - r, and
+    touches it beyond R - r (the sampling may refuse up to a quarter radius more)."""
+    r = 0.002
+    x = np.column_stack([np.linspace(0, R, 400), np.full(400, 0.5 * H), np.zeros(400)])
+    clear = cylinder.clear_of(["walls"], x, r)
+    sag = CELL ** 2 / (8 * R) * 1.5
+    assert clear[x[:, 0] < R - sag - 1.25 * r - 1e-4].all()
+    assert not clear[x[:, 0] > R - r].any()
+
+
+def test_flat_groups_face_outward(cylinder):
+    centre, normal, area = cylinder.plane("inlet")
+    assert np.allclose(normal, [0, -1, 0]) and abs(centre[1]) < 1e-12
+    assert area == pytest.approx(math.pi * R ** 2, rel=0.03)  # a polygon in the circle
+    assert np.allclose(cylinder.plane("outlet")[1], [0, 1, 0])
+    with pytest.raises(SceneError, match="'walls' is not flat"):
+        cylinder.plane("walls")
+
+
+def species(**kw) -> Species:
+    return Species(name="s", **kw)
+
+
+def test_normal_sizes_by_number():
+    """Mean and deviation of a normal distribution truncated at 3 sigma: the mean
+    unchanged, the deviation 0.9865 sigma (the truncated normal's), to sampling error."""
+    d = draw(species(distribution="normal", diameter=0.004, std=0.0004), 100_000,
+             np.random.default_rng(0))
+    assert d.min() >= 0.004 - 3 * 0.0004 and d.max() <= 0.004 + 3 * 0.0004
+    assert d.mean() == pytest.approx(0.004, abs=4 * 0.0004 / math.sqrt(1e5))
+    assert d.std() == pytest.approx(0.9865 * 0.0004, rel=0.01)
+
+
+def test_lognormal_median_and_spread():
+    d = draw(species(distribution="lognormal", diameter=0.002, sigma=0.3), 100_000,
+             np.random.default_rng(0))
+    assert np.median(d) == pytest.approx(0.002, rel=0.01)
+    assert np.log(d).std() == pytest.approx(0.9865 * 0.3, rel=0.01)
+
+
+def test_a_sieve_table_gives_its_mass_fractions():
+    """Classes drawn by number so that their masses come out in the table's ratios."""
+    table = [[0.002, 0.2], [0.003, 0.5], [0.004, 0.3]]
+    d = draw(species(distribution="table", sizes=table), 200_000, np.random.default_rng(0))
+    mass = np.array([(d[d == size] ** 3).sum() for size, _ in table])
+    assert mass / mass.sum() == pytest.approx([w for _, w in table], abs=0.01)
+
+
+def test_a_mass_gives_that_mass():
+    s = species(distribution="uniform", min_diameter=0.003, max_diameter=0.005, mass=0.05)
+    d = diameters(s, 2500.0, np.random.default_rng(0))
+    total = (2500.0 * math.pi / 6 * d ** 3).sum()
+    assert abs(total - 0.05) <= 2500.0 * math.pi / 6 * 0.005 ** 3  # within one particle
+    # the mean mass of a uniform distribution of d: rho pi/6 (b^4 - a^4) / (4 (b - a))
+    exact = 2500.0 * math.pi / 6 * (0.005 ** 4 - 0.003 ** 4) / (4 * 0.002)
+    assert mean_particle_mass(s, 2500.0) == pytest.approx(exact, rel=0.01)
+
+
+def test_a_wall_switched_off_lets_the_sphere_fall():
+    """A sphere resting on a triangle falls freely once the triangle is switched off:
+    after 0.1 s it has fallen g t^2 / 2 = 49 mm (the first step's contact aside)."""
+    tri = TriangleSurface([[-1, 0, -1], [1, 0, -1], [0, 0, 2]], [[0, 1, 2]])
+    sim = Simulation(ContactLaw(stiffness=1e4, restitution=0.5, friction=0.0))
+    k = sim.add_surface(tri)
+    sim.add_particles([[0.0, 0.002, 0.0]], 0.002, 1000.0)
+    sim.run(0.2)
+    assert sim.positions[0, 1] == pytest.approx(0.002, abs=1e-4)  # resting on it
+    sim.set_surface_active(k, False)
+    y0, t0 = sim.positions[0, 1], sim.time
+    sim.run(0.1)
+    fall = y0 - sim.positions[0, 1]
+    assert fall == pytest.approx(0.5 * 9.81 * (sim.time - t0) ** 2, rel=0.01)
+    with pytest.raises(ValueError, match="no triangle wall 3"):
+        sim.set_surface_active(3, False)

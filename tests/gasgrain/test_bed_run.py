@@ -1,0 +1,172 @@
+"""Bed scenes run as a user runs them (`gasgrain run SCENE`): short DEM-only and
+coupled runs with their files and balances, the errors only the meshed vessel can
+show (exit 2, one line, before the particles move), and in the slow tier the
+shipped scenes' quick modes with their physics: the silo's discharge rate in
+Beverloo's band, the fluidised cylinder's pressure drop carrying its weight,
+serially and on 2 ranks."""
+
+import csv
+import json
+import math
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+from gasgrain.cli import main
+from tests.gasgrain.test_bed_scene import SCENES, edit, write
+from tests.support.demos import ROOT
+from tests.support.processes import MPIEXEC
+
+G = 9.81
+
+
+def gasgrain_run(scene, out, *sets: str, ranks: int = 1, timeout: float = 600):
+    """`gasgrain run` in its own interpreter; returns (summary, probe rows)."""
+    cmd = [sys.executable, "-m", "gasgrain.cli", "run", str(scene), "-o", str(out),
+           *[a for s in sets for a in ("--set", s)]]
+    if ranks > 1:
+        cmd = [str(MPIEXEC), "-n", str(ranks)] + cmd
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+    with (out / "probes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    return json.loads((out / "summary.json").read_text()), rows
+
+
+def balanced(summary: dict) -> None:
+    """Every particle inserted is present or left through an open boundary, in number
+    and in mass (to round-off)."""
+    left = summary["left"].values()
+    assert summary["present"] + sum(v["count"] for v in left) == summary["inserted"]
+    mass = summary["present_mass"] + sum(v["mass"] for v in left)
+    assert mass == pytest.approx(summary["inserted_mass"], rel=1e-12)
+
+
+def test_dem_only_silo_without_the_gas_stack(tmp_path):
+    """The silo's quick mode, cut to 0.15 s of discharge, in an interpreter that
+    then reports whether any module of the gas stack was loaded."""
+    out = tmp_path / "silo"
+    code = ("import sys; from gasgrain.cli import main; "
+            f"rc = main(['run', {str(SCENES / 'silo.toml')!r}, '-o', {str(out)!r}, '--set', "
+            "'quick=true', '--set', 'run.duration=0.15']); "
+            "print('GAS', any(m.split('.')[0] in ('dolfinx', 'petsc4py', 'fem_gas', 'ufl') "
+            "for m in sys.modules)); sys.exit(rc)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300, cwd=ROOT)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "GAS False" in done.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    balanced(summary)
+    assert summary["settled"] and summary["left"]["orifice"]["count"] > 20
+    with (out / "probes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == ["time", "discharged_kg", "particles", "fill_height_m"]
+    discharged = [float(r["discharged_kg"]) for r in rows]
+    assert discharged[0] == 0 and all(b >= a for a, b in zip(discharged, discharged[1:]))
+    assert len(rows) == 16  # t = 0, 0.01, ..., 0.15
+    assert (out / "particles.pvd").is_file() and (out / "particles_0001.vtp").is_file()
+    assert json.loads((out / "scene.json").read_text())["species"][0]["count"] == 900
+
+
+def small_cylinder(tmp_path, **changes):
+    raw = tomllib.loads((SCENES / "cylinder_bed.toml").read_text())
+    raw = edit(raw, "species.0.count", 600)
+    for path, value in changes.items():
+        raw = edit(raw, path.replace("__", "."), value)
+    return write(tmp_path, raw)
+
+
+def test_a_short_coupled_bed(tmp_path):
+    """600 beads in the cylinder, the gas ramped to 1.6 m/s over 50 ms and held to
+    80 ms. The gas leaving the top is the gas entering the base to 0.1 % (the flow is
+    incompressible; equal order conserves mass weakly). The inflow is U times the
+    inlet's meshed area to 2 %: the inlet sets U / eps at its nodes, and eps of the bed
+    resting on the distributor varies between them (measured +0.9 %). The pressure
+    drop is NaN before the gas is on only."""
+    from gasgrain.bed.geometry import VesselGeometry
+
+    raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.08).read_text())
+    raw["probes"].append({"name": "gas_in_m3_s", "kind": "gas_flow", "boundary": "inlet"})
+    summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out")
+    balanced(summary)
+    area = VesselGeometry(tmp_path / "out" / "vessel.msh").plane("inlet")[2]
+    flow_out, flow_in = float(rows[-1]["gas_out_m3_s"]), -float(rows[-1]["gas_in_m3_s"])
+    print(f"in {flow_in:.6g}, out {flow_out:.6g}, U A {1.6 * area:.6g} m^3/s")
+    assert flow_out == pytest.approx(flow_in, rel=1e-3)
+    assert flow_in == pytest.approx(1.6 * area, rel=0.02)
+    drops = [float(r["pressure_drop_Pa"]) for r in rows]
+    assert math.isnan(drops[0]) and all(math.isfinite(d) for d in drops[1:])
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"fill__region_lo": [0.5, 0.5, 0.5], "fill__region_hi": [0.6, 0.6, 0.6]},
+     ["fill region", "lies outside the vessel"]),
+    ({"species__0__count": 100000}, ["lattice sites", "for 100000 particles"]),
+    ({"vessel__parameters__h": 0.004}, ["smallest cell edge", "below the contact cut-off",
+                                        "a coupled run"]),
+    ({"boundaries__2__particles": "open"}, ["'walls' is not flat"]),
+], ids=["region", "count", "cells", "open-wall"])
+def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words):
+    rc = main(["run", str(small_cylinder(tmp_path, **change)), "-o", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "\n" not in err, err
+    for w in words:
+        assert w in err, err
+    assert not (tmp_path / "o" / "probes.csv").exists()  # refused before any run
+
+
+@pytest.mark.slow
+def test_silo_discharge_against_beverloo(tmp_path):
+    """The quick silo (900 beads of 5 mm, orifice 30 mm): the rate over 20-60 % of the
+    fill gone lies in Beverloo's band W = C rho_b sqrt(g) (D_o - k d)^2.5, C over the
+    0.55-0.65 of data sets, k over 1.4-2.9 (Nedderman 1992; the band is wide: the law
+    fixes the scaling, not the digits), with rho_b the settled fill's bulk density."""
+    summary, rows = gasgrain_run(SCENES / "silo.toml", tmp_path / "silo", "quick=true")
+    balanced(summary)
+    t = np.array([float(r["time"]) for r in rows])
+    m = np.array([float(r["discharged_kg"]) for r in rows])
+    total = summary["inserted_mass"]
+    window = (m >= 0.2 * total) & (m <= 0.6 * total)
+    rate = np.polyfit(t[window], m[window], 1)[0]
+    radius, d, d_o = 0.035, 0.005, 0.030
+    rho_b = total / (math.pi * radius ** 2 * float(rows[0]["fill_height_m"]))
+    lo = 0.55 * rho_b * math.sqrt(G) * (d_o - 2.9 * d) ** 2.5
+    hi = 0.65 * rho_b * math.sqrt(G) * (d_o - 1.4 * d) ** 2.5
+    print(f"rate {rate * 1e3:.1f} g/s, Beverloo {lo * 1e3:.1f} ... {hi * 1e3:.1f} g/s")
+    assert lo <= rate <= hi
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_fluidised_cylinder_carries_its_weight(tmp_path, ranks):
+    """The quick cylinder (2,100 beads of 4 mm, 1.6 m/s: ~1.5x the Ergun lift-off):
+    over the second half of its 0.45 s, the pressure drop less the gas column's weight
+    carries the bed's weight per inlet area within 10 % (the demos' narrow-column
+    tolerance: the wall carries part of it by friction)."""
+    from gasgrain.bed.geometry import VesselGeometry
+
+    out = tmp_path / "cyl"
+    summary, rows = gasgrain_run(SCENES / "cylinder_bed.toml", out, "quick=true", ranks=ranks)
+    balanced(summary)
+    area = VesselGeometry(out / "vessel.msh").plane("inlet")[2]
+    drop = summary["probes"]["pressure_drop_Pa"]["mean_second_half"] - 1.2 * G * 0.15
+    ratio = drop * area / (summary["inserted_mass"] * G)
+    print(f"{ranks} rank(s): pressure drop x area / weight = {ratio:.3f}")
+    assert abs(ratio - 1.0) < 0.10
+    assert summary["ranks"] == ranks
+
+
+@pytest.mark.slow
+def test_silo_on_two_ranks(tmp_path):
+    """The quick silo decomposed over 2 ranks (cells coarsened to the contact cut-off):
+    no particle lost between the ranks, and more than a third of the fill discharged."""
+    coarse = "vessel.parameters={radius = 0.035, height = 0.1, orifice_radius = 0.015, " \
+             "h = 0.02, orifice_h = 0.02}"
+    summary, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "silo", "quick=true", coarse,
+                              ranks=2)
+    balanced(summary)
+    assert summary["left"]["orifice"]["count"] > summary["inserted"] / 3
+    assert summary["imbalance"] < 1.5

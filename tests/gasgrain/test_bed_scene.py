@@ -1,0 +1,191 @@
+"""Bed scenes (kind = "bed") on load: the shipped ones read, [quick] lays its values
+under the command line's, and every bad input is refused before any work with one
+line naming the key, the value and what is allowed."""
+
+import copy
+import json
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from gasgrain.bed.model import BedScene
+from gasgrain.scene import SceneError, load
+from tests.support.demos import ROOT
+
+SCENES = ROOT / "demos" / "scenes"
+
+
+def base() -> dict:
+    """The shipped silo as raw TOML data (the cases below change one thing in it)."""
+    return tomllib.loads((SCENES / "silo.toml").read_text())
+
+
+def toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    return "{" + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + "}"
+
+
+def write(tmp_path: Path, raw: dict) -> Path:
+    """raw as a TOML file: top-level values, then [tables] and [[arrays of tables]]."""
+    lines = [f"{k} = {toml_value(v)}" for k, v in raw.items() if not isinstance(v, (dict, list))
+             or (isinstance(v, list) and not (v and all(isinstance(t, dict) for t in v)))]
+    for k, v in raw.items():
+        if isinstance(v, dict):
+            lines += [f"[{k}]"] + [f"{a} = {toml_value(b)}" for a, b in v.items()]
+        elif isinstance(v, list) and v and all(isinstance(t, dict) for t in v):
+            for t in v:
+                lines += [f"[[{k}]]"] + [f"{a} = {toml_value(b)}" for a, b in t.items()]
+    path = tmp_path / "scene.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_shipped_scenes_load():
+    for name in ("silo", "cylinder_bed"):
+        scene = load(SCENES / f"{name}.toml")
+        assert isinstance(scene, BedScene)
+        assert scene.species[0].material == "default"  # the implicit material of [contact]
+    assert load(SCENES / "cylinder_bed.toml").gas is not None
+    assert load(SCENES / "silo.toml").gas is None
+
+
+def test_quick_lies_under_the_command_line():
+    quick = load(SCENES / "silo.toml", ["quick=true"])
+    assert quick.species[0].count == 900 and quick.species[0].diameter == 0.005
+    assert quick.species[0].name == "beads"  # entries of [[species]] merged, not replaced
+    assert quick.run.duration == 0.5
+    mine = load(SCENES / "silo.toml", ["quick=true", "run.duration=0.2"])
+    assert mine.run.duration == 0.2
+    assert load(SCENES / "silo.toml").run.duration == 2.2
+
+
+def edit(raw: dict, path: str, value):
+    """raw with path ('a.b', 'species.0.count'; value None deletes) set."""
+    raw = copy.deepcopy(raw)
+    keys = [int(k) if k.isdigit() else k for k in path.split(".")]
+    table = raw
+    for k in keys[:-1]:
+        table = table[k] if isinstance(k, int) or k in table else table.setdefault(k, {})
+    if value is None:
+        del table[keys[-1]]
+    else:
+        table[keys[-1]] = value
+    return raw
+
+
+BAD = [
+    # (path, value, words the message must hold)
+    ("vesel", {"mesh": "x"}, ["unknown section [vesel]", "did you mean 'vessel'"]),
+    ("vessel.genrator", "silo", ["vessel.genrator", "did you mean 'generator'"]),
+    ("vessel.mesh", "vessel.msh", ["exactly one of mesh", "generator"]),
+    ("vessel.generator", "", ["exactly one of mesh"]),
+    ("vessel.generator", "torus", ["vessel.generator", "'torus'", "one of"]),
+    ("vessel.parameters.radious", 0.04, ["vessel.parameters.radious", "did you mean 'radius'"]),
+    ("vessel.parameters.h", -0.01, ["vessel.parameters.h", "> 0"]),
+    ("vessel.parameters.h", "fine", ["vessel.parameters.h", "> 0"]),
+    ("vessel.gravity", [0, 0, 0], ["vessel.gravity", "needs gravity"]),
+    ("vessel.gravity", [0, -9.81], ["vessel.gravity", "three numbers"]),
+    ("boundaries.3", None, ["'top'", "no [[boundaries]] table"]),
+    ("boundaries.3.group", "floor", ["'floor' 2 times"]),
+    ("boundaries.3.group", "lid", ["'lid' is not in the vessel's mesh"]),
+    ("boundaries.1.particles", "gone", ["boundaries[1].particles", "'wall', 'open'"]),
+    ("boundaries.1.velocity", 1.0, ["velocity", "gas = 'inlet' only"]),
+    ("boundaries.1.open_at", 0.1, ["open_at", "particles = 'open' only"]),
+    ("boundaries.0.open_at", 5.0, ["open_at = 5", "before the run's end"]),
+    ("boundaries.0.gas", "inlet", ["gas inlet", "no [gas] table"]),
+    ("boundaries.0.velocity", [[0.2, 1.0], [0.1, 2.0]], ["velocity", "rising order"]),
+    ("boundaries.0.velocity", [[0, -1.0]], ["velocity", "[t, value] pairs"]),
+    ("boundaries", {"group": "floor"}, ["[[boundaries]] tables"]),
+    ("species.0.density", None, ["species[0] (beads) has no density"]),
+    ("species.0.mass", 0.1, ["exactly one of count and mass"]),
+    ("species.0.count", None, ["exactly one of count and mass"]),
+    ("species.0.count", -5, ["species[0].count", ">= 0"]),
+    ("species.0.count", 2.5, ["species[0].count", "whole number"]),
+    ("species.0.diameter", -0.004, ["species[0].diameter", ">= 0"]),
+    ("species.0.diameter", None, ["needs diameter > 0"]),
+    ("species.0.distribution", "normal", ["'normal' needs std > 0"]),
+    ("species.0.distribution", "lognormal", ["'lognormal' needs sigma > 0"]),
+    ("species.0.distribution", "uniform", ["'uniform' needs 0 < min_diameter < max_diameter"]),
+    ("species.0.distribution", "table", ["'table' needs sizes"]),
+    ("species.0.distribution", "gaussian", ["species[0].distribution", "one of"]),
+    ("species.0.sizes", [[0.004, -1]], ["species[0].sizes", "both > 0"]),
+    ("species.0.material", "steel", ["material 'steel' is not defined"]),
+    ("species.0.count", 10 ** 12, ["particles, beyond"]),
+    ("species.0.colour", "red", ["species[0].colour", "known"]),
+    ("species", [], ["no [[species]] table"]),
+    ("fill.region_lo", [0, 0, 0], ["region_lo and fill.region_hi go together"]),
+    ("fill.pitch", 0.9, ["fill.pitch", ">= 1"]),
+    ("fill.file", "bed.csv", ["fill.file", "method = 'file' only"]),
+    ("fill.method", "file", ["fill.file = ''", "no such file"]),
+    ("fill.method", "rain", ["fill.method", "'lattice', 'file'"]),
+    ("settle.rest_speed", 0.0, ["settle.rest_speed", "> 0"]),
+    ("run.duration", None, ["[run] has no duration"]),
+    ("run.duration", float("inf"), ["run.duration = inf", "not a finite number"]),
+    ("run.duration", "2 s", ["run.duration", "expected a number"]),
+    ("probes.0.name", "particles", ["[[probes]] name 'particles' is given twice"]),
+    ("probes.0.boundary", "floor", ["particles leave only through an open boundary"]),
+    ("probes.0.boundary", "orifce", ["'orifce' is not a [[boundaries]] group",
+                                     "did you mean 'orifice'"]),
+    ("probes.0.kind", "pressure_drop", ["measures the gas", "no [gas]"]),
+    ("probes.0.kind", "temperature", ["probes[0].kind", "one of"]),
+    ("quick", 3, ["[quick] must be a table"]),
+    ("scene.quick", "yes", ["scene.quick", "expected bool"]),
+]
+
+
+@pytest.mark.parametrize("path, value, words", BAD, ids=[f"{p}={v!r}"[:60] for p, v, _ in BAD])
+def test_bad_input_is_refused_on_load(tmp_path, path, value, words):
+    with pytest.raises(SceneError) as err:
+        load(write(tmp_path, edit(base(), path, value)))
+    message = str(err.value)
+    assert "\n" not in message and len(message) < 400, message
+    for w in words:
+        assert w in message, message
+
+
+GAS_BAD = [
+    ("gas.solver", "ilu", ["gas.solver = 'ilu' needs"], {"gas.discretisation": "taylor-hood"}),
+    ("gas.start", 5.0, ["gas.start = 5", "before the run's end"], {}),
+    ("gas.drag", "stokes", ["gas.drag", "one of"], {}),
+    ("gas.petsc_options", {"ksp_type": {"a": 1}}, ["gas.petsc_options.ksp_type"], {}),
+    ("boundaries.1.gas", "wall", ["no boundary is a gas inlet or outlet"],
+     {"boundaries.0.gas": "wall", "boundaries.0.velocity": 0.0}),
+]
+
+
+@pytest.mark.parametrize("path, value, words, also", GAS_BAD, ids=[g[0] for g in GAS_BAD])
+def test_bad_gas_input_is_refused_on_load(tmp_path, path, value, words, also):
+    raw = tomllib.loads((SCENES / "cylinder_bed.toml").read_text())
+    for p, v in also.items():
+        raw = edit(raw, p, v)
+    with pytest.raises(SceneError) as err:
+        load(write(tmp_path, edit(raw, path, value)))
+    for w in words:
+        assert w in str(err.value), str(err.value)
+
+
+def test_a_mesh_file_and_its_groups(tmp_path):
+    """A gmsh file's surface groups are read on load: a role per group, no others."""
+    from meshes import cylinder_bed
+    from meshes.tagging import gmsh_session
+
+    with gmsh_session():
+        cylinder_bed(radius=0.03, height=0.1, h=0.015, path=tmp_path / "v.msh")
+    raw = tomllib.loads((SCENES / "cylinder_bed.toml").read_text())
+    raw["vessel"] = {"mesh": "v.msh"}
+    assert load(write(tmp_path, raw)).vessel.mesh == str(tmp_path / "v.msh")
+    with pytest.raises(SceneError, match="'outlet'.*no \\[\\[boundaries\\]\\] table"):
+        load(write(tmp_path, edit(raw, "boundaries.1", None)))
+    (tmp_path / "bad.msh").write_text("not a mesh")
+    with pytest.raises(SceneError, match="cannot be read as a mesh"):
+        load(write(tmp_path, edit(raw, "vessel.mesh", "bad.msh")))
+    with pytest.raises(SceneError, match="no such file"):
+        load(write(tmp_path, edit(raw, "vessel.mesh", "missing.msh")))
