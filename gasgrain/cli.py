@@ -1,6 +1,7 @@
 """gasgrain's command line:
 
   gasgrain run SCENE.toml [--set section.key=value ...] [-o DIR] [--jobs N]
+                             (a kind = "bed" scene: one run, any vessel)
   gasgrain run SCENE.toml --plan  (the runs and their projected cost; runs nothing)
   gasgrain run --resume DIR  (carry on a stopped or killed run in its folder)
   mpiexec -n N gasgrain run SCENE.toml [--ranks-per-run k]  (each run decomposed over
@@ -190,7 +191,20 @@ def _run_bed(args, scene, comm) -> int:
         return 2
     if comm.rank == 0:
         (out / "scene.json").write_text(json.dumps(scene.as_dict(), indent=1))
-    summary = bed.run()
+    from dem_core import InstabilityError
+    stops = (InstabilityError,)
+    if bed.gas_mesh is not None:  # (a DEM-only serial run imports nothing of the gas stack)
+        from coupling.loop import CouplingError
+        from fem_gas.solver import GasSolveError
+        stops += (CouplingError, GasSolveError)
+    try:
+        summary = bed.run()
+    except stops as e:
+        print(f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: the run stopped: "
+              f"{e}; {out}/probes.csv holds the series up to there", file=sys.stderr, flush=True)
+        if comm.size > 1:
+            comm.Abort(2)
+        return 2
     if comm.rank == 0:
         left = ", ".join(f"{v['count']} left through {g} ({v['mass'] * 1e3:.4g} g)"
                          for g, v in summary["left"].items())

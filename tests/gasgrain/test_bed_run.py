@@ -45,7 +45,7 @@ def balanced(summary: dict) -> None:
     assert mass == pytest.approx(summary["inserted_mass"], rel=1e-12)
 
 
-def test_dem_only_silo_without_the_gas_stack(tmp_path):
+def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     """The silo's quick mode, cut to 0.15 s of discharge, in an interpreter that
     then reports whether any module of the gas stack was loaded."""
     out = tmp_path / "silo"
@@ -69,6 +69,8 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path):
     assert len(rows) == 16  # t = 0, 0.01, ..., 0.15
     assert (out / "particles.pvd").is_file() and (out / "particles_0001.vtp").is_file()
     assert json.loads((out / "scene.json").read_text())["species"][0]["count"] == 900
+    assert main(["run", "--resume", str(out)]) == 2
+    assert "not resumable: run the scene again" in capsys.readouterr().err
 
 
 def small_cylinder(tmp_path, **changes):
