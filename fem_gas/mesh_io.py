@@ -71,11 +71,14 @@ def _from_meshdata(data) -> GasMesh:
     return GasMesh(data.mesh, data.facet_tags, names)
 
 
-def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0):
-    """A dolfinx cell partitioner for the current gmsh model: equal numbers of cells
-    per rank in slabs along `axis` (by cell centroid). For a bed filled to a height
-    the DEM's load is then even whatever the fill, which the graph partitioner (fewest
-    cut faces: slabs across the height of a tall box) does not give."""
+def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0, load=None):
+    """A dolfinx cell partitioner for the current gmsh model: slabs along `axis` (by
+    cell centroid) with equal numbers of cells per rank, or, given `load` (the
+    coordinates along `axis` of the particles, say), equal shares of the load. Equal
+    cells even out a box's bed filled to any height, which the graph partitioner
+    (fewest cut faces: slabs across the height of a tall box) does not; a vessel whose
+    cross-section varies along the axis (a cylinder, a cone) needs the load's
+    quantiles, or its end slabs hold few particles."""
     nodes = dolfinx_gmsh.extract_geometry(gmsh.model) if comm.rank == rank else None
 
     def partition(comm, n_parts, cell_types, cells):
@@ -84,6 +87,11 @@ def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0):
             return graph.adjacencylist(np.zeros(0, dtype=np.int32))._cpp_object
         per_cell = cell_num_vertices(cell_types[0])
         centroid = nodes[conn.reshape(-1, per_cell)].mean(axis=1)[:, axis]
+        if load is not None and len(load) >= n_parts:
+            cuts = np.quantile(np.asarray(load, float), np.arange(1, n_parts) / n_parts)
+            dest = np.searchsorted(cuts, centroid).astype(np.int32)
+            if len(np.unique(dest)) == n_parts:  # (else: a load too narrow for the cells)
+                return graph.adjacencylist(dest)._cpp_object
         order = np.argsort(centroid, kind="stable")
         dest = np.empty(len(order), dtype=np.int32)
         dest[order] = np.arange(len(order)) * n_parts // len(order)
@@ -93,11 +101,12 @@ def slab_partitioner(axis: int, comm: MPI.Comm, rank: int = 0):
 
 
 def mesh_from_gmsh_model(comm: MPI.Comm = MPI.COMM_WORLD, rank: int = 0,
-                         slab_axis: int | None = None) -> GasMesh:
+                         slab_axis: int | None = None, slab_load=None) -> GasMesh:
     """The current gmsh model (built on `rank`) as a distributed dolfinx mesh; cells
-    in slabs along `slab_axis` (see slab_partitioner), or by dolfinx's graph
-    partitioner (None)."""
-    partitioner = None if slab_axis is None or comm.size == 1 else slab_partitioner(slab_axis, comm, rank)
+    in slabs along `slab_axis` (see slab_partitioner; `slab_load` the coordinates to
+    balance), or by dolfinx's graph partitioner (None)."""
+    partitioner = None if slab_axis is None or comm.size == 1 else slab_partitioner(
+        slab_axis, comm, rank, slab_load)
     return _from_meshdata(dolfinx_gmsh.model_to_mesh(gmsh.model, comm, rank,
                                                      gdim=_model_dimension(comm, rank),
                                                      partitioner=partitioner))
@@ -122,9 +131,9 @@ def _model_dimension(comm: MPI.Comm, rank: int) -> int:
 
 
 def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD,
-             slab_axis: int | None = None) -> GasMesh:
+             slab_axis: int | None = None, slab_load=None) -> GasMesh:
     """Read a gmsh .msh file with physical groups (any vessel gmsh can mesh); for
-    slab_axis see mesh_from_gmsh_model."""
+    slab_axis and slab_load see mesh_from_gmsh_model."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"mesh file not found: {path}")
@@ -134,7 +143,7 @@ def read_msh(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD,
         if comm.rank == 0:
             gmsh.model.add(path.stem)
             gmsh.merge(str(path))
-        return mesh_from_gmsh_model(comm, 0, slab_axis)
+        return mesh_from_gmsh_model(comm, 0, slab_axis, slab_load)
 
 
 def box_mesh(size=(0.102, 0.306, 0.102), cells=(10, 30, 10), hexahedra: bool = True,

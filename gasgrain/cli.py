@@ -185,14 +185,15 @@ def _run_bed(args, scene, comm) -> int:
     say(f"gasgrain: {args.scene} (bed scene{f', {comm.size} MPI ranks' if comm.size > 1 else ''})"
         f" -> {out}", flush=True)
     try:
-        bed = BedRun(scene, out, comm, say)
+        bed = BedRun(scene, out, comm, say, cache=args.cache)
     except SceneError as e:  # found when the vessel is meshed: every rank has it
         say(f"gasgrain: {e}", file=sys.stderr)
         return 2
     if comm.rank == 0:
         (out / "scene.json").write_text(json.dumps(scene.as_dict(), indent=1))
     from dem_core import InstabilityError
-    stops = (InstabilityError,)
+    from gasgrain.bed.rain import FillError
+    stops = (InstabilityError, FillError)
     if bed.gas_mesh is not None:  # (a DEM-only serial run imports nothing of the gas stack)
         from coupling.loop import CouplingError
         from fem_gas.solver import GasSolveError
@@ -200,8 +201,10 @@ def _run_bed(args, scene, comm) -> int:
     try:
         summary = bed.run()
     except stops as e:
+        kept = (f"; {out}/probes.csv holds the series up to there"
+                if (out / "probes.csv").is_file() else "")
         print(f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: the run stopped: "
-              f"{e}; {out}/probes.csv holds the series up to there", file=sys.stderr, flush=True)
+              f"{e}{kept}", file=sys.stderr, flush=True)
         if comm.size > 1:
             comm.Abort(2)
         return 2

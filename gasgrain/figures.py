@@ -45,3 +45,24 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def series_figure(path: Path, names: list[str], rows: list[list[float]], title: str) -> None:
+    """A run's probes against time, one panel each (probes.png beside probes.csv)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = np.array(rows, float).reshape(len(rows), len(names))
+    panels = len(names) - 1
+    fig, axes = plt.subplots(panels, 1, figsize=(6, 1.9 * panels + 0.6), sharex=True,
+                             squeeze=False)
+    for k, ax in enumerate(axes[:, 0], start=1):
+        ax.plot(data[:, 0], data[:, k], lw=1.2)
+        ax.set_ylabel(names[k], fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time of the run [s]")
+    axes[0, 0].set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -188,7 +188,9 @@ def load(path: str | Path, overrides: list[str] = ()):
         from gasgrain.bed.scene import quick_applied, read_bed_scene
 
         raw = quick_applied(raw, overridden)  # under the command line's values
-        return read_bed_scene(apply_overrides(raw, overrides), path.parent)
+        bed = read_bed_scene(apply_overrides(raw, overrides), path.parent)
+        bed.scene.name = bed.scene.name or path.stem
+        return bed
     scene = validate(overridden)
     if scene["vessel"]["mesh"]:
         check_mesh(scene, path.parent)
@@ -199,14 +201,21 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
     """raw with each --set section.key=value written in (raw itself, changed)."""
     for text in overrides:
         keys, value = parse_override(text)
-        nested = keys[:2] == ["gas", "petsc_options"] and len(keys) == 3
+        nested = len(keys) == 3 and (keys[:2] == ["gas", "petsc_options"] or keys[1].isdigit())
         if len(keys) != 2 and not nested:
             raise SceneError(f"--set {shown(text)}: use section.key=value (sections: "
-                             f"{', '.join(SCHEMA)}; or gas.petsc_options.NAME=value)")
+                             f"{', '.join(SCHEMA)}; or gas.petsc_options.NAME=value; in a bed "
+                             f"scene, species.K.key=value for the K-th [[species]], from 0)")
         table = raw
         for key in keys[:-1]:
-            table = table.setdefault(key, {})
-            if not isinstance(table, dict):
+            if isinstance(table, list):  # an array of tables: [[species]] ...
+                if not key.isdigit() or int(key) >= len(table):
+                    raise SceneError(f"--set {shown(text)}: {key} is not an entry of the "
+                                     f"scene's {len(table)} tables there (count from 0)")
+                table = table[int(key)]
+            else:
+                table = table.setdefault(key, {})
+            if not isinstance(table, (dict, list)) or (isinstance(table, list) and key == keys[-2]):
                 raise SceneError(f"--set {shown(text)}: {key} is not a table")
         table[keys[-1]] = value
     return raw

@@ -28,6 +28,8 @@ def density_of(scene: BedScene, k: int) -> float:
 
 
 def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
+    """The particles and their starting places: for a rain fill, the sites of its
+    top layer (as many as one layer holds, reused for every layer: gasgrain.bed.rain)."""
     if scene.fill.method == "file":
         return _from_file(scene, geometry)
     rng = np.random.default_rng(scene.fill.seed)
@@ -36,14 +38,30 @@ def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
     d = np.concatenate(d)
     order = rng.permutation(len(d))  # species mixed over the sites
     d, species = d[order], species[order]
-    x = _lattice_sites(scene, geometry, float(d.max()), len(d), rng)
-    return Particles(x, d, species)
+    sites = lattice_sites(scene, geometry, float(d.max()), rng)
+    height = sites @ up_of(scene)
+    if scene.fill.method == "rain":
+        top = height.max()
+        layer = sites[height > top - 0.5 * scene.fill.pitch * float(d.max())]
+        return Particles(layer, d, species)
+    if len(sites) < len(d):
+        raise SceneError(f"fill: the region holds {len(sites)} lattice sites (pitch "
+                         f"{scene.fill.pitch * d.max() * 1e3:.3g} mm = fill.pitch x the "
+                         f"largest diameter) for {len(d)} particles; enlarge the fill region, "
+                         f"lower fill.pitch (>= 1), give fewer particles or rain them in "
+                         f"(fill.method = 'rain')")
+    return Particles(sites[np.argsort(height, kind="stable")[:len(d)]], d, species)
 
 
-def _lattice_sites(scene: BedScene, geometry: VesselGeometry, d_max: float, n: int,
-                   rng) -> np.ndarray:
-    """The n lowest (along gravity) sites of a jittered lattice of pitch fill.pitch x
-    d_max in the fill region that hold a sphere of d_max clear of every wall."""
+def up_of(scene: BedScene) -> np.ndarray:
+    g = np.asarray(scene.vessel.gravity, float)
+    return -g / np.linalg.norm(g)
+
+
+def lattice_sites(scene: BedScene, geometry: VesselGeometry, d_max: float,
+                  rng) -> np.ndarray:
+    """The sites of a jittered lattice of pitch fill.pitch x d_max in the fill region
+    that hold a sphere of d_max clear of every wall."""
     f = scene.fill
     lo = np.maximum(f.region_lo, geometry.lo) if f.region_lo else geometry.lo
     hi = np.minimum(f.region_hi, geometry.hi) if f.region_hi else geometry.hi
@@ -56,17 +74,14 @@ def _lattice_sites(scene: BedScene, geometry: VesselGeometry, d_max: float, n: i
             for a, b in zip(lo, hi)]
     sites = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
     sites += rng.uniform(-f.jitter, f.jitter, sites.shape) * d_max
-    keep = geometry.contains(sites)
-    sites = sites[keep]
-    sites = sites[geometry.clear_of(list(geometry.groups), sites, 0.5 * d_max * (1 + 2 * f.jitter))]
-    if len(sites) < n:
-        raise SceneError(f"fill: the region holds {len(sites)} lattice sites (pitch "
-                         f"{pitch * 1e3:.3g} mm = fill.pitch x the largest diameter) for "
-                         f"{n} particles; enlarge the fill region, lower fill.pitch (>= 1) or "
-                         f"give fewer particles")
-    down = np.asarray(scene.vessel.gravity, float)
-    height = -sites @ (down / np.linalg.norm(down))
-    return sites[np.argsort(height, kind="stable")[:n]]
+    sites = sites[geometry.contains(sites)]
+    # a rain fill jitters its layers again, by as much again
+    reach = (4 if f.method == "rain" else 2) * f.jitter
+    sites = sites[geometry.clear_of(list(geometry.groups), sites, 0.5 * d_max * (1 + reach))]
+    if not len(sites):
+        raise SceneError(f"fill: no lattice site of pitch {pitch * 1e3:.3g} mm fits in the fill "
+                         f"region inside the vessel; enlarge the region or use smaller particles")
+    return sites
 
 
 def _from_file(scene: BedScene, geometry: VesselGeometry) -> Particles:

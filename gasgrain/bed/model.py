@@ -120,6 +120,10 @@ class Species:
                               "3 deviations above; uniform: required)", non_negative)
     sizes: list = key(list, [], "m", "table: [[diameter, mass_fraction], ...]", size_table,
                       numbers=False)
+    coarse_grain: float = key(float, 1.0, "", "coarse-grain factor s: each particle stands "
+                              "for s^3 particles of d / s, whose drag it takes times s^3 "
+                              "(Eq. 25, 28 of Hilton & Cleary); 1: resolved",
+                              lambda v: None if v >= 1 else "must be >= 1")
     count: int = key(int, 0, "", "how many particles (or give mass)", non_negative)
     mass: float = key(float, 0.0, "kg", "their total mass (or give count)", non_negative)
 
@@ -128,7 +132,9 @@ class Species:
 class Fill:
     method: str = key(str, "lattice", "", "'lattice': a jittered lattice in the region, "
                       "lowest sites first, species mixed at random, released together; "
-                      "'file': positions and diameters from a CSV", choices=("lattice", "file"))
+                      "'rain': layers of the region's top lattice layer released one after "
+                      "another (the paper's fill); 'file': positions and diameters from a "
+                      "CSV", choices=("lattice", "rain", "file"))
     region_lo: list = key(list, [], "m", "lower corner of the fill region, cut by the vessel "
                           "([]: the vessel's bounds)", three_or_none)
     region_hi: list = key(list, [], "m", "upper corner of the fill region ([]: the vessel's "
@@ -137,6 +143,7 @@ class Fill:
                        lambda v: None if v >= 1.0 else "must be >= 1 (spheres may not overlap)")
     jitter: float = key(float, 0.04, "", "random shift of each site, in largest diameters",
                         lambda v: None if 0 <= v < 0.05 else "must lie in [0, 0.05)")
+    rain_speed: float = key(float, 1.0, "m/s", "rain: downward speed at release", positive)
     file: str = key(str, "", "", "method 'file': a CSV with columns x, y, z, diameter and "
                     "optionally species (a name), relative to the scene file")
     seed: int = key(int, 0, "", "random seed of sizes, sites and species", non_negative)
@@ -196,19 +203,38 @@ class Output:
                                  non_negative)
 
 
+#: Probe kinds that read the particles in the probe's region (and species).
+PARTICLE_PROBES = ("particles", "bed_height", "mean_height", "rise_velocity",
+                   "kinetic_energy", "mixing_index")
+
+
 @dataclass
 class Probe:
     name: str = key(str, REQUIRED, "", "the probe's column in probes.csv")
     kind: str = key(str, REQUIRED, "", "'pressure_drop' (area-mean p of between[0] minus "
-                    "between[1]), 'outflow' (mass of particles that left through `boundary`, "
-                    "cumulative), 'gas_flow' (superficial gas volume flow out through "
-                    "`boundary`), 'particles' (count in the vessel), 'bed_height' (98th "
-                    "percentile of the tops along -gravity) or 'kinetic_energy'",
-                    choices=("pressure_drop", "outflow", "gas_flow", "particles",
-                             "bed_height", "kinetic_energy"))
+                    "between[1], Pa), 'gas_flow' (superficial gas volume flow out through "
+                    "`boundary`, m^3/s), 'outflow' (mass of particles that left through "
+                    "`boundary`, kg, cumulative); of the particles in the region: 'particles' "
+                    "(count), 'bed_height' (98th percentile of their tops along -gravity, m), "
+                    "'mean_height' (m), 'rise_velocity' (mean velocity along -gravity, m/s), "
+                    "'kinetic_energy' (J) or 'mixing_index' (Lacey's, of `species` against "
+                    "the rest: 0 segregated, 1 random)",
+                    choices=("pressure_drop", "gas_flow", "outflow") + PARTICLE_PROBES)
     between: list = key(list, [], "", "pressure_drop: two boundary groups", group_pair,
                         numbers=False)
     boundary: str = key(str, "", "", "outflow, gas_flow: a boundary group")
+    species: str = key(str, "", "", "only the particles of this species ('': all; "
+                       "mixing_index: the species whose fraction is sampled)")
+    region_lo: list = key(list, [], "m", "lower corner of the probe's box ([]: none)",
+                          three_or_none)
+    region_hi: list = key(list, [], "m", "upper corner of the probe's box ([]: none)",
+                          three_or_none)
+    radii: list = key(list, [], "m", "[r_min, r_max]: only particles at these distances "
+                      "from the vertical line through the origin (a spout, an annulus)",
+                      lambda v: None if not v or (len(v) == 2 and 0 <= v[0] < v[1]) else
+                      "must be [r_min, r_max] with 0 <= r_min < r_max, or []")
+    cell: float = key(float, 0.0, "m", "mixing_index: edge of its sampling cells (0: 5 "
+                      "largest diameters)", non_negative)
 
 
 @dataclass

@@ -48,8 +48,11 @@ class ProbeSeries:
     """The probes' values at each sample, appended to probes.csv (flushed per row, so
     a run stopped at any time keeps its series)."""
 
-    def __init__(self, scene: BedScene, path: Path | None, sim, outlets: Outlets) -> None:
+    def __init__(self, scene: BedScene, path: Path | None, sim, outlets: Outlets,
+                 species_of_id: np.ndarray, d_max: float) -> None:
         self.scene, self.sim, self.outlets = scene, sim, outlets
+        self.species_of_id, self.d_max = species_of_id, d_max
+        self.index = {s.name: k for k, s in enumerate(scene.species)}
         self.comm = getattr(sim, "comm", MPI.COMM_SELF)
         g = np.asarray(scene.vessel.gravity, float)
         self.up = -g / np.linalg.norm(g)
@@ -89,13 +92,59 @@ class ProbeSeries:
                 else float("nan")
         if probe.kind == "outflow":
             return total(self.outlets.mass[probe.boundary])
+        keep = self._selected(probe)
+        x, v = sim.positions[keep], sim.velocities[keep]
         if probe.kind == "particles":
-            return float(total(sim.n_particles))
+            return float(total(int(keep.sum())))
         if probe.kind == "kinetic_energy":
-            return total(float(0.5 * (sim.masses * (sim.velocities ** 2).sum(axis=1)).sum()))
-        tops = np.concatenate(self.comm.allgather(sim.positions @ self.up + sim.radii))
-        return float(np.percentile(tops, 98)) if len(tops) else float("nan")
+            return total(float(0.5 * (sim.masses[keep] * (v ** 2).sum(axis=1)).sum()))
+        if probe.kind in ("rise_velocity", "mean_height"):
+            along = (v if probe.kind == "rise_velocity" else x) @ self.up
+            n = total(len(along))
+            return total(float(along.sum())) / n if n else float("nan")
+        if probe.kind == "bed_height":
+            tops = np.concatenate(self.comm.allgather(x @ self.up + sim.radii[keep]))
+            return float(np.percentile(tops, 98)) if len(tops) else float("nan")
+        target = self.index[probe.species]  # mixing_index
+        is_a = self.species_of_id[sim.ids[keep]] == target
+        x_all = np.concatenate(self.comm.allgather(x))
+        a_all = np.concatenate(self.comm.allgather(is_a))
+        return lacey_index(x_all, a_all, probe.cell or 5.0 * self.d_max)
+
+    def _selected(self, probe) -> np.ndarray:
+        """This rank's particles in the probe's species, box and radii."""
+        x = self.sim.positions
+        keep = np.ones(len(x), bool)
+        if probe.species and probe.kind != "mixing_index":
+            keep &= self.species_of_id[self.sim.ids] == self.index[probe.species]
+        if probe.region_lo:
+            keep &= np.all((x >= probe.region_lo) & (x <= probe.region_hi), axis=1)
+        if probe.radii:
+            off_axis = np.linalg.norm(x - np.outer(x @ self.up, self.up), axis=1)
+            keep &= (off_axis >= probe.radii[0]) & (off_axis < probe.radii[1])
+        return keep
 
     def close(self) -> None:
         if self._fh is not None:
             self._fh.close()
+
+
+def lacey_index(x: np.ndarray, is_a: np.ndarray, cell: float, least: int = 5) -> float:
+    """Lacey's mixing index of the particles `is_a` among all at x, over cubic cells of
+    edge `cell` holding at least `least` particles: M = (S0 - S) / (S0 - SR), with S
+    the variance of species A's number fraction between the cells, S0 = p (1 - p) that
+    of the fully segregated bed and SR = S0 / n (n the cells' mean count) that of a
+    random mixture. 0: segregated, 1: random (NaN: a single species, or no cell)."""
+    if len(x) == 0:
+        return float("nan")
+    p = float(is_a.mean())
+    keys = np.floor((x - x.min(axis=0)) / cell).astype(np.int64)
+    _, cell_of, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    a_counts = np.bincount(cell_of.ravel(), weights=is_a.astype(float), minlength=len(counts))
+    full = counts >= least
+    if not full.any() or p in (0.0, 1.0):
+        return float("nan")
+    fractions = a_counts[full] / counts[full]
+    s0, s = p * (1.0 - p), float(np.var(fractions))
+    sr = s0 / float(counts[full].mean())
+    return (s0 - s) / (s0 - sr)

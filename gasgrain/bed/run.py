@@ -17,10 +17,12 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from gasgrain.bed.fill import Particles, density_of, initial_particles
+from gasgrain.bed.fill import density_of, initial_particles, up_of
 from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain.bed.probes import Outlets, ProbeSeries
+from gasgrain.bed import settled
+from gasgrain.bed.rain import Rain
 from gasgrain.materials import contact_model
 from gasgrain.snapshots import write_pvd, write_vtp
 
@@ -41,8 +43,9 @@ class BedRun:
     """One run of a bed scene in `out` (rank 0 writes the files)."""
 
     def __init__(self, scene: BedScene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
-                 say=print) -> None:
+                 say=print, cache: Path | None = None) -> None:
         self.scene, self.out, self.comm, self.say = scene, out, comm, say
+        self.cache = cache
         self.wall0 = time.perf_counter()
         self.geometry = VesselGeometry(mesh_vessel(scene, out, comm))
         for b in scene.boundaries:  # flat, or refused before any work
@@ -54,14 +57,26 @@ class BedRun:
             self.geometry.check_cells_hold(float(self.particles.d.max()), scene.gas is not None)
             from fem_gas.mesh_io import read_msh
 
-            self.gas_mesh = read_msh(self.geometry.path, comm, slab_axis=0)
+            self.gas_mesh = read_msh(self.geometry.path, comm, slab_axis=self._slab_axis(),
+                                     slab_load=self.particles.x[:, self._slab_axis()])
+        self.up = up_of(scene)
         self.sim = self._simulation()
-        self._add(self.particles)
-        self.sim.dt = self.sim.default_dt(scene.contact.dt_fraction)
+        p = self.particles
+        self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
+        if scene.fill.method != "rain":  # (a rain fill adds them layer by layer)
+            self.add_particles(np.arange(len(p.d)), p.x)
+        self.sim.dt = self._dem_dt()
         self.outlets = Outlets(scene, self.geometry, self.sim)
         self.coupled = None
 
     # -- building ---------------------------------------------------------------------
+    def _slab_axis(self) -> int:
+        """The decomposition's slabs are cut across the horizontal axis along which the
+        fill spreads widest, at the quantiles of the particles' positions on it."""
+        vertical = int(np.argmax(np.abs(self.scene.vessel.gravity)))
+        spread = np.ptp(self.particles.x, axis=0)
+        return max((a for a in range(3) if a != vertical), key=lambda a: spread[a])
+
     def _simulation(self):
         from dem_core import Simulation
         from dem_core.parallel import DistributedSimulation
@@ -86,23 +101,55 @@ class BedRun:
                          for b in s.boundaries if b.particles == "open"}
         return sim
 
-    def _add(self, p: Particles) -> None:
+    def _densities(self, species: np.ndarray) -> np.ndarray:
         s = self.scene
-        density = np.array([density_of(s, k) for k in range(len(s.species))])[p.species]
-        material = [s.species[k].material for k in p.species]
+        return np.array([density_of(s, k) for k in range(len(s.species))])[species]
+
+    def add_particles(self, rows: np.ndarray, x: np.ndarray, v: np.ndarray | None = None) -> None:
+        """The particles `rows` of self.particles at x (velocities v), collectively."""
+        p, s = self.particles, self.scene
+        material = [s.species[k].material for k in p.species[rows]]
         kw = {"replicated": True} if self.gas_mesh is not None else {}
-        self.sim.add_particles(p.x, 0.5 * p.d, density, material=material, **kw)
-        self.inserted_mass = float(np.sum(density * math.pi / 6 * p.d ** 3))
+        v = None if v is None else np.broadcast_to(v, x.shape)
+        self.sim.add_particles(x, 0.5 * p.d[rows], self._densities(p.species[rows]), v,
+                               ids=rows, material=material, **kw)
+
+    def _dem_dt(self) -> float:
+        """t_c / contact.dt_fraction for the lightest particle of each species, among
+        themselves and with the walls (all of them: a rain fill's later layers too),
+        from a throw-away simulation holding just those."""
+        from dem_core import Simulation
+
+        p = self.particles
+        rows = [int(np.flatnonzero(p.species == k)[np.argmin(p.d[p.species == k])])
+                for k in np.unique(p.species)]
+        probe = Simulation(self.sim.contact_model)
+        probe.add_plane((0.0, 0.0, 0.0), (0.0, 1.0, 0.0))  # the walls' material
+        x = np.column_stack([10.0 * p.d.max() * np.arange(1, len(rows) + 1),
+                             np.ones(len(rows)), np.zeros(len(rows))])
+        probe.add_particles(x, 0.5 * p.d[rows], self._densities(p.species[rows]),
+                            material=[self.scene.species[p.species[r]].material for r in rows])
+        return probe.default_dt(self.scene.contact.dt_fraction)
 
     # -- settling ---------------------------------------------------------------------
     def settle(self) -> dict:
-        """Run without gas, open boundaries closed, until the rms speed is below
-        settle.rest_speed or settle.max_time has passed."""
+        """Run without gas, open boundaries closed (a rain fill first releases its
+        layers), until the rms speed is below settle.rest_speed or settle.max_time has
+        passed since the last particle was in."""
         st, sim = self.scene.settle, self.sim
+        if self.scene.fill.method == "rain":
+            rain = Rain(self, self.scene.fill.rain_speed)
+            every = max(1, int(round(rain.check_every / sim.dt)))
+            while not rain.done:
+                rain.release()
+                sim.step(every)
+            self.say(f"  rained in {len(self.particles.d)} particles in {sim.time:.3g} s",
+                     flush=True)
+        end = sim.time + st.max_time
         chunk = max(1, int(round(st.check_every / sim.dt)))
         rms = math.inf
-        while sim.time < st.max_time - 0.5 * sim.dt:
-            sim.step(min(chunk, max(1, int(round((st.max_time - sim.time) / sim.dt)))))
+        while sim.time < end - 0.5 * sim.dt:
+            sim.step(min(chunk, max(1, int(round((end - sim.time) / sim.dt)))))
             rms = self._rms_speed()
             if rms < st.rest_speed:
                 break
@@ -125,15 +172,20 @@ class BedRun:
         from fem_gas.solver_options import solver_options
         from gasgrain.correlations import ergun_liftoff_velocity
 
-        s, g = self.scene, self.scene.gas
-        d = float(self.particles.d.min())
-        rho_p = min(density_of(s, k) for k in range(len(s.species)))
-        u_lift = ergun_liftoff_velocity(BED_VOID, d, rho_p, g.density, g.viscosity)
-        tau = response_time(g.drag, d, d, rho_p, BED_VOID, u_lift / BED_VOID, g.density,
-                            g.viscosity)
+        s, g, p = self.scene, self.scene.gas, self.particles
+        taus = []  # each species' shortest drag response time at its Ergun lift-off
+        for k, sp in enumerate(s.species):
+            d = float(p.d[p.species == k].min())
+            rho_p, d_f = density_of(s, k), d / sp.coarse_grain
+            u_lift = ergun_liftoff_velocity(BED_VOID, d_f, rho_p, g.density, g.viscosity)
+            taus.append(response_time(g.drag, d, d_f, rho_p, BED_VOID, u_lift / BED_VOID,
+                                      g.density, g.viscosity))
+        tau = min(taus)
         gas_dt = stable_gas_dt(g.gas_dt, tau)
         hold = can_hold_forces(gas_dt, tau) if g.hold_forces == "auto" else g.hold_forces
         self.sim.enable_gas(g.drag, g.density, g.viscosity, g.pressure_gradient_force, hold)
+        scale = np.array([sp.coarse_grain for sp in s.species])
+        self.sim.drag_scale[:] = scale[p.species[self.sim.ids]]  # Eq. 25, 28: drag x s^3
         conditions = {}
         for b in s.boundaries:
             if b.gas == "inlet":
@@ -157,11 +209,38 @@ class BedRun:
                  f"{self.coupled.gas_dt * 1e3:.3g} ms, forces "
                  f"{'held' if hold else 're-evaluated'} over it", flush=True)
 
-    def run(self) -> dict:
+    def _settled(self) -> tuple[dict, dict]:
+        """(what the settling did, the settled bed): from the cache when a run of the
+        same bed made it, else settled here (and kept)."""
+        path = None
+        if self.cache is not None:
+            path = self.cache / f"bed_{settled.settled_key(self.scene, self.geometry.path)}.npz"
+            if path.is_file():
+                bed, record = settled.load(path)
+                self.say(f"  the settled bed from {path}", flush=True)
+                return {**record, "from_cache": str(path)}, bed
         settling = self.settle()
+        bed = settled.capture(self.sim, self.comm)
+        if path is not None:
+            settled.save(path, bed, settling, self.comm)
+        return {**settling, "from_cache": None}, bed
+
+    def _restart_from(self, bed: dict) -> None:
+        """A fresh simulation holding the settled bed at rest, with its springs."""
+        self.sim = self._simulation()
+        self.add_particles(bed["ids"], bed["x"])
+        self.sim.set_contact_history(bed["history"])
+        self.sim.dt = self._dem_dt()
+        self.outlets = Outlets(self.scene, self.geometry, self.sim)
+
+    def run(self) -> dict:
+        settling, bed = self._settled()
+        self._restart_from(bed)
+        settling["imbalance_settled"] = self._imbalance()
         s, sim = self.scene, self.sim
         root = self.comm.rank == 0
-        series = ProbeSeries(s, self.out / "probes.csv" if root else None, sim, self.outlets)
+        series = ProbeSeries(s, self.out / "probes.csv" if root else None, sim, self.outlets,
+                             self.particles.species, float(self.particles.d.max()))
         t0, duration = sim.time, s.run.duration
         snapshots: list[tuple[float, str]] = []
         self._snapshot(0.0, snapshots)
@@ -203,9 +282,19 @@ class BedRun:
         summary = self._summary(settling, series)
         if root:
             (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
+            if s.probes:
+                from gasgrain.figures import series_figure
+
+                series_figure(self.out / "probes.png", series.names, series.rows,
+                              f"{s.scene.name}: {summary['inserted']} particles")
         return summary
 
     # -- outputs ----------------------------------------------------------------------
+    def _imbalance(self) -> float:
+        """max / mean particles per rank (1: even)."""
+        per_rank = self.comm.allgather(self.sim.n_particles)
+        return max(per_rank) / max(float(np.mean(per_rank)), 1e-300)
+
     def _count(self) -> int:
         return self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
 
@@ -227,7 +316,6 @@ class BedRun:
 
     def _summary(self, settling: dict, series: ProbeSeries) -> dict:
         comm, sim = self.comm, self.sim
-        per_rank = comm.allgather(sim.n_particles)
         present_mass = comm.allreduce(float(sim.masses.sum()), op=MPI.SUM)
         left = {g: {"count": comm.allreduce(self.outlets.count[g], op=MPI.SUM),
                     "mass": comm.allreduce(self.outlets.mass[g], op=MPI.SUM)}
@@ -240,10 +328,10 @@ class BedRun:
                   for k, name in enumerate(series.names) if k}
         return {"name": self.scene.scene.name, "ranks": comm.size,
                 "inserted": len(self.particles.d), "inserted_mass": self.inserted_mass,
-                "present": sum(per_rank), "present_mass": present_mass, "left": left,
+                "present": self._count(), "present_mass": present_mass, "left": left,
                 "species": {sp.name: int((self.particles.species == k).sum())
                             for k, sp in enumerate(self.scene.species)},
                 **settling, "duration": self.scene.run.duration,
                 "gas": self.scene.gas is not None,
-                "imbalance": max(per_rank) / max(np.mean(per_rank), 1e-300),
+                "imbalance": self._imbalance(),
                 "probes": probes, "wall_s": time.perf_counter() - self.wall0}

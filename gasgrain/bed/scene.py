@@ -12,7 +12,7 @@ import math
 from collections import Counter
 from pathlib import Path
 
-from gasgrain.bed.model import (BedScene, Boundary, Contact, Fill, Gas, Output, Probe, Run,
+from gasgrain.bed.model import (PARTICLE_PROBES, BedScene, Boundary, Contact, Fill, Gas, Output, Probe, Run,
                                 SceneTable, Settle, Species, Vessel)
 from gasgrain.bed.tables import did_you_mean, read_table, read_tables
 from gasgrain.scene_checks import (MAX_PARTICLES, check_finite, check_gas_solver,
@@ -248,6 +248,11 @@ def _check_fill(scene: BedScene) -> None:
 def _check_gas(scene: BedScene) -> None:
     roles = {b.gas for b in scene.boundaries}
     if scene.gas is None:
+        coarse = [s.name for s in scene.species if s.coarse_grain != 1.0]
+        if coarse:
+            raise SceneError(f"species {coarse[0]!r}: coarse_grain scales the gas drag; the "
+                             f"scene has no [gas] (a DEM-only coarse grain is just larger "
+                             f"particles: give their diameter)")
         inlets = [b.group for b in scene.boundaries if b.gas == "inlet"]
         if inlets:
             raise SceneError(f"boundary {inlets[0]!r} is a gas inlet, but the scene has no "
@@ -286,3 +291,17 @@ def _check_probes(scene: BedScene) -> None:
         if p.kind == "outflow" and groups[p.boundary].particles != "open":
             raise SceneError(f"{where}: particles leave only through an open boundary; "
                              f"{p.boundary!r} is particles = 'wall'")
+        if p.species and p.species not in {s.name for s in scene.species}:
+            raise SceneError(f"{where}: species {p.species!r} is not a [[species]] name"
+                             + did_you_mean(p.species, [s.name for s in scene.species]))
+        if p.kind == "mixing_index" and not p.species:
+            raise SceneError(f"{where}: kind = 'mixing_index' samples one species against the "
+                             f"rest: give species = NAME")
+        if bool(p.region_lo) != bool(p.region_hi) or (p.region_lo and not all(
+                a < b for a, b in zip(p.region_lo, p.region_hi))):
+            raise SceneError(f"{where}: region_lo and region_hi go together, region_lo below "
+                             f"region_hi in x, y and z (got {p.region_lo}, {p.region_hi})")
+        chosen = p.species or p.region_lo or p.radii or p.cell
+        if chosen and p.kind not in PARTICLE_PROBES:
+            raise SceneError(f"{where}: species, region and radii select particles; kind = "
+                             f"{p.kind!r} measures {'the gas' if p.kind != 'outflow' else 'a boundary'}")

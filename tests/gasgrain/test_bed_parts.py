@@ -11,6 +11,7 @@ import pytest
 from dem_core import ContactLaw, Simulation, TriangleSurface
 from gasgrain.bed.geometry import VesselGeometry
 from gasgrain.bed.model import Species
+from gasgrain.bed.probes import lacey_index
 from gasgrain.bed.sizes import diameters, draw, mean_particle_mass
 from gasgrain.scene_schema import SceneError
 
@@ -118,3 +119,17 @@ def test_a_wall_switched_off_lets_the_sphere_fall():
     assert fall == pytest.approx(0.5 * 9.81 * (sim.time - t0) ** 2, rel=0.01)
     with pytest.raises(ValueError, match="no triangle wall 3"):
         sim.set_surface_active(3, False)
+
+
+def test_lacey_index_of_a_random_and_a_segregated_bed():
+    """Lacey's index is 1 for a random mixture (the cells' variance is then the
+    binomial p(1 - p)/n: its sampling error over 512 cells of ~20 particles is 6 % of
+    it, 0.006 of the index) and 0 for species A below, B above an interface along the
+    cells' faces (every cell holds one species: S = S0 up to p's sampling error)."""
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 1.0, (10000, 3))
+    random_a = rng.uniform(size=len(x)) < 0.3
+    assert lacey_index(x, random_a, cell=0.125) == pytest.approx(1.0, abs=0.02)
+    below = x[:, 1] < 0.5
+    assert abs(lacey_index(x, below, cell=0.125)) < 0.02
+    assert math.isnan(lacey_index(x, np.zeros(len(x), bool), cell=0.1))

@@ -26,7 +26,7 @@ G = 9.81
 def gasgrain_run(scene, out, *sets: str, ranks: int = 1, timeout: float = 600):
     """`gasgrain run` in its own interpreter; returns (summary, probe rows)."""
     cmd = [sys.executable, "-m", "gasgrain.cli", "run", str(scene), "-o", str(out),
-           *[a for s in sets for a in ("--set", s)]]
+           "--cache", str(out.parent / "cache"), *[a for s in sets for a in ("--set", s)]]
     if ranks > 1:
         cmd = [str(MPIEXEC), "-n", str(ranks)] + cmd
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
@@ -47,11 +47,12 @@ def balanced(summary: dict) -> None:
 
 def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     """The silo's quick mode, cut to 0.15 s of discharge, in an interpreter that
-    then reports whether any module of the gas stack was loaded."""
+    then reports whether any module of the gas stack was loaded; run again, it starts
+    from the settled bed the first run kept, and its series is the same to the digit."""
     out = tmp_path / "silo"
     code = ("import sys; from gasgrain.cli import main; "
             f"rc = main(['run', {str(SCENES / 'silo.toml')!r}, '-o', {str(out)!r}, '--set', "
-            "'quick=true', '--set', 'run.duration=0.15']); "
+            f"'quick=true', '--set', 'run.duration=0.15', '--cache', {str(tmp_path / 'c')!r}]); "
             "print('GAS', any(m.split('.')[0] in ('dolfinx', 'petsc4py', 'fem_gas', 'ufl') "
             "for m in sys.modules)); sys.exit(rc)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -71,6 +72,12 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     assert json.loads((out / "scene.json").read_text())["species"][0]["count"] == 900
     assert main(["run", "--resume", str(out)]) == 2
     assert "not resumable: run the scene again" in capsys.readouterr().err
+    assert summary["from_cache"] is None
+    again = tmp_path / "again"
+    assert main(["run", str(SCENES / "silo.toml"), "-o", str(again), "--cache",
+                 str(tmp_path / "c"), "--set", "quick=true", "--set", "run.duration=0.15"]) == 0
+    assert json.loads((again / "summary.json").read_text())["from_cache"]
+    assert (again / "probes.csv").read_text() == (out / "probes.csv").read_text()
 
 
 def small_cylinder(tmp_path, **changes):
@@ -112,7 +119,8 @@ def test_a_short_coupled_bed(tmp_path):
     ({"boundaries__2__particles": "open"}, ["'walls' is not flat"]),
 ], ids=["region", "count", "cells", "open-wall"])
 def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words):
-    rc = main(["run", str(small_cylinder(tmp_path, **change)), "-o", str(tmp_path / "o")])
+    rc = main(["run", str(small_cylinder(tmp_path, **change)), "-o", str(tmp_path / "o"),
+               "--cache", str(tmp_path / "c")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "\n" not in err, err
     for w in words:
@@ -172,3 +180,65 @@ def test_silo_on_two_ranks(tmp_path):
     balanced(summary)
     assert summary["left"]["orifice"]["count"] > summary["inserted"] / 3
     assert summary["imbalance"] < 1.5
+
+
+def test_a_rain_fill_in_a_cylinder(tmp_path):
+    """The paper's fill in a cylinder: 700 beads of 4 mm released in layers from the
+    top of a 40 mm deep fill region, all in and at rest (rms speed below 2 cm/s)
+    before the run; the bed's top below the release height and about where 700 beads
+    at the random-packing fraction 0.6 reach (15 mm), within a layer."""
+    raw = tomllib.loads(small_cylinder(tmp_path, species__0__count=700).read_text())
+    raw["fill"] = {"method": "rain", "region_lo": [-0.03, 0.0, -0.03],
+                   "region_hi": [0.03, 0.04, 0.03]}
+    raw["settle"] = {"max_time": 0.5}
+    raw.pop("gas")
+    raw["boundaries"] = [{"group": g} for g in ("inlet", "outlet", "walls")]
+    raw["probes"] = [{"name": "top", "kind": "bed_height"}]
+    raw["run"] = {"duration": 0.01}
+    summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out")
+    balanced(summary)
+    assert summary["present"] == 700 and summary["settled"]
+    top = float(rows[0]["top"])
+    expected = 700 * math.pi / 6 * 0.004 ** 3 / 0.6 / (math.pi * 0.03 ** 2)
+    assert top < 0.04 and abs(top - expected) < 0.004, (top, expected)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_spouted_bed_spouts(tmp_path, ranks):
+    """The quick spouted bed at 1.3 x Mathur and Epstein's minimum spouting velocity:
+    over the last half of its 0.2 s the core above the jet rises while the annulus
+    sinks (the signature of spouting), and a fountain throws beads above the settled
+    bed. On 2 ranks the slabs are cut at the particles' quantiles: at most 15 % more
+    particles on one rank than the mean after settling."""
+    summary, rows = gasgrain_run(SCENES / "spouted_bed.toml", tmp_path / "sp", "quick=true",
+                                 ranks=ranks)
+    balanced(summary)
+    half = [r for r in rows if float(r["time"]) >= 0.1]
+    core = np.mean([float(r["spout_rise_m_s"]) for r in half])
+    annulus = np.mean([float(r["annulus_rise_m_s"]) for r in half])
+    top = max(float(r["fountain_m"]) for r in half)
+    print(f"{ranks} rank(s): core {core:+.3f}, annulus {annulus:+.3f} m/s, top {top:.3f} m "
+          f"(settled {float(rows[0]['fountain_m']):.3f}), imbalance "
+          f"{summary['imbalance_settled']:.3f} / {summary['imbalance']:.3f}")
+    assert core > 0 > annulus and core - annulus > 0.1
+    assert top > float(rows[0]["fountain_m"]) + 0.01
+    if ranks > 1:
+        assert summary["imbalance_settled"] <= 1.15
+
+
+@pytest.mark.slow
+def test_polydisperse_bed_segregates(tmp_path):
+    """Heavy 4 mm and light 3 mm beads, mixed at random by the fill, fluidised at
+    1.3 m/s (between the species' Wen and Yu minimum fluidisation velocities, ~1.7 and
+    ~0.85 m/s): after 0.6 s the heavy beads lie lower than the light ones, and the
+    mixing index has fallen from its random start."""
+    summary, rows = gasgrain_run(SCENES / "polydisperse_bed.toml", tmp_path / "pd", "quick=true")
+    balanced(summary)
+    first, last = rows[0], rows[-1]
+    m0, m1 = float(first["mixing_index"]), float(last["mixing_index"])
+    gap0 = float(first["flotsam_height_m"]) - float(first["jetsam_height_m"])
+    gap1 = float(last["flotsam_height_m"]) - float(last["jetsam_height_m"])
+    print(f"mixing index {m0:.3f} -> {m1:.3f}; flotsam above jetsam by {gap0 * 1e3:.1f} -> "
+          f"{gap1 * 1e3:.1f} mm")
+    assert m1 < m0 - 0.1 and gap1 > gap0 + 0.002
