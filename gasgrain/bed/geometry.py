@@ -17,6 +17,12 @@ from gasgrain.scene_schema import SceneError
 FLATNESS = 1e-6
 #: Points tested against tetrahedra per chunk (bounds the memory of the test).
 CHUNK = 200_000
+#: Cells as tetrahedra (a hexahedron, gmsh's node order: six about its diagonal 0-6)
+#: and faces as triangles, by their vertices' columns.
+SPLIT_CELLS = {"tetra": [0, 1, 2, 3],
+               "hexahedron": [0, 1, 2, 6, 0, 2, 3, 6, 0, 3, 7, 6, 0, 7, 4, 6, 0, 4, 5, 6,
+                              0, 5, 1, 6]}
+SPLIT_FACES = {"triangle": [0, 1, 2], "quad": [0, 1, 2, 0, 2, 3]}
 
 
 def mesh_vessel(scene, folder: Path, comm) -> Path:
@@ -54,12 +60,13 @@ class VesselGeometry:
         tag_of = {name: tag for name, (tag, dim) in mesh.field_data.items() if dim == 2}
         tets, self.groups = [], {name: [] for name in tag_of}
         for k, block in enumerate(mesh.cells):
-            if block.type == "tetra":
-                tets.append(block.data)
-            elif block.type == "triangle":
+            if block.type in SPLIT_CELLS:
+                tets.append(block.data[:, SPLIT_CELLS[block.type]].reshape(-1, 4))
+            elif block.type in SPLIT_FACES:
                 tags = mesh.cell_data["gmsh:physical"][k]
                 for name, tag in tag_of.items():
-                    self.groups[name].append(block.data[tags == tag])
+                    faces = block.data[tags == tag]
+                    self.groups[name].append(faces[:, SPLIT_FACES[block.type]].reshape(-1, 3))
         self.tets = np.concatenate(tets).astype(np.int64)
         self.groups = {n: np.concatenate(t) if t else np.zeros((0, 3), np.int64)
                        for n, t in self.groups.items()}

@@ -201,6 +201,9 @@ class Output:
     particles_every: float = key(float, 0.0, "s", "interval of ParaView particle files "
                                  "(particles_*.vtp, particles.pvd); 0: the start and end only",
                                  non_negative)
+    gas_every: float = key(float, 0.0, "s", "interval of the gas's ParaView files (gas/u.bp, "
+                           "gas/p_eps.bp: u, p, eps; VTX) once the gas is on; 0: the end only",
+                           non_negative)
 
 
 #: Probe kinds that read the particles in the probe's region (and species).

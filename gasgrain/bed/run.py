@@ -168,7 +168,9 @@ class BedRun:
     def _couple(self, t0: float) -> None:
         from coupling import CoupledSimulation
         from coupling.policy import can_hold_forces, response_time, stable_gas_dt
-        from fem_gas import GasProperties, GasSolver, Inlet, Slip, Wall
+        import ufl
+
+        from fem_gas import GasProperties, GasSolver, Inlet, Outlet, Slip, Wall
         from fem_gas.solver_options import solver_options
         from gasgrain.correlations import ergun_liftoff_velocity
 
@@ -186,6 +188,12 @@ class BedRun:
         self.sim.enable_gas(g.drag, g.density, g.viscosity, g.pressure_gradient_force, hold)
         scale = np.array([sp.coarse_grain for sp in s.species])
         self.sim.drag_scale[:] = scale[p.species[self.sim.ids]]  # Eq. 25, 28: drag x s^3
+        # outlets at the quiescent gas's pressure, p = rho_g g.x (traction -p n where
+        # eps = 1): outlets at different heights (a hopper's orifice and top) then
+        # drive no flow of their own
+        mesh = self.gas_mesh.mesh
+        hydrostatic = -g.density * ufl.dot(ufl.as_vector(s.vessel.gravity),
+                                           ufl.SpatialCoordinate(mesh)) * ufl.FacetNormal(mesh)
         conditions = {}
         for b in s.boundaries:
             if b.gas == "inlet":
@@ -194,8 +202,8 @@ class BedRun:
                     lambda x, b=b, n=inward: np.outer(
                         n * schedule_value(b.velocity, self.sim.time - t0), np.ones(x.shape[1])))
             else:
-                conditions[b.group] = {"outlet": "outlet", "wall": Wall(weak=True),
-                                       "slip": Slip()}[b.gas]
+                conditions[b.group] = {"outlet": Outlet(traction=hydrostatic),
+                                       "wall": Wall(weak=True), "slip": Slip()}[b.gas]
         solver, options = solver_options(g.solver, g.discretisation, g.petsc_options)
         gas = GasSolver(self.gas_mesh, GasProperties(g.density, g.viscosity,
                                                      tuple(s.vessel.gravity)),
@@ -205,6 +213,8 @@ class BedRun:
         self.coupled = CoupledSimulation(self.sim, gas, gas_dt=gas_dt,
                                          filter_length=g.filter_length or None,
                                          exits=self.outlets)
+        self.comm.Barrier()  # (the run folder exists before the writers open files in it)
+        self.gas_writer = gas.writer(self.out / "gas")
         self.say(f"  gas on at t = {self.sim.time - t0:.3g} s: gas step "
                  f"{self.coupled.gas_dt * 1e3:.3g} ms, forces "
                  f"{'held' if hold else 're-evaluated'} over it", flush=True)
@@ -246,6 +256,7 @@ class BedRun:
         self._snapshot(0.0, snapshots)
         opens = {b.group: b.open_at for b in s.boundaries if b.particles == "open"}
         next_sample, next_snapshot = 0.0, s.output.particles_every or math.inf
+        next_gas = s.gas.start if s.gas is not None else math.inf
         series.sample(0.0)
         next_sample += s.output.sample_every
         report = duration / 10
@@ -273,11 +284,18 @@ class BedRun:
             if tau >= next_snapshot - 0.5 * sim.dt:
                 self._snapshot(tau, snapshots)
                 next_snapshot += s.output.particles_every
+            if self.coupled is not None and s.output.gas_every and tau >= next_gas - 0.5 * sim.dt:
+                self.gas_writer.write()
+                next_gas += s.output.gas_every
             if tau >= report:
                 self.say(f"  t = {tau:.3g} / {duration:g} s, {self._count()} particles",
                          flush=True)
                 report += duration / 10
         self._snapshot(sim.time - t0, snapshots)
+        if self.coupled is not None:
+            if not s.output.gas_every or next_gas - s.output.gas_every < sim.time - t0 - 0.5 * sim.dt:
+                self.gas_writer.write()  # the end, unless just written
+            self.gas_writer.close()
         series.close()
         summary = self._summary(settling, series)
         if root:

@@ -133,3 +133,22 @@ def test_lacey_index_of_a_random_and_a_segregated_bed():
     below = x[:, 1] < 0.5
     assert abs(lacey_index(x, below, cell=0.125)) < 0.02
     assert math.isnan(lacey_index(x, np.zeros(len(x), bool), cell=0.1))
+
+
+def test_a_hexahedral_box(tmp_path):
+    """A box of hexahedra (quadrilateral faces): inside exactly where 0 < x < size,
+    its groups as triangles covering each face's area, its faces' normals outward."""
+    from meshes import box_bed
+    from meshes.tagging import gmsh_session
+
+    size = (0.06, 0.2, 0.03)
+    with gmsh_session():
+        box_bed(size, (6, 20, 3), path=tmp_path / "box.msh")
+    box = VesselGeometry(tmp_path / "box.msh")
+    x = np.random.default_rng(2).uniform(-0.01, 0.21, (20000, 3))
+    inside = np.all((x > 1e-9) & (x < np.array(size) - 1e-9), axis=1)
+    outside = np.any((x < 0) | (x > np.array(size)), axis=1)
+    found = box.contains(x)
+    assert found[inside].all() and not found[outside].any()
+    centre, normal, area = box.plane("outlet")
+    assert np.allclose(normal, [0, 1, 0]) and area == pytest.approx(0.06 * 0.03, rel=1e-12)

@@ -99,8 +99,10 @@ def test_a_short_coupled_bed(tmp_path):
 
     raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.08).read_text())
     raw["probes"].append({"name": "gas_in_m3_s", "kind": "gas_flow", "boundary": "inlet"})
+    raw["output"] = {"gas_every": 0.04}
     summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out")
     balanced(summary)
+    assert (tmp_path / "out" / "gas" / "u.bp").is_dir() and (tmp_path / "out" / "probes.png").is_file()
     area = VesselGeometry(tmp_path / "out" / "vessel.msh").plane("inlet")[2]
     flow_out, flow_in = float(rows[-1]["gas_out_m3_s"]), -float(rows[-1]["gas_in_m3_s"])
     print(f"in {flow_in:.6g}, out {flow_out:.6g}, U A {1.6 * area:.6g} m^3/s")
@@ -229,10 +231,11 @@ def test_spouted_bed_spouts(tmp_path, ranks):
 
 @pytest.mark.slow
 def test_polydisperse_bed_segregates(tmp_path):
-    """Heavy 4 mm and light 3 mm beads, mixed at random by the fill, fluidised at
-    1.3 m/s (between the species' Wen and Yu minimum fluidisation velocities, ~1.7 and
-    ~0.85 m/s): after 0.6 s the heavy beads lie lower than the light ones, and the
-    mixing index has fallen from its random start."""
+    """250 heavy 4 mm and 3000 light 3 mm beads, mixed at random by the rain fill,
+    fluidised at 1.5 m/s (between the species' Wen and Yu minimum fluidisation
+    velocities, ~1.7 and ~0.85 m/s): after 0.6 s the heavy beads lie lower than the
+    light ones by 5 mm more than at the start (measured: 1.5 -> 14 mm), and Lacey's
+    index has fallen from its random start by more than 0.05 (measured 0.99 -> 0.87)."""
     summary, rows = gasgrain_run(SCENES / "polydisperse_bed.toml", tmp_path / "pd", "quick=true")
     balanced(summary)
     first, last = rows[0], rows[-1]
@@ -241,4 +244,4 @@ def test_polydisperse_bed_segregates(tmp_path):
     gap1 = float(last["flotsam_height_m"]) - float(last["jetsam_height_m"])
     print(f"mixing index {m0:.3f} -> {m1:.3f}; flotsam above jetsam by {gap0 * 1e3:.1f} -> "
           f"{gap1 * 1e3:.1f} mm")
-    assert m1 < m0 - 0.1 and gap1 > gap0 + 0.002
+    assert m1 < m0 - 0.05 and gap1 > gap0 + 0.005

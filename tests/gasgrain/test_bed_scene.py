@@ -67,6 +67,16 @@ def test_quick_lies_under_the_command_line():
     assert load(SCENES / "silo.toml").run.duration == 2.2
 
 
+def test_set_reaches_an_entry_of_an_array_of_tables():
+    scene = load(SCENES / "silo.toml", ["species.0.count=123", "boundaries.0.open_at=0.5"])
+    assert scene.species[0].count == 123 and scene.boundaries[0].open_at == 0.5
+    for bad, words in [("species.3.count=1", "not an entry of the scene's 1 tables"),
+                       ("species.count=1", "species is not a table"),
+                       ("species.x.count=1", "use section.key=value")]:
+        with pytest.raises(SceneError, match=words):
+            load(SCENES / "silo.toml", [bad])
+
+
 def edit(raw: dict, path: str, value):
     """raw with path ('a.b', 'species.0.count'; value None deletes) set."""
     raw = copy.deepcopy(raw)
@@ -136,6 +146,13 @@ BAD = [
                                      "did you mean 'orifice'"]),
     ("probes.0.kind", "pressure_drop", ["measures the gas", "no [gas]"]),
     ("probes.0.kind", "temperature", ["probes[0].kind", "one of"]),
+    ("probes.1.species", "sand", ["species 'sand' is not a [[species]] name"]),
+    ("probes.1.kind", "mixing_index", ["samples one species against the rest"]),
+    ("probes.1.radii", [0.02, 0.01], ["probes[1].radii", "r_min < r_max"]),
+    ("probes.1.region_lo", [0, 0, 0], ["region_lo and region_hi go together"]),
+    ("probes.0.species", "beads", ["select particles", "measures a boundary"]),
+    ("species.0.coarse_grain", 2.0, ["coarse_grain scales the gas drag", "no [gas]"]),
+    ("species.0.coarse_grain", 0.5, ["species[0].coarse_grain", ">= 1"]),
     ("quick", 3, ["[quick] must be a table"]),
     ("scene.quick", "yes", ["scene.quick", "expected bool"]),
 ]
