@@ -115,8 +115,11 @@ def main(argv: list[str] | None = None) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
-    if scene is not None and not isinstance(scene, dict):
-        return _run_bed(args, scene, comm)
+    if (scene is not None and not isinstance(scene, dict)) or (
+            args.resume is not None and (args.resume / "sweep.json").is_file()):
+        from gasgrain.bed.command import run_bed_command
+
+        return run_bed_command(args, scene, comm)
     if args.plan:
         return _plan(args, scene, comm)
     k = args.ranks_per_run
@@ -136,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
         return 2
     say = print if comm.rank == 0 else (lambda *a, **k: None)
-    out, problem = _folders(args, comm)
+    out, problem = run_folders(args, comm)
     if problem:
         say(f"gasgrain run: {problem}", file=sys.stderr)
         return 2
@@ -164,64 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _run_bed(args, scene, comm) -> int:
-    """A kind = "bed" scene: one run, in its own folder."""
-    from gasgrain.bed.run import BedRun
-    from gasgrain.scene_schema import SceneError
-
-    say = print if comm.rank == 0 else (lambda *a, **k: None)
-    unsupported = [flag for flag, given in (("--plan", args.plan), ("--jobs", args.jobs),
-                                            ("--ranks-per-run", args.ranks_per_run)) if given]
-    if unsupported:
-        say(f"gasgrain run: {', '.join(unsupported)} apply to the fluidised-bed study; a "
-            f"bed scene is one run (under mpiexec, decomposed over all ranks)", file=sys.stderr)
-        return 2
-    out, problem = _folders(args, comm)
-    if problem:
-        say(f"gasgrain run: {problem}", file=sys.stderr)
-        return 2
-    if comm.size > 1:
-        sys.excepthook = lambda *info: (sys.__excepthook__(*info), comm.Abort(1))
-    say(f"gasgrain: {args.scene} (bed scene{f', {comm.size} MPI ranks' if comm.size > 1 else ''})"
-        f" -> {out}", flush=True)
-    try:
-        bed = BedRun(scene, out, comm, say, cache=args.cache)
-    except SceneError as e:  # found when the vessel is meshed: every rank has it
-        say(f"gasgrain: {e}", file=sys.stderr)
-        return 2
-    if comm.rank == 0:
-        (out / "scene.json").write_text(json.dumps(scene.as_dict(), indent=1))
-    from dem_core import InstabilityError
-    from gasgrain.bed.rain import FillError
-    stops = (InstabilityError, FillError)
-    if bed.gas_mesh is not None:  # (a DEM-only serial run imports nothing of the gas stack)
-        from coupling.loop import CouplingError
-        from fem_gas.solver import GasSolveError
-        stops += (CouplingError, GasSolveError)
-    try:
-        summary = bed.run()
-    except stops as e:
-        kept = (f"; {out}/probes.csv holds the series up to there"
-                if (out / "probes.csv").is_file() else "")
-        print(f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: the run stopped: "
-              f"{e}{kept}", file=sys.stderr, flush=True)
-        if comm.size > 1:
-            comm.Abort(2)
-        return 2
-    if comm.rank == 0:
-        left = ", ".join(f"{v['count']} left through {g} ({v['mass'] * 1e3:.4g} g)"
-                         for g, v in summary["left"].items())
-        print(f"{summary['inserted']} particles, {summary['present']} present at the end"
-              + (f", {left}" if left else "") + f"; {summary['wall_s']:.0f} s")
-        for name, p in summary["probes"].items():
-            mean = p["mean_second_half"]
-            print(f"  {name}: final {p['final']:.6g}, mean over the second half "
-                  + ("-" if mean is None else f"{mean:.6g}"))
-        print(f"wrote {out}/summary.json, probes.csv, particles.pvd")
-    return 0
-
-
-def _folders(args, comm) -> tuple[Path | None, str | None]:
+def run_folders(args, comm) -> tuple[Path | None, str | None]:
     """The new study's folder (None on resume), picked by rank 0 for all ranks, and
     why it, the resumed one or the cache cannot be written in, if so."""
     out, problem = None, None

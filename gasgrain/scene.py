@@ -187,8 +187,12 @@ def load(path: str | Path, overrides: list[str] = ()):
     if isinstance(overridden.get("scene"), dict) and overridden["scene"].get("kind") == "bed":
         from gasgrain.bed.scene import quick_applied, read_bed_scene
 
-        raw = quick_applied(raw, overridden)  # under the command line's values
-        bed = read_bed_scene(apply_overrides(raw, overrides), path.parent)
+        raw = apply_overrides(quick_applied(raw, overridden), overrides)  # --set wins
+        if "sweep" in raw:
+            from gasgrain.bed.sweep import BedSweep
+
+            return BedSweep.from_raw(raw, path)
+        bed = read_bed_scene(raw, path.parent)
         bed.scene.name = bed.scene.name or path.stem
         return bed
     scene = validate(overridden)
@@ -206,19 +210,25 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
             raise SceneError(f"--set {shown(text)}: use section.key=value (sections: "
                              f"{', '.join(SCHEMA)}; or gas.petsc_options.NAME=value; in a bed "
                              f"scene, species.K.key=value for the K-th [[species]], from 0)")
-        table = raw
-        for key in keys[:-1]:
-            if isinstance(table, list):  # an array of tables: [[species]] ...
-                if not key.isdigit() or int(key) >= len(table):
-                    raise SceneError(f"--set {shown(text)}: {key} is not an entry of the "
-                                     f"scene's {len(table)} tables there (count from 0)")
-                table = table[int(key)]
-            else:
-                table = table.setdefault(key, {})
-            if not isinstance(table, (dict, list)) or (isinstance(table, list) and key == keys[-2]):
-                raise SceneError(f"--set {shown(text)}: {key} is not a table")
-        table[keys[-1]] = value
+        set_path(raw, keys, value, f"--set {shown(text)}")
     return raw
+
+
+def set_path(raw: dict, keys: list[str], value, where: str) -> None:
+    """raw[keys[0]][keys[1]]... = value; a digit key picks an entry of an array of
+    tables ([[species]] 0, 1, ...)."""
+    table = raw
+    for key in keys[:-1]:
+        if isinstance(table, list):  # an array of tables: [[species]] ...
+            if not key.isdigit() or int(key) >= len(table):
+                raise SceneError(f"{where}: {key} is not an entry of the scene's {len(table)} "
+                                 f"tables there (count from 0)")
+            table = table[int(key)]
+        else:
+            table = table.setdefault(key, {})
+        if not isinstance(table, (dict, list)) or (isinstance(table, list) and key == keys[-2]):
+            raise SceneError(f"{where}: {key} is not a table")
+    table[keys[-1]] = value
 
 
 def schema_markdown() -> str:

@@ -26,19 +26,6 @@ from gasgrain.bed.rain import Rain
 from gasgrain.materials import contact_model
 from gasgrain.snapshots import write_pvd, write_vtp
 
-#: Assumed void fraction of the settled bed, for the gas step's stability cap (the
-#: drag response time at the Ergun lift-off: coupling.policy).
-BED_VOID = 0.4
-
-
-def schedule_value(value, t: float) -> float:
-    """A number, or the piecewise-linear [[t, v], ...] at t (held beyond its ends)."""
-    if not isinstance(value, list):
-        return float(value)
-    times, values = zip(*value)
-    return float(np.interp(t, times, values))
-
-
 class BedRun:
     """One run of a bed scene in `out` (rank 0 writes the files)."""
 
@@ -166,55 +153,11 @@ class BedRun:
 
     # -- the run ----------------------------------------------------------------------
     def _couple(self, t0: float) -> None:
-        from coupling import CoupledSimulation
-        from coupling.policy import can_hold_forces, response_time, stable_gas_dt
-        import ufl
+        from gasgrain.bed.gas import coupled_gas
 
-        from fem_gas import GasProperties, GasSolver, Inlet, Outlet, Slip, Wall
-        from fem_gas.solver_options import solver_options
-        from gasgrain.correlations import ergun_liftoff_velocity
-
-        s, g, p = self.scene, self.scene.gas, self.particles
-        taus = []  # each species' shortest drag response time at its Ergun lift-off
-        for k, sp in enumerate(s.species):
-            d = float(p.d[p.species == k].min())
-            rho_p, d_f = density_of(s, k), d / sp.coarse_grain
-            u_lift = ergun_liftoff_velocity(BED_VOID, d_f, rho_p, g.density, g.viscosity)
-            taus.append(response_time(g.drag, d, d_f, rho_p, BED_VOID, u_lift / BED_VOID,
-                                      g.density, g.viscosity))
-        tau = min(taus)
-        gas_dt = stable_gas_dt(g.gas_dt, tau)
-        hold = can_hold_forces(gas_dt, tau) if g.hold_forces == "auto" else g.hold_forces
-        self.sim.enable_gas(g.drag, g.density, g.viscosity, g.pressure_gradient_force, hold)
-        scale = np.array([sp.coarse_grain for sp in s.species])
-        self.sim.drag_scale[:] = scale[p.species[self.sim.ids]]  # Eq. 25, 28: drag x s^3
-        # outlets at the quiescent gas's pressure, p = rho_g g.x (traction -p n where
-        # eps = 1): outlets at different heights (a hopper's orifice and top) then
-        # drive no flow of their own
-        mesh = self.gas_mesh.mesh
-        hydrostatic = -g.density * ufl.dot(ufl.as_vector(s.vessel.gravity),
-                                           ufl.SpatialCoordinate(mesh)) * ufl.FacetNormal(mesh)
-        conditions = {}
-        for b in s.boundaries:
-            if b.gas == "inlet":
-                inward = -self.geometry.plane(b.group)[1]
-                conditions[b.group] = Inlet(
-                    lambda x, b=b, n=inward: np.outer(
-                        n * schedule_value(b.velocity, self.sim.time - t0), np.ones(x.shape[1])))
-            else:
-                conditions[b.group] = {"outlet": Outlet(traction=hydrostatic),
-                                       "wall": Wall(weak=True), "slip": Slip()}[b.gas]
-        solver, options = solver_options(g.solver, g.discretisation, g.petsc_options)
-        gas = GasSolver(self.gas_mesh, GasProperties(g.density, g.viscosity,
-                                                     tuple(s.vessel.gravity)),
-                        conditions, discretisation=g.discretisation, field_degree=1,
-                        petsc_options=options,
-                        refactor_every=g.refactor_every if solver == "lagged_lu" else 1)
-        self.coupled = CoupledSimulation(self.sim, gas, gas_dt=gas_dt,
-                                         filter_length=g.filter_length or None,
-                                         exits=self.outlets)
+        self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0)
         self.comm.Barrier()  # (the run folder exists before the writers open files in it)
-        self.gas_writer = gas.writer(self.out / "gas")
+        self.gas_writer = self.coupled.gas.writer(self.out / "gas")
         self.say(f"  gas on at t = {self.sim.time - t0:.3g} s: gas step "
                  f"{self.coupled.gas_dt * 1e3:.3g} ms, forces "
                  f"{'held' if hold else 're-evaluated'} over it", flush=True)

@@ -22,16 +22,28 @@ from gasgrain import checkpoint
 from gasgrain.bed.model import BedScene
 
 
-def settled_key(scene: BedScene, mesh: Path) -> str:
-    inputs = {"mesh": hashlib.sha1(mesh.read_bytes()).hexdigest(),
-              "walls": [(b.group, b.particles) for b in scene.boundaries],
+def _inputs(scene: BedScene) -> dict:
+    """What the settling depends on, but the mesh's own bytes."""
+    inputs = {"walls": [(b.group, b.particles) for b in scene.boundaries],
               "gravity": scene.vessel.gravity, "wall_material": scene.vessel.wall_material,
               "species": [dataclasses.asdict(s) for s in scene.species],
               "fill": dataclasses.asdict(scene.fill), "settle": dataclasses.asdict(scene.settle),
               "contact": dataclasses.asdict(scene.contact), "materials": scene.materials}
     if scene.fill.method == "file":
         inputs["file"] = hashlib.sha1(Path(scene.fill.file).read_bytes()).hexdigest()
+    return inputs
+
+
+def settled_key(scene: BedScene, mesh: Path) -> str:
+    inputs = {**_inputs(scene), "mesh": hashlib.sha1(mesh.read_bytes()).hexdigest()}
     return hashlib.sha1(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:12]
+
+
+def same_bed(scene: BedScene) -> str:
+    """Equal for two scenes that settle the same bed (before their vessels are meshed:
+    the same mesh file or generator and parameters)."""
+    vessel = [scene.vessel.mesh, scene.vessel.generator, scene.vessel.parameters]
+    return json.dumps({**_inputs(scene), "vessel": vessel}, sort_keys=True)
 
 
 def capture(sim, comm) -> dict:

@@ -245,3 +245,29 @@ def test_polydisperse_bed_segregates(tmp_path):
     print(f"mixing index {m0:.3f} -> {m1:.3f}; flotsam above jetsam by {gap0 * 1e3:.1f} -> "
           f"{gap1 * 1e3:.1f} mm")
     assert m1 < m0 - 0.05 and gap1 > gap0 + 0.005
+
+
+def test_a_sweep_of_the_silo_resumes(tmp_path, capsys):
+    """Two runs of the quick silo (400 beads), its orifice opened at once and 50 ms later: the
+    second run starts from the bed the first settled (one settling), the later opening
+    has discharged less by 0.1 s, sweep.csv holds both; with one run's summary gone,
+    --resume runs that one again, alone, to the same figures."""
+    raw = tomllib.loads((SCENES / "silo.toml").read_text())
+    raw["sweep"] = {"boundaries.0.open_at": [0.0, 0.05]}
+    raw["quick"]["run"] = {"duration": 0.1}
+    raw["quick"]["species"] = [{"diameter": 0.005, "count": 400}]
+    scene, out = write(tmp_path, raw), tmp_path / "sweep"
+    args = ["run", str(scene), "-o", str(out), "--cache", str(tmp_path / "c"), "--set", "quick=true"]
+    assert main(args) == 0
+    with (out / "sweep.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["boundaries.0.open_at"] for r in rows] == ["0.0", "0.05"]
+    late, early = (json.loads((out / r["run"] / "summary.json").read_text()) for r in rows[::-1])
+    assert early["from_cache"] is None and late["from_cache"]  # settled once
+    assert 0 < late["left"]["orifice"]["count"] < early["left"]["orifice"]["count"]
+    (out / rows[1]["run"] / "summary.json").unlink()
+    capsys.readouterr()
+    assert main(["run", "--resume", str(out), "--cache", str(tmp_path / "c")]) == 0
+    assert "2 runs, 1 of them done before" in capsys.readouterr().out
+    again = json.loads((out / rows[1]["run"] / "summary.json").read_text())
+    assert again["left"] == late["left"]

@@ -1,0 +1,86 @@
+"""The gas of a bed scene: its solver on the vessel's mesh with a condition per
+boundary group, its step capped for stability, and its coupling to the particles."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from gasgrain.bed.fill import density_of
+
+#: Assumed void fraction of the settled bed, for the gas step's stability cap (the
+#: drag response time at the Ergun lift-off: coupling.policy).
+BED_VOID = 0.4
+
+
+def schedule_value(value, t: float) -> float:
+    """A number, or the piecewise-linear [[t, v], ...] at t (held beyond its ends)."""
+    if not isinstance(value, list):
+        return float(value)
+    times, values = zip(*value)
+    return float(np.interp(t, times, values))
+
+
+def step_and_hold(scene, particles) -> tuple[float, bool]:
+    """gas.gas_dt capped at the shortest drag response time of any species at its
+    Ergun lift-off (of the fine particles, for a coarse grain: Eq. 25, 28), and
+    whether the gas forces are held over it (hold_forces "auto": where that is stable)."""
+    from coupling.policy import can_hold_forces, response_time, stable_gas_dt
+    from gasgrain.correlations import ergun_liftoff_velocity
+
+    g, p = scene.gas, particles
+    taus = []
+    for k, sp in enumerate(scene.species):
+        d = float(p.d[p.species == k].min())
+        rho_p, d_f = density_of(scene, k), d / sp.coarse_grain
+        u_lift = ergun_liftoff_velocity(BED_VOID, d_f, rho_p, g.density, g.viscosity)
+        taus.append(response_time(g.drag, d, d_f, rho_p, BED_VOID, u_lift / BED_VOID,
+                                  g.density, g.viscosity))
+    gas_dt = stable_gas_dt(g.gas_dt, min(taus))
+    hold = can_hold_forces(gas_dt, min(taus)) if g.hold_forces == "auto" else g.hold_forces
+    return gas_dt, hold
+
+
+def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
+    """A gas condition per boundary group. Inlets: their velocity schedule at the run's
+    time clock() along the inward normal. Outlets: the quiescent gas's pressure,
+    p = rho_g g.x (traction -p n, exact where eps = 1), so that outlets at different
+    heights (a hopper's orifice and its top) drive no flow of their own."""
+    import ufl
+
+    from fem_gas import Inlet, Outlet, Slip, Wall
+
+    hydrostatic = -scene.gas.density * ufl.dot(ufl.as_vector(scene.vessel.gravity),
+                                               ufl.SpatialCoordinate(mesh)) * ufl.FacetNormal(mesh)
+    out = {}
+    for b in scene.boundaries:
+        if b.gas == "inlet":
+            inward = -geometry.plane(b.group)[1]
+            out[b.group] = Inlet(lambda x, b=b, n=inward: np.outer(
+                n * schedule_value(b.velocity, clock()), np.ones(x.shape[1])))
+        else:
+            out[b.group] = {"outlet": Outlet(traction=hydrostatic), "wall": Wall(weak=True),
+                            "slip": Slip()}[b.gas]
+    return out
+
+
+def coupled_gas(run, clock: Callable[[], float]):
+    """(the CoupledSimulation of run's particles and gas, whether forces are held)."""
+    from coupling import CoupledSimulation
+    from fem_gas import GasProperties, GasSolver
+    from fem_gas.solver_options import solver_options
+
+    s, g, sim = run.scene, run.scene.gas, run.sim
+    gas_dt, hold = step_and_hold(s, run.particles)
+    sim.enable_gas(g.drag, g.density, g.viscosity, g.pressure_gradient_force, hold)
+    scale = np.array([sp.coarse_grain for sp in s.species])
+    sim.drag_scale[:] = scale[run.particles.species[sim.ids]]  # Eq. 25, 28: drag x s^3
+    solver, options = solver_options(g.solver, g.discretisation, g.petsc_options)
+    gas = GasSolver(run.gas_mesh, GasProperties(g.density, g.viscosity, tuple(s.vessel.gravity)),
+                    conditions(s, run.geometry, run.gas_mesh.mesh, clock),
+                    discretisation=g.discretisation, field_degree=1, petsc_options=options,
+                    refactor_every=g.refactor_every if solver == "lagged_lu" else 1)
+    coupled = CoupledSimulation(sim, gas, gas_dt=gas_dt, filter_length=g.filter_length or None,
+                                exits=run.outlets)
+    return coupled, hold
