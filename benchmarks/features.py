@@ -169,7 +169,8 @@ def time_gas_solve(scene: dict, bed: dict, steps: int, repeats: int) -> dict:
     interleaved on one evolving state (a packed bed near lift-off changes little)."""
     from coupling import CoupledSimulation
     from gasgrain.cases import Case
-    from gasgrain.fluidised_bed import _gas_solver, gas_dt_for, new_simulation
+    from gasgrain.fluidised_bed import gas_dt_for, new_simulation
+    from gasgrain.fluidised_bed.run import _gas_solver
 
     case = Case(0.006, 0.006)
 

@@ -16,7 +16,7 @@ import numpy as np
 from mpi4py import MPI
 
 from gasgrain import checkpoint
-from gasgrain.fluidised_bed import _read_checkpoint, checkpoint_path
+from gasgrain.fluidised_bed.run import _read_checkpoint, checkpoint_path
 
 SCENARIOS = {  # per rank: steps written, in order
     "one_apart": [[25, 50], [25]],  # rank 0 wrote step 50, rank 1 was killed before

@@ -1,204 +1,23 @@
-"""The paper's fluidised bed (Tables 1-3, Figs. 3-9): one scene, many runs.
-
-For each case (a resolved diameter d, or a coarse grain d_f inside particles of
-d_c = s d_f) the box is rain-filled to the fill height and settled once (cached as a
-checkpoint with the contact history); every inflow velocity starts from that state.
-A run couples the DEM with the gas (coupling.CoupledSimulation) for cases.duration
-and samples the bed's pressure gradient every output.sample_every after
-cases.sample_after (the start-up transient), as the pressure drop the bed carries
-per unit of its settled height H:
-
-    G = [(p_inlet - p_outlet) - rho_g g Y] / H      (Y the box height),
-
-i.e. without the gas column's own weight. Once fluidised the bed expands and slugs,
-but its time-mean pressure drop still carries its weight: G is what Eq. 34 (the
-lift-off line at settled H) describes. Also sampled: the in-bed slope, the
-least-squares slope of p over the pressure nodes between 15 % and 85 % of H (minus
-rho_g g), the local gradient Ergun's law (Eq. 33) describes; in a packed bed it is
-~8 % above G, whose H includes the loose top layer. And the walls' share: the
-vertical load of the particles on all six walls, averaged over every gas step of a
-sample interval, as a fraction of the bed weight: positive where the expanded bed
-presses on the lid, negative where side-wall friction or the floor carries part of
-the weight; Eq. 34 assumes zero. And the vertical velocity of the particles' centre of
-mass, whose change over the samples is the bed's inertia: the momentum balance over
-the sampled window reads Delta p A = W + wall loads + M dv/dt. A lifting bed rises
-and falls back as one plug for the first few tenths of a second, so a short run's
-window sees it decelerate and its mean G falls short of the weight by that much.
-Walls: the box's six faces hold the particles in (vessel.top = "lid"), or five with
-an open top, through which particles leave and are counted ("open"); the gas enters uniformly through the base, leaves through the top, and sees no-slip
-(weakly imposed) or slip side walls.
-"""
+"""One inflow of the fluidised-bed study: the settled bed coupled with the gas
+entering at that velocity, sampled (gasgrain.bed_measures), checkpointed and
+resumable."""
 
 from __future__ import annotations
 
-import hashlib
-import json
 import re
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 
-import numpy as np
 from mpi4py import MPI
 
-from dem_core import ContactModel, Simulation
-from dem_core.contact_history import ContactHistory
-from dem_core.insertion import RainFill
-from dem_core.packing import measure_packing
-from dem_core.parallel import DistributedSimulation
 from gasgrain import checkpoint
 from gasgrain.bed_measures import BedMeasures
 from gasgrain.cases import Case, run_duration, run_name
 from gasgrain.correlations import G, ergun_liftoff_velocity
-from gasgrain.materials import bed_density, contact_model
-
-
-def contact_law(scene: dict, case: Case) -> ContactModel:
-    """The scene's contact model (Table 1's law without [[materials]]); the linear
-    law's k x s^3 for a coarse grain with scale_contacts (Eq. 16, 20: the damping
-    follows, as it is derived from e and the mass)."""
-    return contact_model(scene, case.scale ** 3 if scene["contact"]["scale_contacts"] else 1.0)
-
-
-def new_simulation(scene: dict, case: Case, partition=None) -> Simulation:
-    """The box's walls: six planes, or five with vessel.top = "open" (particles that
-    rise out of the box are then removed and counted). With a partition (coupling.
-    partition.MeshPartition) the particles are spread over its ranks."""
-    kwargs = dict(overlap_limit=scene["contact"]["overlap_limit"],
-                  rotation=scene["contact"]["rotation"])
-    sim = (Simulation(contact_law(scene, case), **kwargs) if partition is None
-           else DistributedSimulation(partition, contact_law(scene, case), **kwargs))
-    size = np.asarray(scene["vessel"]["size"], float)
-    for axis in range(3):
-        e = np.eye(3)[axis]
-        sim.add_plane(np.zeros(3), e)  # the walls take the model's wall material
-        if axis != 1 or scene["vessel"]["top"] == "lid":
-            sim.add_plane(size, -e)
-    return sim
-
-
-def dem_dt(scene: dict, sim: Simulation) -> float:
-    return sim.default_dt(scene["contact"]["dt_fraction"])
-
-
-# -- settling, once per particle size ---------------------------------------------------
-def settled_path(scene: dict, case: Case, folder: Path) -> Path:
-    """Where the settled bed of `case` is kept: one file per diameter and everything
-    else the settling depends on (box, fill, density, contact law; it runs at the
-    default DEM step, t_c/20)."""
-    law = contact_law(scene, case)
-    implicit = scene["materials"][0]
-    pair = law.pair()
-    inputs = [scene["vessel"]["size"], scene["vessel"]["fill_fraction"],
-              scene["vessel"]["top"], implicit["density"], pair["stiffness"],
-              pair["restitution"], pair["friction"]]
-    if not scene["contact"]["rotation"]:  # (appended only then: older beds keep their keys)
-        inputs.append("no rotation")
-    c = scene["contact"]
-    if len(scene["materials"]) > 1 or c["model"] != "linear" or c["rolling"] != "none":
-        inputs.append({"materials": scene["materials"], "bed": [scene["particles"]["materials"],
-                       scene["particles"]["fractions"]], "wall": scene["vessel"]["wall_material"],
-                       **{k: c[k] for k in ("model", "rolling", "pairs", "impact_velocity",
-                                            "rolling_damping")}})
-    key = hashlib.sha1(json.dumps(inputs).encode()).hexdigest()[:10]
-    return folder / f"settled_{case.diameter * 1e3:g}mm_{key}.npz"
-
-
-def save_settled(path: Path, bed: dict) -> None:
-    """Written atomically (gasgrain.checkpoint): a killed run leaves no half a bed."""
-    h = bed["history"]
-    checkpoint.write(path, dict(x=bed["x"], r=bed["r"], m=bed["materials"], **{
-        f"h_{f}": getattr(h, f) for f in ContactHistory.__dataclass_fields__}), bed["packing"])
-
-
-def load_settled(path: Path) -> dict:
-    data, packing = checkpoint.read(path)
-    return {"x": data["x"], "r": data["r"], "packing": packing,
-            "materials": data["m"] if "m" in data else np.zeros(len(data["r"]), np.int32),
-            "history": ContactHistory(**{f: data[f"h_{f}"]
-                                         for f in ContactHistory.__dataclass_fields__})}
-
-
-def settled_bed(scene: dict, case: Case, folder: Path) -> dict:
-    """The settled packing of `case` (positions, radii, contact history, packing
-    figures), from `folder` when a run made it before."""
-    path = settled_path(scene, case, folder)
-    if path.exists():
-        return load_settled(path)
-    size = np.asarray(scene["vessel"]["size"], float)
-    sim = new_simulation(scene, case)
-    fill = RainFill(diameter=case.diameter, density=None,
-                    target_height=scene["vessel"]["fill_fraction"] * size[1],
-                    materials=tuple(scene["particles"]["materials"]),
-                    fractions=tuple(scene["particles"]["fractions"]))
-    t0 = time.perf_counter()
-    fill.run(sim, np.zeros(3), size)
-    pk = measure_packing(sim.positions, sim.radii, np.zeros(3), size)
-    bed = {"x": sim.positions.copy(), "r": sim.radii.copy(), "history": sim.contact_history(),
-           "materials": sim.materials.copy(),
-           "packing": dict(n=pk.n, bed=pk.bed, bulk=pk.bulk, height=pk.height,
-                           settle_wall_s=time.perf_counter() - t0, settle_time_s=sim.time)}
-    save_settled(path, bed)
-    return bed
-
-
-# -- one inflow velocity --------------------------------------------------------------
-@dataclass
-class RunResult:
-    case: str
-    inflow: float
-    times: list
-    gradients: list       # bed pressure drop per settled height [Pa/m]
-    band_gradients: list  # in-bed slope [Pa/m]
-    expansion: list       # rise of the particles' mean height, relative
-    wall_load: list       # vertical load of the particles on all walls / bed weight
-    left: list            # particles that have left through the top (open top)
-    kinetic_energy: list  # of the particles [J]
-    wall_s: float
-    timing: dict          # coupling.loop.LoopTiming and the number of gas steps
-    n_particles: int
-    # of the particles' centre of mass [m/s]; empty in runs recorded before it was
-    rise_velocity: list = field(default_factory=list)
-
-    @property
-    def mean(self) -> float:
-        return float(np.mean(self.gradients))
-
-    @property
-    def std(self) -> float:
-        return float(np.std(self.gradients))
-
-    @property
-    def band_mean(self) -> float:
-        return float(np.mean(self.band_gradients))
-
-    @property
-    def band_std(self) -> float:
-        return float(np.std(self.band_gradients))
-
-
-#: The sampled time series, one row per sample, as written to <run>.series.csv.
-SERIES = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left",
-          "kinetic_energy", "rise_velocity")
-
-
-class SeriesFile:
-    """The samples of one run as CSV, appended and flushed as they are taken, so a
-    killed run keeps every sample up to its last one."""
-
-    def __init__(self, path: Path, result: RunResult) -> None:
-        # (re)started from a checkpoint: the file holds exactly the checkpoint's samples
-        self._fh = path.open("w")
-        self._fh.write(",".join(SERIES) + "\n")
-        for k in range(len(result.times)):
-            self.append(result, k)
-
-    def append(self, result: RunResult, k: int = -1) -> None:
-        self._fh.write(",".join(repr(getattr(result, name)[k]) for name in SERIES) + "\n")
-        self._fh.flush()
-
-    def close(self) -> None:
-        self._fh.close()
+from gasgrain.fluidised_bed.results import RunResult, SeriesFile
+from gasgrain.fluidised_bed.settling import dem_dt, new_simulation
+from gasgrain.materials import bed_density
 
 
 def gas_mesh(scene: dict, comm: MPI.Comm = MPI.COMM_WORLD):
@@ -437,11 +256,3 @@ def run_inflow(scene: dict, case: Case, bed: dict, inflow: float, out: Path | No
         from gasgrain.snapshots import write_snapshot
         write_snapshot(out / name, sim, gas, size)
     return res
-
-
-def result_json(r: RunResult) -> dict:
-    return dict(asdict(r), mean=r.mean, std=r.std, band_mean=r.band_mean, band_std=r.band_std)
-
-
-def result_from_json(data: dict) -> RunResult:
-    return RunResult(**{k: data[k] for k in RunResult.__dataclass_fields__ if k in data})
