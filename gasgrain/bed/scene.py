@@ -98,7 +98,8 @@ def vessel_groups(scene: BedScene) -> list[str]:
                          f"boundary surfaces with gmsh physical groups (inlet, walls, ...)")
     if not any(c.type in ("tetra", "hexahedron") for c in mesh.cells):
         raise SceneError(f"vessel.mesh = {str(path)!r} holds no tetrahedra or hexahedra; give "
-                         f"a 3D mesh of the vessel's volume (gmsh: Mesh 3)")
+                         f"a 3D mesh of the vessel's volume (gmsh: Mesh 3; gmsh writes only "
+                         f"the elements of physical groups: put the volume in one)")
     return groups
 
 
