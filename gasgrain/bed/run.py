@@ -234,6 +234,8 @@ class BedRun:
                 self.say(f"  t = {tau:.3g} / {duration:g} s, {self._count()} particles",
                          flush=True)
                 report += duration / 10
+        if series.rows[-1][0] < sim.time - t0 - 0.5 * sim.dt:  # the end, sampled too
+            series.sample(sim.time - t0)
         self._snapshot(sim.time - t0, snapshots)
         if self.coupled is not None:
             if not s.output.gas_every or next_gas - s.output.gas_every < sim.time - t0 - 0.5 * sim.dt:
