@@ -18,11 +18,14 @@ FLATNESS = 1e-6
 #: Points tested against tetrahedra per chunk (bounds the memory of the test).
 CHUNK = 200_000
 #: Cells as tetrahedra (a hexahedron, gmsh's node order: six about its diagonal 0-6)
-#: and faces as triangles, by their vertices' columns.
-SPLIT_CELLS = {"tetra": [0, 1, 2, 3],
-               "hexahedron": [0, 1, 2, 6, 0, 2, 3, 6, 0, 3, 7, 6, 0, 7, 4, 6, 0, 4, 5, 6,
-                              0, 5, 1, 6]}
-SPLIT_FACES = {"triangle": [0, 1, 2], "quad": [0, 1, 2, 0, 2, 3]}
+#: and faces as triangles, by their vertices' columns; second-order (curved) elements
+#: by their corners, which come first: the particles see their straight-sided chords.
+_TET, _HEX = [0, 1, 2, 3], [0, 1, 2, 6, 0, 2, 3, 6, 0, 3, 7, 6, 0, 7, 4, 6, 0, 4, 5, 6,
+                            0, 5, 1, 6]
+SPLIT_CELLS = {"tetra": _TET, "tetra10": _TET, "hexahedron": _HEX, "hexahedron20": _HEX,
+               "hexahedron27": _HEX}
+SPLIT_FACES = {"triangle": [0, 1, 2], "triangle6": [0, 1, 2], "quad": [0, 1, 2, 0, 2, 3],
+               "quad8": [0, 1, 2, 0, 2, 3], "quad9": [0, 1, 2, 0, 2, 3]}
 
 
 def mesh_vessel(scene, folder: Path, comm) -> Path:

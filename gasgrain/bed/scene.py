@@ -96,7 +96,9 @@ def vessel_groups(scene: BedScene) -> list[str]:
     if not groups:
         raise SceneError(f"vessel.mesh = {str(path)!r} has no named surface groups; name its "
                          f"boundary surfaces with gmsh physical groups (inlet, walls, ...)")
-    if not any(c.type in ("tetra", "hexahedron") for c in mesh.cells):
+    from gasgrain.bed.geometry import SPLIT_CELLS
+
+    if not any(c.type in SPLIT_CELLS for c in mesh.cells):
         raise SceneError(f"vessel.mesh = {str(path)!r} holds no tetrahedra or hexahedra; give "
                          f"a 3D mesh of the vessel's volume (gmsh: Mesh 3; gmsh writes only "
                          f"the elements of physical groups: put the volume in one)")

@@ -152,3 +152,25 @@ def test_a_hexahedral_box(tmp_path):
     assert found[inside].all() and not found[outside].any()
     centre, normal, area = box.plane("outlet")
     assert np.allclose(normal, [0, 1, 0]) and area == pytest.approx(0.06 * 0.03, rel=1e-12)
+
+
+def test_a_curved_vessel_is_seen_by_its_corners(tmp_path):
+    """A second-order (curved) gmsh cylinder: the particles see its elements'
+    straight-sided chords, so it holds the same points as the first-order mesh with
+    the same corners (every point well inside, none outside the circle)."""
+    import gmsh
+
+    from meshes import cylinder_bed
+    from meshes.tagging import gmsh_session
+
+    with gmsh_session():
+        cylinder_bed(radius=R, height=H, h=CELL)
+        gmsh.model.mesh.setOrder(2)
+        gmsh.write(str(tmp_path / "curved.msh"))
+    curved = VesselGeometry(tmp_path / "curved.msh")
+    x = np.random.default_rng(4).uniform([-1.2 * R, 0.01, -1.2 * R], [1.2 * R, H - 0.01, 1.2 * R],
+                                         (5000, 3))
+    rho = np.hypot(x[:, 0], x[:, 2])
+    inside = curved.contains(x)
+    assert inside[rho < R - CELL ** 2 / (8 * R) * 1.5].all() and not inside[rho > R].any()
+    assert np.allclose(curved.plane("outlet")[1], [0, 1, 0])

@@ -271,3 +271,18 @@ def test_a_sweep_of_the_silo_resumes(tmp_path, capsys):
     assert "2 runs, 1 of them done before" in capsys.readouterr().out
     again = json.loads((out / rows[1]["run"] / "summary.json").read_text())
     assert again["left"] == late["left"]
+
+
+def test_a_silo_on_two_ranks_keeps_its_particles(tmp_path):
+    """The quick silo cut to 400 beads and 0.1 s, decomposed over 2 ranks (cells
+    coarsened to the contact cut-off): every particle present or counted at the
+    orifice, and some discharged; run again from the settled bed it kept, the same
+    discharge to the particle."""
+    coarse = "vessel.parameters={radius = 0.035, height = 0.1, orifice_radius = 0.015, " \
+             "h = 0.02, orifice_h = 0.02}"
+    sets = ("quick=true", coarse, "species.0.count=400", "run.duration=0.1")
+    summary, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "a", *sets, ranks=2)
+    balanced(summary)
+    assert summary["ranks"] == 2 and summary["left"]["orifice"]["count"] > 0
+    again, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "b", *sets, ranks=2)
+    assert again["from_cache"] and again["left"] == summary["left"]
