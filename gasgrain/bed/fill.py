@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dem_core import _core
 from gasgrain.bed.geometry import VesselGeometry
 from gasgrain.bed.model import BedScene
 from gasgrain.bed.sizes import diameters
@@ -38,6 +39,8 @@ def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
     d = np.concatenate(d)
     order = rng.permutation(len(d))  # species mixed over the sites
     d, species = d[order], species[order]
+    if scene.fill.method == "random":
+        return Particles(random_places(scene, geometry, d, rng), d, species)
     sites = lattice_sites(scene, geometry, float(d.max()), rng)
     height = sites @ up_of(scene)
     if scene.fill.method == "rain":
@@ -53,6 +56,61 @@ def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
     return Particles(sites[np.argsort(height, kind="stable")[:len(d)]], d, species)
 
 
+#: Random placement: candidates drawn per batch, per particle still to place; a batch
+#: that places fewer than this fraction of its candidates finds the region jammed.
+CANDIDATES_PER_PARTICLE, JAMMED = 4, 1e-3
+#: Candidates checked against each other at once.
+CHUNK = 256
+
+
+def fill_region(scene: BedScene, geometry: VesselGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """The fill region's corners, cut by the vessel's bounds."""
+    f = scene.fill
+    lo = np.maximum(f.region_lo, geometry.lo) if f.region_lo else geometry.lo
+    hi = np.minimum(f.region_hi, geometry.hi) if f.region_hi else geometry.hi
+    if not np.all(lo < hi):
+        raise SceneError(f"fill region {list(f.region_lo)} .. {list(f.region_hi)} lies outside "
+                         f"the vessel ({geometry.lo.round(6).tolist()} .. "
+                         f"{geometry.hi.round(6).tolist()} m)")
+    return lo, hi
+
+
+def random_places(scene: BedScene, geometry: VesselGeometry, d: np.ndarray,
+                  rng) -> np.ndarray:
+    """Random sequential addition: uniform random centres in the fill region, inside
+    the vessel and clear of its walls, each kept where no centre placed before lies
+    within the largest diameter (so no two spheres overlap, whatever their sizes).
+    Such a packing jams near a solids fraction of 0.38 of equal spheres."""
+    lo, hi = fill_region(scene, geometry)
+    d_max, n = float(d.max()), len(d)
+    placed = np.zeros((0, 3))
+    jammed = False
+    while len(placed) < n and not jammed:
+        drawn = CANDIDATES_PER_PARTICLE * (n - len(placed)) + 16
+        x = rng.uniform(lo, hi, (drawn, 3))
+        x = x[geometry.contains(x)]
+        x = x[geometry.clear_of(list(geometry.groups), x, 0.5 * d_max)]
+        before = len(placed)
+        for start in range(0, len(x), CHUNK):  # against all placed, then the chunk itself
+            c = x[start:start + CHUNK]
+            if len(placed):
+                c = c[~np.asarray(_core.points_near(c, placed, d_max), bool)]
+            apart = np.linalg.norm(c[:, None] - c[None], axis=2) >= d_max
+            kept: list[int] = []
+            for k in range(len(c)):
+                if apart[k, kept].all():
+                    kept.append(k)
+            placed = np.concatenate([placed, c[kept][:n - len(placed)]])
+            if len(placed) == n:
+                break
+        jammed = len(placed) - before < JAMMED * drawn
+    if len(placed) < n:
+        raise SceneError(f"fill: random placement found room for {len(placed)} of {n} "
+                         f"particles in the fill region; enlarge it, give fewer particles, "
+                         f"or fill.method = 'lattice' / 'rain' (denser)")
+    return placed
+
+
 def up_of(scene: BedScene) -> np.ndarray:
     g = np.asarray(scene.vessel.gravity, float)
     return -g / np.linalg.norm(g)
@@ -63,12 +121,7 @@ def lattice_sites(scene: BedScene, geometry: VesselGeometry, d_max: float,
     """The sites of a jittered lattice of pitch fill.pitch x d_max in the fill region
     that hold a sphere of d_max clear of every wall."""
     f = scene.fill
-    lo = np.maximum(f.region_lo, geometry.lo) if f.region_lo else geometry.lo
-    hi = np.minimum(f.region_hi, geometry.hi) if f.region_hi else geometry.hi
-    if not np.all(lo < hi):
-        raise SceneError(f"fill region {list(f.region_lo)} .. {list(f.region_hi)} lies outside "
-                         f"the vessel ({geometry.lo.round(6).tolist()} .. "
-                         f"{geometry.hi.round(6).tolist()} m)")
+    lo, hi = fill_region(scene, geometry)
     pitch = f.pitch * d_max
     axes = [np.arange(a + 0.5 * pitch, b - 0.5 * pitch + 1e-12 * pitch, pitch)
             for a, b in zip(lo, hi)]

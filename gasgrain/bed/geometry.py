@@ -75,6 +75,7 @@ class VesselGeometry:
                        for n, t in self.groups.items()}
         self.lo, self.hi = self.points.min(axis=0), self.points.max(axis=0)
         self._grid = None
+        self._sampled: dict = {}
 
     # -- inside the vessel --------------------------------------------------------------
     def contains(self, x: np.ndarray) -> np.ndarray:
@@ -87,7 +88,7 @@ class VesselGeometry:
         return inside
 
     def _contains(self, x: np.ndarray) -> np.ndarray:
-        origin, h, dims, cell_keys, cell_tets = self._tet_grid()
+        origin, h, dims, cell_keys, cell_tets, v0, inverse = self._tet_grid()
         ijk = np.floor((x - origin) / h).astype(np.int64)
         ok = np.all((ijk >= 0) & (ijk < dims), axis=1)
         keys = np.where(ok, (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2], -1)
@@ -97,9 +98,7 @@ class VesselGeometry:
         point = np.repeat(np.arange(len(x)), count)
         offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
         tet = cell_tets[np.repeat(first, count) + offset]
-        v = self.points[self.tets[tet]]  # (pairs, 4, 3)
-        a = np.stack([v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], v[:, 3] - v[:, 0]], axis=2)
-        lam = np.linalg.solve(a, (x[point] - v[:, 0])[:, :, None])[:, :, 0]
+        lam = np.einsum("pij,pj->pi", inverse[tet], x[point] - v0[tet])  # barycentric
         tol = -1e-12
         hit = np.all(lam >= tol, axis=1) & (lam.sum(axis=1) <= 1.0 - tol)
         inside = np.zeros(len(x), bool)
@@ -107,23 +106,27 @@ class VesselGeometry:
         return inside
 
     def _tet_grid(self):
-        """Grid cells no smaller than any tetrahedron's box, so each box meets at most
-        2 x 2 x 2 of them: (origin, h, dims, sorted cell keys, their tetrahedra)."""
+        """A uniform grid of the tetrahedra's typical size, each tetrahedron listed in
+        every cell its box meets, and each one's first vertex and inverse edge matrix:
+        (origin, h, dims, sorted cell keys, their tetrahedra, v0, inverse)."""
         if self._grid is None:
             v = self.points[self.tets]
             lo, hi = v.min(axis=1), v.max(axis=1)
-            h = float((hi - lo).max()) * (1.0 + 1e-9)
+            h = float(np.median((hi - lo).max(axis=1))) * (1.0 + 1e-9)
             dims = np.maximum(np.ceil((self.hi - self.lo) / h).astype(np.int64), 1)
             a, b = (np.floor((p - self.lo) / h).astype(np.int64).clip(0, dims - 1)
                     for p in (lo, hi))
             keys, tets = [], []
-            for corner in np.ndindex(2, 2, 2):
-                ijk = np.where(np.array(corner, bool), b, a)
-                keys.append((ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2])
-                tets.append(np.arange(len(self.tets)))
-            pairs = np.unique(np.column_stack([np.concatenate(keys), np.concatenate(tets)]),
-                              axis=0)
-            self._grid = (self.lo, h, dims, pairs[:, 0], pairs[:, 1])
+            for offset in np.ndindex(*((b - a).max(axis=0) + 1)):
+                ijk = a + np.array(offset)
+                meets = np.all(ijk <= b, axis=1)
+                keys.append(((ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2])[meets])
+                tets.append(np.flatnonzero(meets))
+            keys, tets = np.concatenate(keys), np.concatenate(tets)
+            order = np.argsort(keys, kind="stable")
+            edges = np.stack([v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], v[:, 3] - v[:, 0]], axis=2)
+            self._grid = (self.lo, h, dims, keys[order], tets[order], v[:, 0],
+                          np.linalg.inv(edges))
         return self._grid
 
     def smallest_edge(self) -> float:
@@ -151,18 +154,25 @@ class VesselGeometry:
         """True where a sphere of `radius` at x touches no triangle of `groups`: the
         triangles sampled at spacing s, a centre farther than radius + s from every
         sample is farther than radius from the surface."""
-        tris = np.concatenate([self.groups[g] for g in groups])
         s = 0.25 * radius
-        samples = [self.points[tris].mean(axis=1)]
-        corners = self.points[tris]
-        edge = np.max(np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2), axis=1)
-        for n in np.unique(np.ceil(edge / s).astype(int)):
-            c = corners[np.ceil(edge / s).astype(int) == n]
-            ij = np.array([(i, j) for i in range(n + 1) for j in range(n + 1 - i)]) / n
-            w = np.column_stack([1.0 - ij.sum(axis=1), ij])  # barycentric weights
-            samples.append(np.einsum("pk,tkd->tpd", w, c).reshape(-1, 3))
-        near = _core.points_near(np.ascontiguousarray(x), np.concatenate(samples), radius + s)
+        near = _core.points_near(np.ascontiguousarray(x), self._samples(tuple(groups), s),
+                                 radius + s)
         return ~np.asarray(near, bool)
+
+    def _samples(self, groups: tuple, s: float) -> np.ndarray:
+        """Points on the groups' triangles no farther than s apart (kept per groups, s)."""
+        if (groups, s) not in self._sampled:
+            tris = np.concatenate([self.groups[g] for g in groups])
+            corners = self.points[tris]
+            samples = [corners.mean(axis=1)]
+            edge = np.max(np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2), axis=1)
+            for n in np.unique(np.ceil(edge / s).astype(int)):
+                c = corners[np.ceil(edge / s).astype(int) == n]
+                ij = np.array([(i, j) for i in range(n + 1) for j in range(n + 1 - i)]) / n
+                w = np.column_stack([1.0 - ij.sum(axis=1), ij])  # barycentric weights
+                samples.append(np.einsum("pk,tkd->tpd", w, c).reshape(-1, 3))
+            self._sampled[(groups, s)] = np.concatenate(samples)
+        return self._sampled[(groups, s)]
 
     def surface(self, groups: list[str]) -> TriangleSurface:
         return TriangleSurface(self.points, np.concatenate([self.groups[g] for g in groups]))

@@ -133,8 +133,10 @@ class Fill:
     method: str = key(str, "lattice", "", "'lattice': a jittered lattice in the region, "
                       "lowest sites first, species mixed at random, released together; "
                       "'rain': layers of the region's top lattice layer released one after "
-                      "another (the paper's fill); 'file': positions and diameters from a "
-                      "CSV", choices=("lattice", "rain", "file"))
+                      "another (the paper's fill); 'random': random places in the region, "
+                      "no two closer than the largest diameter (random sequential "
+                      "addition); 'file': positions and diameters from a CSV",
+                      choices=("lattice", "rain", "random", "file"))
     region_lo: list = key(list, [], "m", "lower corner of the fill region, cut by the vessel "
                           "([]: the vessel's bounds)", three_or_none)
     region_hi: list = key(list, [], "m", "upper corner of the fill region ([]: the vessel's "

@@ -174,3 +174,23 @@ def test_a_curved_vessel_is_seen_by_its_corners(tmp_path):
     inside = curved.contains(x)
     assert inside[rho < R - CELL ** 2 / (8 * R) * 1.5].all() and not inside[rho > R].any()
     assert np.allclose(curved.plane("outlet")[1], [0, 1, 0])
+
+
+def test_random_places_do_not_overlap(cylinder):
+    """Random sequential addition in the cylinder: every centre inside it, a radius
+    clear of its walls, no two closer than the largest diameter; and asked for more
+    than the region holds, a refusal that says so."""
+    from types import SimpleNamespace
+
+    from gasgrain.bed.fill import random_places
+
+    fill = SimpleNamespace(region_lo=[], region_hi=[])
+    scene = SimpleNamespace(fill=fill)
+    d = np.full(600, 0.004)
+    x = random_places(scene, cylinder, d, np.random.default_rng(0))
+    assert len(x) == 600 and cylinder.contains(x).all()
+    assert cylinder.clear_of(list(cylinder.groups), x, 0.002 - 1e-4).all()
+    gaps = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(len(x))
+    assert gaps.min() >= 0.004
+    with pytest.raises(SceneError, match="found room for"):
+        random_places(scene, cylinder, np.full(20000, 0.004), np.random.default_rng(0))

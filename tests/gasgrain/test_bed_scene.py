@@ -135,7 +135,7 @@ BAD = [
     ("fill.pitch", 0.9, ["fill.pitch", ">= 1"]),
     ("fill.file", "bed.csv", ["fill.file", "method = 'file' only"]),
     ("fill.method", "file", ["fill.file = ''", "no such file"]),
-    ("fill.method", "pour", ["fill.method", "'lattice', 'rain', 'file'"]),
+    ("fill.method", "pour", ["fill.method", "'lattice', 'rain', 'random', 'file'"]),
     ("settle.rest_speed", 0.0, ["settle.rest_speed", "> 0"]),
     ("run.duration", None, ["[run] has no duration"]),
     ("run.duration", float("inf"), ["run.duration = inf", "not a finite number"]),
