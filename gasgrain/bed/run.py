@@ -47,14 +47,13 @@ class BedRun:
             self.gas_mesh = read_msh(self.geometry.path, comm, slab_axis=self._slab_axis(),
                                      slab_load=self.particles.x[:, self._slab_axis()])
         self.up = up_of(scene)
-        self.sim = self._simulation()
         p = self.particles
         self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
-        if scene.fill.method != "rain":  # (a rain fill adds them layer by layer)
-            self.add_particles(np.arange(len(p.d)), p.x)
-        self.sim.dt = self._dem_dt()
-        self.outlets = Outlets(scene, self.geometry, self.sim)
-        self.coupled = None
+        self.contact = contact_model({"contact": scene.contact.__dict__,
+                                      "materials": scene.materials,
+                                      "vessel": {"wall_material": scene.vessel.wall_material}})
+        self.dem_dt = self._dem_dt()
+        self.sim = self.outlets = self.coupled = None  # (built to settle, or from the cache)
 
     # -- building ---------------------------------------------------------------------
     def _slab_axis(self) -> int:
@@ -69,17 +68,15 @@ class BedRun:
         from dem_core.parallel import DistributedSimulation
 
         s = self.scene
-        view = {"contact": s.contact.__dict__, "materials": s.materials,
-                "vessel": {"wall_material": s.vessel.wall_material}}
         kwargs = dict(gravity=tuple(s.vessel.gravity), overlap_limit=s.contact.overlap_limit,
                       rotation=s.contact.rotation)
         if self.gas_mesh is None:
-            sim = Simulation(contact_model(view), **kwargs)
+            sim = Simulation(self.contact, **kwargs)
         else:
             from coupling.partition import MeshPartition
 
-            sim = DistributedSimulation(MeshPartition(self.gas_mesh), contact_model(view),
-                                        **kwargs)
+            sim = DistributedSimulation(MeshPartition(self.gas_mesh), self.contact, **kwargs)
+        sim.dt = self.dem_dt
         walls = [b.group for b in s.boundaries if b.particles == "wall"]
         if walls:
             sim.add_surface(self.geometry.surface(walls))
@@ -110,7 +107,7 @@ class BedRun:
         p = self.particles
         rows = [int(np.flatnonzero(p.species == k)[np.argmin(p.d[p.species == k])])
                 for k in np.unique(p.species)]
-        probe = Simulation(self.sim.contact_model)
+        probe = Simulation(self.contact)
         probe.add_plane((0.0, 0.0, 0.0), (0.0, 1.0, 0.0))  # the walls' material
         x = np.column_stack([10.0 * p.d.max() * np.arange(1, len(rows) + 1),
                              np.ones(len(rows)), np.zeros(len(rows))])
@@ -123,8 +120,11 @@ class BedRun:
         """Run without gas, open boundaries closed (a rain fill first releases its
         layers), until the rms speed is below settle.rest_speed or settle.max_time has
         passed since the last particle was in."""
-        st, sim = self.scene.settle, self.sim
-        if self.scene.fill.method == "rain":
+        self.sim = sim = self._simulation()
+        st = self.scene.settle
+        if self.scene.fill.method != "rain":  # (a rain fill adds them layer by layer)
+            self.add_particles(np.arange(len(self.particles.d)), self.particles.x)
+        else:
             rain = Rain(self, self.scene.fill.rain_speed)
             every = max(1, int(round(rain.check_every / sim.dt)))
             while not rain.done:
@@ -183,7 +183,6 @@ class BedRun:
         self.sim = self._simulation()
         self.add_particles(bed["ids"], bed["x"])
         self.sim.set_contact_history(bed["history"])
-        self.sim.dt = self._dem_dt()
         self.outlets = Outlets(self.scene, self.geometry, self.sim)
 
     def run(self) -> dict:

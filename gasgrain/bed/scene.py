@@ -215,16 +215,20 @@ def _check_species(where: str, s: Species, counted: bool) -> None:
                          f"max_diameter = {s.max_diameter:g} (m)")
 
 
+def _once(what: str, names: list[str]) -> None:
+    twice = [n for n, k in Counter(names).items() if k > 1]
+    if twice:
+        raise SceneError(f"{what} {twice[0]!r} is given twice: give each its own name")
+
+
 def _check_count(scene: BedScene) -> None:
     from gasgrain.bed.sizes import mean_particle_mass
 
-    names = Counter(s.name for s in scene.species)
-    twice = [n for n, k in names.items() if k > 1]
-    if twice:
-        raise SceneError(f"[[species]] name {twice[0]!r} is given twice: give each its own name")
-    density = {m["name"]: m["density"] for m in scene.materials}
-    total = sum(s.count or s.mass / mean_particle_mass(s, s.density or density[s.material])
-                for s in scene.species)
+    from gasgrain.bed.fill import density_of
+
+    _once("[[species]] name", [s.name for s in scene.species])
+    total = sum(s.count or s.mass / mean_particle_mass(s, density_of(scene, k))
+                for k, s in enumerate(scene.species))
     if total > MAX_PARTICLES:
         raise SceneError(f"[[species]]: ~{total:.2g} particles, beyond the {MAX_PARTICLES:.0e} "
                          f"one run can hold (sizes are in m, masses in kg)")
@@ -273,10 +277,7 @@ def _check_gas(scene: BedScene) -> None:
 
 
 def _check_probes(scene: BedScene) -> None:
-    names = Counter(p.name for p in scene.probes)
-    twice = [n for n, k in names.items() if k > 1]
-    if twice:
-        raise SceneError(f"[[probes]] name {twice[0]!r} is given twice: give each its own name")
+    _once("[[probes]] name", [p.name for p in scene.probes])
     groups = {b.group: b for b in scene.boundaries}
     for k, p in enumerate(scene.probes):
         where = f"probes[{k}] ({p.name})"
