@@ -26,6 +26,7 @@ Writes benchmarks/results/coarse_grain_speedup.json.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -39,12 +40,13 @@ INFLOW = 0.4
 COARSE = 0.006
 
 
-def scene_for(duration: float, overrides=()) -> dict:
+def scene_for(duration: float, overrides=()):
     from gasgrain.scene import load
 
     scene = load(SCENE_FILE, list(overrides))
-    scene["cases"].update(inflow=[INFLOW], duration=duration, sample_after=duration / 2)
-    scene["output"]["snapshot"] = False
+    scene.cases = dataclasses.replace(scene.cases, inflow=[INFLOW], duration=duration,
+                                      sample_after=duration / 2)
+    scene.output.snapshot = False
     return scene
 
 
@@ -68,13 +70,13 @@ def tiled_bed(bed: dict, size) -> dict:
             "packing": dict(n=pk.n, bed=pk.bed, bulk=pk.bulk, height=pk.height)}
 
 
-def time_run(scene: dict, case, bed: dict) -> dict:
+def time_run(scene, case, bed: dict) -> dict:
     from gasgrain.fluidised_bed import run_inflow
 
     res = run_inflow(scene, case, bed, INFLOW, None)
     t = res.timing
     loop = t["dem_s"] + t["exchange_s"] + t["gas_s"]
-    simulated = scene["cases"]["duration"]
+    simulated = scene.cases.duration
     return dict(case=case.name, n=len(bed["x"]), bulk=bed["packing"]["bulk"],
                 seconds_per_simulated_s=loop / simulated, cpu_s=t["cpu_s"], loop_s=loop,
                 wall_s=res.wall_s, dem_s=t["dem_s"], gas_s=t["gas_s"],
@@ -98,7 +100,7 @@ def main() -> None:
     from gasgrain.paper import TABLE3
 
     scene = scene_for(args.time, args.set)
-    size = np.asarray(scene["vessel"]["size"], float)
+    size = np.asarray(scene.vessel.size, float)
     coarse_bed = settled_bed(scene, Case(COARSE, COARSE), CACHE)
     rows = []
     for d_f in (float(v) for v in args.fine.split(",")):

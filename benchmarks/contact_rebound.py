@@ -51,7 +51,7 @@ def bed_seconds(fraction: float, simulated: float) -> float:
     case = Case(0.006, 0.006)
     bed = settled_bed(scene, case, CACHE)
     sim = new_simulation(scene, case)
-    sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
+    sim.add_particles(bed["x"], bed["r"], scene.particles.density)
     sim.set_contact_history(bed["history"])
     sim.dt = sim.contact_time() / fraction
     sim.step(10)  # the list built

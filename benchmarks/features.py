@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import json
 import shutil
 import time
@@ -55,11 +56,11 @@ INFLOW = 1.2
 HELD_INFLOW = 0.2  # m/s, superficial, of the held gas fields (lift-off: 1.26 m/s)
 
 
-def demo_scene(**cases) -> dict:
+def demo_scene(**cases):
     from gasgrain.scene import load
 
     scene = load(SCENE_FILE)
-    scene["cases"].update(resolved=[0.006], coarse_grain=[], **cases)
+    scene.cases = dataclasses.replace(scene.cases, resolved=[0.006], coarse_grain=[], **cases)
     return scene
 
 
@@ -70,7 +71,7 @@ def box_triangles(hi) -> TriangleSurface:
     return TriangleSurface(corners, [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
 
 
-def dem_variants(scene: dict, bed: dict) -> dict:
+def dem_variants(scene, bed: dict) -> dict:
     """name -> () -> (simulation, advance(n)); every one starts from the settled bed."""
     from coupling.policy import coupling_interval_for
     from dem_core import ContactLaw
@@ -78,27 +79,27 @@ def dem_variants(scene: dict, bed: dict) -> dict:
     from gasgrain.fluidised_bed import contact_law, new_simulation
 
     case = Case(0.006, 0.006)
-    size = np.asarray(scene["vessel"]["size"], float)
+    size = np.asarray(scene.vessel.size, float)
 
     def make(law=None, monitor=True, walls="planes", gas=None, rotation=True, **gas_options):
         if walls == "scene":
             quiet = copy.deepcopy(scene)
-            quiet["contact"]["overlap_limit"] = scene["contact"]["overlap_limit"] if monitor else 0.0
+            quiet.contact.overlap_limit = scene.contact.overlap_limit if monitor else 0.0
             sim = new_simulation(quiet, case)
         else:
             sim = Simulation(law or contact_law(scene, case), rotation=rotation,
-                             overlap_limit=scene["contact"]["overlap_limit"] if monitor else 0.0)
+                             overlap_limit=scene.contact.overlap_limit if monitor else 0.0)
             if walls == "planes":
                 sim.add_box(np.zeros(3), size)
             else:
                 sim.add_surface(box_triangles(size))
-        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
+        sim.add_particles(bed["x"], bed["r"], scene.particles.density)
         if sim.contact.friction > 0:
             sim.set_contact_history(bed["history"])
-        sim.dt = sim.contact_time() / scene["contact"]["dt_fraction"]
+        sim.dt = sim.contact_time() / scene.contact.dt_fraction
         if gas is not None:
-            sim.enable_gas(scene["gas"]["drag"], scene["gas"]["density"],
-                           scene["gas"]["viscosity"], **gas_options)
+            sim.enable_gas(scene.gas.drag, scene.gas.density,
+                           scene.gas.viscosity, **gas_options)
             # a slow upflow keeps the bed packed, so the contacts (and their cost) stay
             # those of the gas-free runs: only the gas-force evaluation is added
             void = 1.0 - bed["packing"]["bulk"]
@@ -117,7 +118,7 @@ def dem_variants(scene: dict, bed: dict) -> dict:
     def held_forces():
         def build():
             sim = make(gas=(0.0, -1.0, 0.0), hold_forces=True)
-            every = coupling_interval_for(sim.dt, scene["gas"]["gas_dt"])
+            every = coupling_interval_for(sim.dt, scene.gas.gas_dt)
 
             def advance(n):  # refreshed as the coupling does, once per interval
                 for _ in range(n // every):
@@ -137,8 +138,8 @@ def dem_variants(scene: dict, bed: dict) -> dict:
             return sim, lambda n: sim.run(n * sim.dt)
         return build
 
-    mu0 = ContactLaw(stiffness=scene["contact"]["stiffness"],
-                     restitution=scene["contact"]["restitution"], friction=0.0)
+    mu0 = ContactLaw(stiffness=scene.contact.stiffness,
+                     restitution=scene.contact.restitution, friction=0.0)
     return {"bare core": bare, "DEM-only scene": scene_run(),
             "DEM-only scene, monitor off": scene_run(monitor=False),
             "default Simulation": stepper(),
@@ -164,7 +165,7 @@ def time_dem(variants: dict, steps: int, repeats: int) -> dict:
     return {name: dict(best_s=min(w), runs_s=w) for name, w in walls.items()}
 
 
-def time_gas_solve(scene: dict, bed: dict, steps: int, repeats: int) -> dict:
+def time_gas_solve(scene, bed: dict, steps: int, repeats: int) -> dict:
     """Coupled steps against the same DEM with held gas forces and a gas-free twin,
     interleaved on one evolving state (a packed bed near lift-off changes little)."""
     from coupling import CoupledSimulation
@@ -177,10 +178,10 @@ def time_gas_solve(scene: dict, bed: dict, steps: int, repeats: int) -> dict:
     def dem(gas: bool):
         sim = new_simulation(scene, case)
         if gas:
-            sim.enable_gas(scene["gas"]["drag"], scene["gas"]["density"], scene["gas"]["viscosity"])
-        sim.add_particles(bed["x"], bed["r"], scene["particles"]["density"])
+            sim.enable_gas(scene.gas.drag, scene.gas.density, scene.gas.viscosity)
+        sim.add_particles(bed["x"], bed["r"], scene.particles.density)
         sim.set_contact_history(bed["history"])
-        sim.dt = sim.contact_time() / scene["contact"]["dt_fraction"]
+        sim.dt = sim.contact_time() / scene.contact.dt_fraction
         return sim
 
     sim, twin = dem(True), dem(False)
@@ -200,7 +201,7 @@ def time_gas_solve(scene: dict, bed: dict, steps: int, repeats: int) -> dict:
                 **{name: dict(best_s=min(w), runs_s=w) for name, w in walls.items()})
 
 
-def time_output(scene: dict, bed: dict, duration: float, repeats: int) -> dict:
+def time_output(scene, bed: dict, duration: float, repeats: int) -> dict:
     from gasgrain.cases import Case
     from gasgrain.fluidised_bed import run_inflow
 
@@ -209,8 +210,9 @@ def time_output(scene: dict, bed: dict, duration: float, repeats: int) -> dict:
     for _ in range(repeats):
         for name in walls:
             s = copy.deepcopy(scene)
-            s["cases"].update(duration=duration, sample_after=0.0)
-            s["output"].update(snapshot=name == "output on", checkpoint_every=duration / 2)
+            s.cases = dataclasses.replace(s.cases, duration=duration, sample_after=0.0)
+            s.output = dataclasses.replace(s.output, snapshot=name == "output on",
+                                           checkpoint_every=duration / 2)
             out = WORK / "output"
             shutil.rmtree(out, ignore_errors=True)
             (out / "runs").mkdir(parents=True)

@@ -104,7 +104,7 @@ def coupled(steps: int, case, inflow: float, warmup: int, tiled: bool = False,
     comm.Barrier()
     bed = settled_bed(base, settled, CACHE)
     if tiled:
-        bed = tiled_bed(bed, base["vessel"]["size"])
+        bed = tiled_bed(bed, base.vessel.size)
     scene = scenes.load(SCENE, list(overrides))
     sim, _, run = coupled_run(scene, case, bed, inflow, gas_mesh(scene, comm))
     gas_dt = run.gas_dt

@@ -95,7 +95,7 @@ def sweeps(quick: bool) -> list[tuple[str, str, tuple, dict]]:
     return out
 
 
-def scene_for(scales, overrides: dict, quick: bool) -> dict:
+def scene_for(scales, overrides: dict, quick: bool):
     from gasgrain.scene import validate
 
     raw = copy.deepcopy(BASE)
@@ -108,22 +108,22 @@ def scene_for(scales, overrides: dict, quick: bool) -> dict:
     return validate(raw)
 
 
-def settings_of(scene: dict, row: dict) -> dict:
+def settings_of(scene, row: dict) -> dict:
     """The knobs of one case as a user sets them, and what they imply (n_c, h/d)."""
     from coupling.policy import coupling_interval_for
     from gasgrain.cases import Case
     from gasgrain.fluidised_bed import contact_law
 
     case = Case(row["diameter"], row["fine_diameter"])
-    mass = scene["particles"]["density"] * np.pi / 6.0 * case.diameter ** 3
-    dt = contact_law(scene, case).contact_time(0.5 * mass) / scene["contact"]["dt_fraction"]
-    cell = scene["vessel"]["size"][0] / scene["vessel"]["cells"][0]
+    mass = scene.particles.density * np.pi / 6.0 * case.diameter ** 3
+    dt = contact_law(scene, case).contact_time(0.5 * mass) / scene.contact.dt_fraction
+    cell = scene.vessel.size[0] / scene.vessel.cells[0]
     return dict(s=case.scale, d_c=case.diameter, d_f=case.fine_diameter,
-                dt_fraction=scene["contact"]["dt_fraction"], dem_dt=dt,
-                gas_dt=scene["gas"]["gas_dt"],
-                n_c=coupling_interval_for(dt, scene["gas"]["gas_dt"]),
-                cells=scene["vessel"]["cells"], cell_over_d_c=cell / case.diameter,
-                cell_over_d_f=cell / case.fine_diameter, drag=scene["gas"]["drag"])
+                dt_fraction=scene.contact.dt_fraction, dem_dt=dt,
+                gas_dt=scene.gas.gas_dt,
+                n_c=coupling_interval_for(dt, scene.gas.gas_dt),
+                cells=scene.vessel.cells, cell_over_d_c=cell / case.diameter,
+                cell_over_d_f=cell / case.fine_diameter, drag=scene.gas.drag)
 
 
 def run_bed(quick: bool, only: set | None = None) -> list[dict]:

@@ -153,8 +153,8 @@ def study(quick: bool, out: Path | None, cache: Path, jobs: int | None,
     out = comm.bcast(fresh_folder(out or Path("results") / name) if comm.rank == 0 else None)
     if comm.rank == 0:
         print(f"{SCENE.name}{' (--quick)' if quick else ''}: cases "
-              f"{scene['cases']['resolved']} resolved, {scene['cases']['coarse_grain']} "
-              f"coarse grain, inflows {scene['cases']['inflow']} m/s -> {out}", flush=True)
+              f"{scene.cases.resolved} resolved, {scene.cases.coarse_grain} "
+              f"coarse grain, inflows {scene.cases.inflow} m/s -> {out}", flush=True)
     summary = run_study(scene, out, cache, jobs)
     if comm.rank == 0:
         print_summary(summary)
@@ -167,7 +167,7 @@ def study(quick: bool, out: Path | None, cache: Path, jobs: int | None,
 
 def report(result: dict) -> None:
     scene = result["scene"]
-    rho_g, eta = scene["gas"]["density"], scene["gas"]["viscosity"]
+    rho_g, eta = scene.gas.density, scene.gas.viscosity
     for row in result["summary"]["cases"]:
         print(f"\n{row['case']}: eps = {row['eps_bed']:.3f}, eps_b = {row['eps_bulk']:.3f}, "
               f"void fraction 1 - eps_b = {row['void']:.3f}, N = {row['n']}; "

@@ -35,6 +35,7 @@ import numpy as np
 from gasgrain.correlations import (G, ergun_gradient, ergun_liftoff_velocity,
                                    liftoff_gradient, wen_yu_velocity)
 from gasgrain.materials import bed_density
+from gasgrain.scene_model import StudyScene
 
 FLUIDISED_ABOVE = 0.01  # relative rise of the mean particle height
 WALL_FREE = 0.05  # |walls' share of the bed weight| below which the gas carries the bed
@@ -66,10 +67,10 @@ def inertia_share(run) -> float | None:
     return (v[-1] - v[0]) / (G * (t[-1] - t[0]))
 
 
-def analyse_case(case, packing: dict, runs: list, scene: dict) -> dict:
+def analyse_case(case, packing: dict, runs: list, scene: StudyScene) -> dict:
     """Figures of merit of one case from its runs (gasgrain.fluidised_bed.RunResult)."""
-    gas, rho_p = scene["gas"], bed_density(scene)
-    rho_g, eta = gas["density"], gas["viscosity"]
+    gas, rho_p = scene.gas, bed_density(scene)
+    rho_g, eta = gas.density, gas.viscosity
     d_f = case.fine_diameter
     void = 1.0 - packing["bulk"]
     runs = sorted(runs, key=lambda r: r.inflow)

@@ -29,19 +29,18 @@ class Case:
             else f"resolved_{mm(self.diameter)}"
 
 
-def cases_of(scene: dict) -> list[Case]:
-    c = scene["cases"]
-    return ([Case(d, d) for d in c["resolved"]]
-            + [Case(coarse, fine) for fine, coarse in c["coarse_grain"]])
+def cases_of(scene) -> list[Case]:
+    c = scene.cases
+    return ([Case(d, d) for d in c.resolved]
+            + [Case(coarse, fine) for fine, coarse in c.coarse_grain])
 
 
 def run_name(case: Case, inflow: float) -> str:
     return f"{case.name}_U{inflow:g}"
 
 
-def run_duration(scene: dict, inflow: float) -> float:
+def run_duration(scene, inflow: float) -> float:
     """Simulated seconds of the run at `inflow`: cases.duration, one for all or one
     per inflow."""
-    c = scene["cases"]
-    d = c["duration"]
-    return d[c["inflow"].index(inflow)] if isinstance(d, list) else d
+    d = scene.cases.duration
+    return d[scene.cases.inflow.index(inflow)] if isinstance(d, list) else d

@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 from gasgrain.scene import SceneError, load, schema_markdown
+from gasgrain.scene_model import StudyScene
 
 
 def _launcher_rank() -> int:
@@ -115,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
-    if (scene is not None and not isinstance(scene, dict)) or (
+    if (scene is not None and not isinstance(scene, StudyScene)) or (
             args.resume is not None and (args.resume / "sweep.json").is_file()):
         from gasgrain.bed.command import run_bed_command
 
@@ -184,7 +185,7 @@ def run_folders(args, comm) -> tuple[Path | None, str | None]:
     return comm.bcast((out, problem))
 
 
-def _plan(args, scene: dict | None, comm) -> int:
+def _plan(args, scene: StudyScene | None, comm) -> int:
     if scene is None or comm.size > 1:
         print("gasgrain run --plan: give a scene file and run it without mpiexec (it "
               "measures serial rates; a decomposed run costs them / its efficiency)",
@@ -195,7 +196,7 @@ def _plan(args, scene: dict | None, comm) -> int:
     from fem_gas.solver import GasSolveError
     from gasgrain.plan import plan_rows, print_plan
 
-    print(f"gasgrain: planning {args.scene} ({scene['scene']['study']} study): timing a few "
+    print(f"gasgrain: planning {args.scene} ({scene.scene.study} study): timing a few "
           f"coupled steps of each case ...", flush=True)
     try:
         rows = plan_rows(scene, args.cache)
@@ -206,7 +207,7 @@ def _plan(args, scene: dict | None, comm) -> int:
     return 0
 
 
-def _study(args, scene: dict | None, out: Path | None, comm, say) -> tuple[Path, dict]:
+def _study(args, scene: StudyScene | None, out: Path | None, comm, say) -> tuple[Path, dict]:
     """Run or resume the study of `args` (a new one in `out`); returns its folder and
     summary."""
     from gasgrain.study import resume_study, run_study
@@ -217,7 +218,7 @@ def _study(args, scene: dict | None, out: Path | None, comm, say) -> tuple[Path,
     k = args.ranks_per_run or comm.size
     ranks = (f", each run on {k} MPI rank(s), {comm.size // k} side by side" if k < comm.size
              else f", each run on {comm.size} MPI ranks" if comm.size > 1 else "")
-    say(f"gasgrain: {args.scene} ({scene['scene']['study']} study{ranks}) -> {out}",
+    say(f"gasgrain: {args.scene} ({scene.scene.study} study{ranks}) -> {out}",
         flush=True)
     return out, run_study(scene, out, args.cache, args.jobs, args.ranks_per_run)
 

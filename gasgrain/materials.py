@@ -8,115 +8,141 @@ Without [[materials]] a scene has one material, "default", made of Table 1's key
 
 from __future__ import annotations
 
+import dataclasses
+
 from dem_core import ContactModel, Material
 
-from gasgrain.scene_schema import MATERIAL_KEYS, SceneError, check_value, short, shown
+from gasgrain.scene_model import MATERIAL_KEYS, MaterialTable
+from gasgrain.scene_schema import SceneError, shown
+from gasgrain.tables import read_table
 
 #: The Table-1 keys that define the one material of a scene without [[materials]].
 IMPLICIT_KEYS = {("particles", "density"): "density", ("contact", "stiffness"): "stiffness",
                  ("contact", "restitution"): "restitution", ("contact", "friction"): "friction"}
 
 
-def validate_materials(raw: dict, out: dict) -> None:
-    """out["materials"]: the scene's materials (dicts of MATERIAL_KEYS), from raw's
-    [[materials]] or the implicit one; the bed's composition and the wall material
-    checked against them, and the contact model built once (its errors are the scene's)."""
+def implicit_material(scene) -> MaterialTable:
+    """The one material of a fluidised-bed scene without [[materials]]: Table 1's keys."""
+    return MaterialTable(name="default", **{field: getattr(getattr(scene, section), name)
+                                            for (section, name), field in IMPLICIT_KEYS.items()})
+
+
+def read_materials(raw: dict, implicit: MaterialTable) -> list[MaterialTable]:
+    """raw's [[materials]] tables, or else [implicit]; names unique."""
     tables = raw.get("materials")
     if tables is None:
-        out["materials"] = [{"name": "default", **{field: out[s][k] for (s, k), field
-                                                   in IMPLICIT_KEYS.items()}}]
-    else:
-        if not isinstance(tables, list) or not tables or not all(isinstance(t, dict) for t in tables):
-            raise SceneError("materials must be one or more [[materials]] tables")
-        given = [f"{s}.{k}" for (s, k) in IMPLICIT_KEYS if k in raw.get(s, {})]
-        if given:
-            raise SceneError(f"{', '.join(given)} set(s) the one material of a scene without "
-                             f"[[materials]]; with [[materials]] set it in each material's table")
-        out["materials"] = [_material(k, t) for k, t in enumerate(tables)]
-    names = [m["name"] for m in out["materials"]]
+        return [implicit]
+    if not isinstance(tables, list) or not tables or not all(isinstance(t, dict) for t in tables):
+        raise SceneError("materials must be one or more [[materials]] tables")
+    given = [f"{s}.{k}" for (s, k) in IMPLICIT_KEYS
+             if isinstance(raw.get(s), dict) and k in raw[s]]
+    if given:
+        raise SceneError(f"{', '.join(given)} set(s) the one material of a scene without "
+                         f"[[materials]]; with [[materials]] set it in each material's table")
+    materials = [_material(k, t) for k, t in enumerate(tables)]
+    names = [m.name for m in materials]
     if len(set(names)) != len(names):
         raise SceneError(f"[[materials]] names must be unique, got {shown(names)}")
-    p = out["particles"]
-    p["materials"] = p["materials"] or names[:1]
-    for name in p["materials"] + ([out["vessel"]["wall_material"]] if out["vessel"]["wall_material"] else []):
-        if name not in names:
+    return materials
+
+
+def check_named(materials: list[MaterialTable], names: list[str]) -> None:
+    """Every name in `names` is one of the materials'."""
+    known = [m.name for m in materials]
+    for name in names:
+        if name not in known:
             raise SceneError(f"material {shown(name)} is not defined; the [[materials]] are "
-                             f"{shown(names)}")
-    if not p["fractions"]:
-        p["fractions"] = [1.0 / len(p["materials"])] * len(p["materials"])
-    if len(p["fractions"]) != len(p["materials"]):
-        raise SceneError(f"particles.fractions = {shown(p['fractions'])} needs one number "
-                         f"fraction per particles.materials entry {shown(p['materials'])}")
-    c = out["contact"]
-    if c["scale_contacts"] and c["model"] != "linear":
-        raise SceneError("contact.scale_contacts = true scales the linear law's stiffness; it "
-                         "does not apply to contact.model = 'hertz_mindlin'")
-    if not c["rotation"] and c["rolling"] != "none":
-        raise SceneError(f"contact.rotation = false with contact.rolling = {c['rolling']!r}: a "
-                         f"rolling resistance acts on the spin; keep rotation or set rolling = 'none'")
+                             f"{shown(known)}")
+
+
+def check_contact(contact, materials: list[MaterialTable], wall_material: str) -> None:
+    """The contact model builds (its errors are the scene's) and its options agree."""
+    if not contact.rotation and contact.rolling != "none":
+        raise SceneError(f"contact.rotation = false with contact.rolling = {contact.rolling!r}: "
+                         f"a rolling resistance acts on the spin; keep rotation or set "
+                         f"rolling = 'none'")
     try:
-        contact_model(out)
+        contact_model(contact, materials, wall_material)
     except ValueError as e:
         raise SceneError(f"[[materials]] / [contact]: {e}") from None
 
 
-def _material(k: int, table: dict) -> dict:
+def validate_materials(raw: dict, scene) -> None:
+    """scene.materials from raw's [[materials]] or the implicit one; the bed's
+    composition ([particles] materials, fractions) and the wall material checked against
+    them, and the contact model built once."""
+    scene.materials = read_materials(raw, implicit_material(scene))
+    p = scene.particles
+    p.materials = p.materials or [scene.materials[0].name]
+    check_named(scene.materials, p.materials + [scene.vessel.wall_material] * bool(
+        scene.vessel.wall_material))
+    if not p.fractions:
+        p.fractions = [1.0 / len(p.materials)] * len(p.materials)
+    if len(p.fractions) != len(p.materials):
+        raise SceneError(f"particles.fractions = {shown(p.fractions)} needs one number "
+                         f"fraction per particles.materials entry {shown(p.materials)}")
+    if scene.contact.scale_contacts and scene.contact.model != "linear":
+        raise SceneError("contact.scale_contacts = true scales the linear law's stiffness; it "
+                         "does not apply to contact.model = 'hertz_mindlin'")
+    check_contact(scene.contact, scene.materials, scene.vessel.wall_material)
+
+
+def _material(k: int, table: dict) -> MaterialTable:
     where = f"materials[{k}]"
-    for name in table:
-        if name not in MATERIAL_KEYS:
-            raise SceneError(f"unknown key {where}.{short(name)}; known: {', '.join(MATERIAL_KEYS)}")
-    out = {}
-    for name, key in MATERIAL_KEYS.items():
-        if name in table:
-            out[name] = check_value(f"{where}.{name}", key, table[name])
-        elif key.default is None and name in ("name", "density"):
+    for name in ("name", "density"):
+        if name not in table:
             raise SceneError(f"{where} has no {name}: every material needs a name and a "
                              f"density ({MATERIAL_KEYS[name].unit or 'a string'})")
-        else:
-            out[name] = key.default
-    return out
+    return read_table(MaterialTable, where, table)
 
 
-def contact_model(scene: dict, stiffness_scale: float = 1.0) -> ContactModel:
-    """The scene's ContactModel; stiffness_scale multiplies the linear law's springs (a
-    coarse grain with contact.scale_contacts: k x s^3, Eq. 16, 20)."""
-    c = scene["contact"]
-    materials = []
-    for m in scene["materials"]:
-        fields = dict(m)
+def contact_model(contact, materials: list[MaterialTable], wall_material: str = "",
+                  stiffness_scale: float = 1.0) -> ContactModel:
+    """The DEM core's ContactModel of a [contact] table and the materials;
+    stiffness_scale multiplies the linear law's springs (a coarse grain with
+    contact.scale_contacts: k x s^3, Eq. 16, 20)."""
+    laws = []
+    for m in materials:
+        fields = dataclasses.asdict(m)
         for key in ("stiffness", "tangential_stiffness"):
-            if fields.get(key) is not None:
+            if fields[key] is not None:
                 fields[key] = fields[key] * stiffness_scale
-        materials.append(Material(**fields))
+        laws.append(Material(**fields))
     pairs = {tuple(p["materials"]): {k: v for k, v in p.items() if k != "materials"}
-             for p in c["pairs"]}
-    return ContactModel(materials, law=c["model"], rolling=c["rolling"], pairs=pairs,
-                        wall_material=scene["vessel"]["wall_material"] or None,
-                        impact_velocity=c["impact_velocity"], rolling_damping=c["rolling_damping"])
+             for p in contact.pairs}
+    return ContactModel(laws, law=contact.model, rolling=contact.rolling, pairs=pairs,
+                        wall_material=wall_material or None,
+                        impact_velocity=contact.impact_velocity,
+                        rolling_damping=contact.rolling_damping)
 
 
-def bed_density(scene: dict) -> float:
+def scene_contact_model(scene, stiffness_scale: float = 1.0) -> ContactModel:
+    """contact_model of a fluidised-bed scene."""
+    return contact_model(scene.contact, scene.materials, scene.vessel.wall_material,
+                         stiffness_scale)
+
+
+def bed_density(scene) -> float:
     """The bed's mean particle density [kg/m^3] (number fractions of one diameter, so
     also the volume-weighted mean): what Ergun's lift-off and the bed weight use."""
-    by_name = {m["name"]: m["density"] for m in scene["materials"]}
-    p = scene["particles"]
-    densities = [by_name[name] for name in p["materials"]]
+    by_name = {m.name: m.density for m in scene.materials}
+    p = scene.particles
+    densities = [by_name[name] for name in p.materials]
     if len(set(densities)) == 1:
         return densities[0]
-    return sum(f * rho for f, rho in zip(p["fractions"], densities)) / sum(p["fractions"])
+    return sum(f * rho for f, rho in zip(p.fractions, densities)) / sum(p.fractions)
 
 
-def as_written(scene: dict) -> dict:
-    """A validated scene in the form validate() reads back (a study's scene.json): the
-    one material of a scene without [[materials]] as its Table-1 keys, or else the
-    [[materials]] tables (without the keys they leave unset) and no Table-1 keys."""
-    out = {section: dict(value) if isinstance(value, dict) else value
-           for section, value in scene.items()}
-    if [m["name"] for m in scene["materials"]] == ["default"] and set(scene["materials"][0]) == {
-            "name", *IMPLICIT_KEYS.values()}:
+def as_written(scene) -> dict:
+    """A validated fluidised-bed scene in the form validate() reads back (a study's
+    scene.json): the one material of a scene without [[materials]] as its Table-1 keys,
+    or else the [[materials]] tables (without the keys they leave unset) and no Table-1
+    keys."""
+    out = scene.as_dict()
+    if scene.materials == [implicit_material(scene)]:
         del out["materials"]
     else:
-        out["materials"] = [{k: v for k, v in m.items() if v is not None} for m in scene["materials"]]
+        out["materials"] = [{k: v for k, v in m.items() if v is not None} for m in out["materials"]]
         for section, key in IMPLICIT_KEYS:
             out[section].pop(key, None)
     return out

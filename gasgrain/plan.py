@@ -22,6 +22,7 @@ import numpy as np
 from gasgrain.cases import Case, cases_of, run_duration, run_name
 from gasgrain.fluidised_bed import coupled_run, gas_mesh, new_simulation, settled_bed, settled_path
 from gasgrain.scene_checks import ASSUMED_SOLIDS, estimated_particles
+from gasgrain.scene_model import StudyScene
 
 #: Coupled steps timed per case, after the first.
 TIMED_STEPS = 3
@@ -39,13 +40,13 @@ class CaseRates:
     gas_s_per_step: float    # with the exchange and the loop's own work
 
 
-def lattice_bed(scene: dict, case: Case) -> dict:
+def lattice_bed(scene: StudyScene, case: Case) -> dict:
     """A stand-in for an unsettled bed: spheres of the case's diameter touching on a
     simple cubic lattice up to the fill height (solids 0.52); its packing figures (for
     the gas step's cap) are the assumed settled ones."""
-    size = np.asarray(scene["vessel"]["size"], float)
+    size = np.asarray(scene.vessel.size, float)
     d = case.diameter
-    top = scene["vessel"]["fill_fraction"] * size[1]
+    top = scene.vessel.fill_fraction * size[1]
     axes = [np.arange(0.5 * d, extent - 0.5 * d + 1e-12, d) for extent in (size[0], top, size[2])]
     x = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     return {"x": x, "r": np.full(len(x), 0.5 * d), "materials": np.zeros(len(x), np.int32),
@@ -53,10 +54,10 @@ def lattice_bed(scene: dict, case: Case) -> dict:
             "packing": dict(n=len(x), bed=ASSUMED_SOLIDS, bulk=ASSUMED_SOLIDS, height=top)}
 
 
-def measure_case(scene: dict, case: Case, cache: Path) -> CaseRates:
+def measure_case(scene: StudyScene, case: Case, cache: Path) -> CaseRates:
     settled = settled_path(scene, case, cache).exists()
     bed = settled_bed(scene, case, cache) if settled else lattice_bed(scene, case)
-    sim, gas, run = coupled_run(scene, case, bed, max(scene["cases"]["inflow"]), gas_mesh(scene))
+    sim, gas, run = coupled_run(scene, case, bed, max(scene.cases.inflow), gas_mesh(scene))
     run.step()  # compiles, factorises: not what a step costs
     t = run.timing
     dem0, ps0 = t.dem_s, t.particle_steps
@@ -72,12 +73,12 @@ def measure_case(scene: dict, case: Case, cache: Path) -> CaseRates:
                      gas_s_per_step=(wall - dem) / TIMED_STEPS)
 
 
-def plan_rows(scene: dict, cache: Path) -> list[dict]:
+def plan_rows(scene: StudyScene, cache: Path) -> list[dict]:
     """One row per run of the scene's study, in the order the study runs them."""
     rows = []
     for case in cases_of(scene):
         rates = measure_case(scene, case, cache)
-        for u in scene["cases"]["inflow"]:
+        for u in scene.cases.inflow:
             duration = run_duration(scene, u)
             gas_steps = int(round(duration / rates.gas_dt))
             dem_steps = int(round(duration / rates.dem_dt))

@@ -1,7 +1,8 @@
 """Scene files: TOML, validated against one schema before any work starts.
 
 A scene is data, never code: it is parsed with tomllib and every value is checked
-against SCHEMA (gasgrain.scene_schema: type, unit, allowed range or choices). Errors
+against its key (type, unit, allowed range or choices), declared once in the scene's
+typed tables (gasgrain.scene_model), into which it is read. Errors
 name the key, the value and the fix; an unknown key gets a "did you mean".
 `--set section.key=value` on the command line overrides a value (parsed as a TOML
 value) before validation. docs/guide/scenes.md is generated from SCHEMA
@@ -18,8 +19,9 @@ from typing import Any
 
 from gasgrain.scene_checks import (check_finite, check_gas_solver, check_petsc_options,
                                    check_runs_distinct, check_scale)
-from gasgrain.scene_schema import (DT_FRACTION_MIN, MATERIAL_KEYS, PRESETS, SCHEMA,  # noqa: F401
-                                   SceneError, check_value, short, shown)
+from gasgrain.scene_model import MATERIAL_KEYS, SCHEMA, SECTIONS, StudyScene
+from gasgrain.scene_schema import (DT_FRACTION_MIN, PRESETS, SceneError,  # noqa: F401
+                                   check_value, short, shown)
 
 #: A scene is a few kB of TOML: anything far larger is not one, and parsing and echoing
 #: it would take long.
@@ -60,12 +62,11 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     return path, value
 
 
-def validate(raw: dict) -> dict:
-    """Defaults filled in and every value checked; returns {section: {key: value}}."""
+def validate(raw: dict) -> StudyScene:
+    """Defaults filled in and every value checked, once: the typed scene a run reads."""
     from gasgrain.materials import validate_materials
 
     check_finite(raw)
-    out = {}
     for section in raw:
         if section == "materials":
             continue  # [[materials]]: an array of tables, checked by validate_materials
@@ -73,47 +74,49 @@ def validate(raw: dict) -> dict:
             raise SceneError(f"unknown section [{short(section)}]" + _did_you_mean(section, SCHEMA))
         if not isinstance(raw[section], dict):
             raise SceneError(f"[{section}] must be a table of keys")
+    values = {}
     for section, keys in SCHEMA.items():
         given = raw.get(section, {})
         for name in given:
             if name not in keys:
                 raise SceneError(f"unknown key {section}.{short(name)}" + _did_you_mean(name, keys))
-        out[section] = {name: (check_value(f"{section}.{name}", key, given[name])
-                               if name in given else key.default)
-                        for name, key in keys.items()}
-    preset = PRESETS[out["scene"]["study"]]
-    for name, value in out["cases"].items():
+        values[section] = {name: (check_value(f"{section}.{name}", key, given[name])
+                                  if name in given else copy.deepcopy(key.default))
+                           for name, key in keys.items()}
+    preset = PRESETS[values["scene"]["study"]]
+    for name, value in values["cases"].items():
         if value is None:
-            out["cases"][name] = preset[name]
-    cases = out["cases"]
-    durations = cases["duration"] if isinstance(cases["duration"], list) else [cases["duration"]]
-    if isinstance(cases["duration"], list) and len(durations) != len(cases["inflow"]):
-        raise SceneError(f"cases.duration = {shown(cases['duration'])} has {len(durations)} entries "
-                         f"for {len(cases['inflow'])} inflows {shown(cases['inflow'])}: give one per "
+            values["cases"][name] = copy.deepcopy(preset[name])
+    scene = StudyScene(**{section: SECTIONS[section](**v) for section, v in values.items()})
+    cases = scene.cases
+    durations = cases.duration if isinstance(cases.duration, list) else [cases.duration]
+    if isinstance(cases.duration, list) and len(durations) != len(cases.inflow):
+        raise SceneError(f"cases.duration = {shown(cases.duration)} has {len(durations)} entries "
+                         f"for {len(cases.inflow)} inflows {shown(cases.inflow)}: give one per "
                          f"inflow, or a single number for all")
-    if cases["sample_after"] >= min(durations):
-        raise SceneError(f"cases.sample_after = {cases['sample_after']} must be below "
-                         f"cases.duration = {shown(cases['duration'])} (s)")
-    if not out["cases"]["resolved"] and not out["cases"]["coarse_grain"]:
+    if cases.sample_after >= min(durations):
+        raise SceneError(f"cases.sample_after = {cases.sample_after} must be below "
+                         f"cases.duration = {shown(cases.duration)} (s)")
+    if not cases.resolved and not cases.coarse_grain:
         raise SceneError("cases.resolved and cases.coarse_grain are both empty: give at "
                          "least one case")
-    check_gas_solver(out["gas"])
-    validate_materials(raw, out)
-    check_runs_distinct(out)
-    check_scale(out)
-    if not out["vessel"]["mesh"]:
-        size, cells = out["vessel"]["size"], out["vessel"]["cells"]
-        check_cell_size(min(s / n for s, n in zip(size, cells)), out, "vessel.cells")
-    check_petsc_options(out)
-    return out
+    check_gas_solver(scene.gas)
+    validate_materials(raw, scene)
+    check_runs_distinct(scene)
+    check_scale(scene)
+    if not scene.vessel.mesh:
+        size, cells = scene.vessel.size, scene.vessel.cells
+        check_cell_size(min(s / n for s, n in zip(size, cells)), scene, "vessel.cells")
+    check_petsc_options(scene.gas)
+    return scene
 
 
-def largest_diameter(scene: dict) -> float:
-    c = scene["cases"]
-    return max(list(c["resolved"]) + [pair[1] for pair in c["coarse_grain"]])
+def largest_diameter(scene: StudyScene) -> float:
+    c = scene.cases
+    return max(list(c.resolved) + [pair[1] for pair in c.coarse_grain])
 
 
-def check_cell_size(h_min: float, scene: dict, where: str) -> None:
+def check_cell_size(h_min: float, scene: StudyScene, where: str) -> None:
     """Gas cells no smaller than the contact cut-off: centroid deposition puts a whole
     particle into one cell."""
     from dem_core.simulation import SKIN_FRACTION_DEFAULT  # skin / largest diameter
@@ -126,15 +129,15 @@ def check_cell_size(h_min: float, scene: dict, where: str) -> None:
                          f"cells or smaller particles")
 
 
-def check_mesh(scene: dict, base: Path) -> None:
+def check_mesh(scene: StudyScene, base: Path) -> None:
     """vessel.mesh: readable, with the boundary groups the bed needs and no others,
     filling the box,
     and cells no smaller than the contact cut-off. Resolves the path against `base`."""
     from meshes.box import BOUNDARY_NAMES
 
-    path = Path(scene["vessel"]["mesh"])
+    path = Path(scene.vessel.mesh)
     path = path if path.is_absolute() else base / path
-    scene["vessel"]["mesh"] = str(path)
+    scene.vessel.mesh = str(path)
     if not path.is_file():
         raise SceneError(f"vessel.mesh = {str(path)!r}: no such file; give a gmsh .msh "
                          f"(e.g. from meshes.box.box_bed(..., path=...)) or '' for the box grid")
@@ -157,7 +160,7 @@ def check_mesh(scene: dict, base: Path) -> None:
                          f"bed has no condition for; its boundary groups must be "
                          f"{list(BOUNDARY_NAMES)} (merge the others into 'walls')")
     x = gm.mesh.geometry.x
-    size = scene["vessel"]["size"]
+    size = scene.vessel.size
     lo, hi = x.min(axis=0), x.max(axis=0)
     if max(abs(lo).max(), abs(hi - size).max()) > 1e-9 * max(size):
         raise SceneError(f"vessel.mesh = {str(path)!r} spans {lo.tolist()} to {hi.tolist()}, "
@@ -166,8 +169,9 @@ def check_mesh(scene: dict, base: Path) -> None:
 
 
 def load(path: str | Path, overrides: list[str] = ()):
-    """Read, override and validate a scene file: a dict for the fluidised-bed study,
-    a gasgrain.bed.model.BedScene for kind = "bed"."""
+    """Read, override and validate a scene file: a gasgrain.scene_model.StudyScene for
+    the fluidised-bed study, a gasgrain.bed.model.BedScene for kind = "bed" (a
+    gasgrain.bed.sweep.BedSweep with [sweep])."""
     path = Path(path)
     try:
         if path.stat().st_size > MAX_SCENE_BYTES:
@@ -196,7 +200,7 @@ def load(path: str | Path, overrides: list[str] = ()):
         bed.scene.name = bed.scene.name or path.stem
         return bed
     scene = validate(overridden)
-    if scene["vessel"]["mesh"]:
+    if scene.vessel.mesh:
         check_mesh(scene, path.parent)
     return scene
 
@@ -258,7 +262,7 @@ def schema_markdown() -> str:
 def bed_schema_lines() -> list[str]:
     """The tables of a kind = "bed" scene (docs/guide/bed_scenes.md explains them)."""
     from gasgrain.bed.model import TABLES
-    from gasgrain.bed.tables import markdown_rows
+    from gasgrain.tables import markdown_rows
 
     lines = ["", "# Bed scenes (`kind = \"bed\"`)", "",
              "Any vessel, bed and schedule; `[[materials]]` as above, `[gas]` optional (without "

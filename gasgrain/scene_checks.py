@@ -40,12 +40,12 @@ def check_finite(raw: dict) -> None:
             stack += [(f"{where}[{k}]", v) for k, v in enumerate(value)]
 
 
-def check_runs_distinct(scene: dict) -> None:
+def check_runs_distinct(scene) -> None:
     """Every run has its own name, and so its own folder and checkpoints: two inflows
     or two cases that print alike would overwrite each other's results."""
     from gasgrain.cases import cases_of
 
-    inflows = Counter(f"{u:g}" for u in scene["cases"]["inflow"])
+    inflows = Counter(f"{u:g}" for u in scene.cases.inflow)
     twice = sorted(u for u, k in inflows.items() if k > 1)
     if twice:
         raise SceneError(f"cases.inflow lists {', '.join(twice)} m/s more than once (to 6 "
@@ -63,55 +63,56 @@ def check_runs_distinct(scene: dict) -> None:
                          f"scenes")
 
 
-def estimated_particles(scene: dict, diameter: float) -> int:
+def estimated_particles(scene, diameter: float) -> int:
     """Particles of one diameter rained into the box to its fill height, at the
     assumed random packing."""
-    sx, sy, sz = scene["vessel"]["size"]
-    volume = sx * sz * scene["vessel"]["fill_fraction"] * sy
+    sx, sy, sz = scene.vessel.size
+    volume = sx * sz * scene.vessel.fill_fraction * sy
     return int(round(ASSUMED_SOLIDS * volume / (math.pi / 6 * diameter ** 3)))
 
 
-def check_scale(scene: dict) -> None:
+def check_scale(scene) -> None:
     """Each case's particles fit the box and the run fits a machine."""
     from gasgrain.scene import largest_diameter
 
-    sx, sy, sz = scene["vessel"]["size"]
-    fill = scene["vessel"]["fill_fraction"] * sy
+    sx, sy, sz = scene.vessel.size
+    fill = scene.vessel.fill_fraction * sy
     d_max = largest_diameter(scene)
     if MIN_ACROSS * d_max > min(sx, sz, fill):
         raise SceneError(f"the largest particle, {d_max * 1e3:.3g} mm, does not fit "
                          f"{MIN_ACROSS} across the box's floor (vessel.size x, z = {sx:g}, "
                          f"{sz:g} m) and {MIN_ACROSS} layers in its fill ({fill:g} m): use "
                          f"smaller particles or a larger vessel (sizes are in m)")
-    c = scene["cases"]
+    c = scene.cases
     # a coarse-grain run holds its coarse particles; the resolved runs their own
-    simulated = min(list(c["resolved"]) + [pair[1] for pair in c["coarse_grain"]])
+    simulated = min(list(c.resolved) + [pair[1] for pair in c.coarse_grain])
     n = estimated_particles(scene, simulated)
     if n > MAX_PARTICLES:
-        key = "cases.resolved" if simulated in c["resolved"] else "cases.coarse_grain"
+        key = "cases.resolved" if simulated in c.resolved else "cases.coarse_grain"
         raise SceneError(f"{key}: a {simulated * 1e3:.3g} mm bed in vessel.size = "
-                         f"{scene['vessel']['size']} m holds ~{n:.2g} particles, beyond the "
+                         f"{scene.vessel.size} m holds ~{n:.2g} particles, beyond the "
                          f"{MAX_PARTICLES:.0e} one run can hold (sizes are in m): use larger "
                          f"particles, a coarse grain or a smaller vessel")
-    if not scene["vessel"]["mesh"]:
-        cells = math.prod(scene["vessel"]["cells"])
+    if not scene.vessel.mesh:
+        cells = math.prod(scene.vessel.cells)
         if cells > MAX_CELLS:
-            raise SceneError(f"vessel.cells = {scene['vessel']['cells']}: {cells:.2g} gas cells, "
+            raise SceneError(f"vessel.cells = {scene.vessel.cells}: {cells:.2g} gas cells, "
                              f"beyond the {MAX_CELLS:.0e} one run can hold; use fewer cells")
 
 
-def check_gas_solver(gas: dict) -> None:
-    """gas.solver and gas.discretisation go together."""
-    if gas["solver"] == "ilu" and gas["discretisation"] != "equal-order":
+def check_gas_solver(gas) -> None:
+    """gas.solver and gas.discretisation (of a gasgrain.scene_model.GasModel) go together."""
+    if gas.solver == "ilu" and gas.discretisation != "equal-order":
         raise SceneError(f"gas.solver = 'ilu' needs gas.discretisation = 'equal-order' "
-                         f"(got {gas['discretisation']!r}: its pressure block has no "
+                         f"(got {gas.discretisation!r}: its pressure block has no "
                          f"diagonal for ILU); use 'lagged_lu' or 'auto'")
 
 
-def check_petsc_options(scene: dict) -> None:
-    """gas.petsc_options: flat, of plain values, and accepted by PETSc on a small
-    system laid out as the gas solver's (imports PETSc only when options are given)."""
-    options = scene["gas"]["petsc_options"]
+def check_petsc_options(gas) -> None:
+    """gas.petsc_options (of a GasModel): flat, of plain values, and accepted by PETSc on
+    a small system laid out as the gas solver's (imports PETSc only when options are
+    given)."""
+    options = gas.petsc_options
     if not options:
         return
     for name, value in options.items():
@@ -124,6 +125,6 @@ def check_petsc_options(scene: dict) -> None:
                              f"'-', e.g. {name.lstrip('-')} = {shown(value)}")
     from fem_gas.petsc_check import rejected_option
 
-    problem = rejected_option(options, scene["gas"]["solver"], scene["gas"]["discretisation"])
+    problem = rejected_option(options, gas.solver, gas.discretisation)
     if problem:
         raise SceneError(f"gas.petsc_options: {problem}")

@@ -36,6 +36,7 @@ from gasgrain.paper import TABLE2, TABLE3
 from gasgrain.progress import Progress
 from gasgrain.materials import as_written
 from gasgrain.scene import SceneError, validate
+from gasgrain.scene_model import StudyScene
 
 
 _progress = None  # in a pool worker: the queue to the study's progress bar
@@ -106,7 +107,7 @@ def _saved_scene(out: Path) -> dict:
                               f"{e}") from None
 
 
-def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None,
+def run_study(scene: StudyScene, out: Path, cache: Path, jobs: int | None = None,
               ranks_per_run: int | None = None) -> dict:
     """Every (case, inflow) run of the scene, then its tables, figures and summary.
     Serial: the runs go to a pool of `jobs` processes (default: the cores). Under
@@ -132,7 +133,7 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None,
     results: dict[str, list[RunResult]] = {c.name: [] for c in cases}
     todo = []
     for c in cases:
-        for u in scene["cases"]["inflow"]:
+        for u in scene.cases.inflow:
             done = out / "runs" / f"{run_name(c, u)}.json"
             if done.exists():  # a resumed study: this run finished before
                 results[c.name].append(result_from_json(json.loads(done.read_text())))
@@ -163,8 +164,8 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None,
             row = analyse_case(case, packing[_bed_key(scene, case)], results[case.name], scene)
             summary["cases"].append(row)
             write_case_csv(out / f"{case.name}.csv", results[case.name])
-            gradient_figure(out / f"{case.name}.png", row, scene["gas"]["density"],
-                            scene["gas"]["viscosity"])
+            gradient_figure(out / f"{case.name}.png", row, scene.gas.density,
+                            scene.gas.viscosity)
         summary["table2"] = table2(summary["cases"])
         summary["table3"] = table3(summary["cases"])
         write_csv(out / "table2.csv", summary["table2"])
@@ -173,12 +174,12 @@ def run_study(scene: dict, out: Path, cache: Path, jobs: int | None = None,
     return comm.bcast(summary)
 
 
-def _bed_key(scene: dict, case) -> tuple:
+def _bed_key(scene: StudyScene, case) -> tuple:
     """Cases with the same key share one settled bed."""
-    return case.diameter, case.coarse and scene["contact"]["scale_contacts"]
+    return case.diameter, case.coarse and scene.contact.scale_contacts
 
 
-def _simulated(scene: dict, todo: list) -> float:
+def _simulated(scene: StudyScene, todo: list) -> float:
     """Simulated seconds of the runs `todo` (the progress bar's total)."""
     return sum(run_duration(scene, u) for _, u in todo)
 
@@ -221,7 +222,7 @@ def _settle_on_root(scene, beds, cache) -> dict:
     return {k: settled_bed(scene, c, cache)["packing"] for k, c in beds.items()}
 
 
-def _dem_work_per_second(scene: dict, case, bed: dict) -> float:
+def _dem_work_per_second(scene: StudyScene, case, bed: dict) -> float:
     """Particles x DEM steps per simulated second of the case: what sets a run's cost
     on beds of different sizes."""
     sim = new_simulation(scene, case)

@@ -25,7 +25,7 @@ class Particles:
 
 def density_of(scene: BedScene, k: int) -> float:
     s = scene.species[k]
-    return s.density or next(m["density"] for m in scene.materials if m["name"] == s.material)
+    return s.density or next(m.density for m in scene.materials if m.name == s.material)
 
 
 def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:

@@ -1,7 +1,9 @@
 """The tables of a `kind = "bed"` scene: any vessel, its boundary roles, particle
 species with size distributions, a fill, the settling, optional gas, the run, its
 outputs and probes. Each is a dataclass whose fields carry their scene keys
-(gasgrain.bed.tables); gasgrain.bed.scene reads a TOML file into them."""
+(gasgrain.tables); the contact law, the gas model and the materials are the tables
+both kinds of scene share (gasgrain.scene_model). gasgrain.bed.scene reads a TOML file
+into them."""
 
 from __future__ import annotations
 
@@ -10,15 +12,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from gasgrain.bed.tables import REQUIRED, key
-from gasgrain.scene_schema import SCHEMA, non_negative, positive
-
-
-def like(section: str, name: str) -> Any:
-    """A field described as the fluidised-bed scene's key section.name (one place per
-    key: the gas and contact keys mean the same in both kinds of scene)."""
-    k = SCHEMA[section][name]
-    return key(k.kind, k.default, k.unit, k.doc, k.check, k.choices, k.numbers)
+from gasgrain.scene_model import Contact, GasModel, MaterialTable
+from gasgrain.scene_schema import non_negative, positive
+from gasgrain.tables import REQUIRED, key
 
 
 def three_numbers(v):
@@ -160,33 +156,7 @@ class Settle:
 
 
 @dataclass
-class Contact:
-    model: str = like("contact", "model")
-    rolling: str = like("contact", "rolling")
-    impact_velocity: float = like("contact", "impact_velocity")
-    rolling_damping: float = like("contact", "rolling_damping")
-    pairs: list = like("contact", "pairs")
-    stiffness: float = like("contact", "stiffness")
-    restitution: float = like("contact", "restitution")
-    friction: float = like("contact", "friction")
-    rotation: bool = like("contact", "rotation")
-    dt_fraction: float = like("contact", "dt_fraction")
-    overlap_limit: float = like("contact", "overlap_limit")
-
-
-@dataclass
-class Gas:
-    density: float = like("gas", "density")
-    viscosity: float = like("gas", "viscosity")
-    drag: str = like("gas", "drag")
-    gas_dt: float = like("gas", "gas_dt")
-    discretisation: str = like("gas", "discretisation")
-    pressure_gradient_force: bool = like("gas", "pressure_gradient_force")
-    hold_forces: Any = like("gas", "hold_forces")
-    filter_length: float = like("gas", "filter_length")
-    solver: str = like("gas", "solver")
-    refactor_every: int = like("gas", "refactor_every")
-    petsc_options: dict = like("gas", "petsc_options")
+class Gas(GasModel):
     start: float = key(float, 0.0, "s", "time of the run at which the gas is switched on",
                        non_negative)
 
@@ -253,7 +223,7 @@ class BedScene:
     fill: Fill
     settle: Settle
     contact: Contact
-    materials: list[dict]
+    materials: list[MaterialTable]
     gas: Gas | None
     run: Run
     output: Output

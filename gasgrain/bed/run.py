@@ -49,9 +49,7 @@ class BedRun:
         self.up = up_of(scene)
         p = self.particles
         self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
-        self.contact = contact_model({"contact": scene.contact.__dict__,
-                                      "materials": scene.materials,
-                                      "vessel": {"wall_material": scene.vessel.wall_material}})
+        self.contact = contact_model(scene.contact, scene.materials, scene.vessel.wall_material)
         self.dem_dt = self._dem_dt()
         self.sim = self.outlets = self.coupled = None  # (built to settle, or from the cache)
 

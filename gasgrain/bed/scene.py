@@ -14,7 +14,7 @@ from pathlib import Path
 
 from gasgrain.bed.model import (PARTICLE_PROBES, BedScene, Boundary, Contact, Fill, Gas, Output, Probe, Run,
                                 SceneTable, Settle, Species, Vessel)
-from gasgrain.bed.tables import did_you_mean, read_table, read_tables
+from gasgrain.tables import did_you_mean, read_table, read_tables
 from gasgrain.scene_checks import (MAX_PARTICLES, check_finite, check_gas_solver,
                                    check_petsc_options)
 from gasgrain.scene_schema import SceneError, shown
@@ -165,22 +165,25 @@ def _check_boundaries(scene: BedScene) -> None:
 
 def _read_materials(scene: BedScene, raw: dict) -> None:
     """[[materials]] (or the one material of [contact]'s keys and the first species'
-    density), each species' material and the wall's, checked by the fluidised-bed
-    scene's own material rules (gasgrain.materials)."""
-    from gasgrain.materials import validate_materials
+    density), each species' material and the wall's, checked by the scenes' material
+    rules (gasgrain.materials)."""
+    from gasgrain.materials import check_contact, check_named, read_materials
+    from gasgrain.scene_model import MaterialTable
 
     if "materials" not in raw:
         for k, s in enumerate(scene.species):
             if not s.density:
                 raise SceneError(f"species[{k}] ({s.name}) has no density: give density "
                                  f"(kg/m^3), or [[materials]] tables with theirs")
-    view = {"particles": {"density": scene.species[0].density, "fractions": [],
-                          "materials": sorted({s.material for s in scene.species if s.material})},
-            "contact": {**dataclasses.asdict(scene.contact), "scale_contacts": False},
-            "vessel": {"wall_material": scene.vessel.wall_material}}
-    validate_materials(raw, view)
-    scene.materials = view["materials"]
-    first = scene.materials[0]["name"]
+    c = scene.contact
+    scene.materials = read_materials(raw, MaterialTable(
+        name="default", density=scene.species[0].density, stiffness=c.stiffness,
+        restitution=c.restitution, friction=c.friction))
+    wall = scene.vessel.wall_material
+    check_named(scene.materials, sorted({s.material for s in scene.species if s.material})
+                + [wall] * bool(wall))
+    check_contact(c, scene.materials, wall)
+    first = scene.materials[0].name
     for s in scene.species:
         s.material = s.material or first
 
@@ -265,9 +268,8 @@ def _check_gas(scene: BedScene) -> None:
             raise SceneError(f"boundary {inlets[0]!r} is a gas inlet, but the scene has no "
                              f"[gas] table; add [gas] (its keys have defaults) or make it a wall")
         return
-    gas = dataclasses.asdict(scene.gas)
-    check_gas_solver(gas)
-    check_petsc_options({"gas": gas})
+    check_gas_solver(scene.gas)
+    check_petsc_options(scene.gas)
     if not roles & {"inlet", "outlet"}:
         raise SceneError("[gas]: no boundary is a gas inlet or outlet; give at least one "
                          "(boundaries: gas = 'inlet' / 'outlet')")

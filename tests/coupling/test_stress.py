@@ -57,7 +57,7 @@ def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
     (case,) = cases_of(scene)
     bed = settled_bed(scene, case, tmp_path)
     dt = gas_dt_for(scene, case, bed)
-    assert dt < 0.5 * scene["gas"]["gas_dt"]  # tau_p < gas_dt: capped
+    assert dt < 0.5 * scene.gas.gas_dt  # tau_p < gas_dt: capped
     assert not holds_gas_forces(scene, case, bed)  # "auto": re-evaluated at tau_p / 2
     with warnings.catch_warnings():
         warnings.simplefilter("error", CouplingWarning)  # the capped step stays below tau_p

@@ -101,9 +101,9 @@ def test_user_petsc_options_that_petsc_takes_are_kept(tmp_path):
                     "{pc_type = 'lu', pc_factor_mat_solver_type = 'mumps', "
                     "mat_mumps_icntl_14 = 50}"):
         scene = load(write(tmp_path, f"[gas]\npetsc_options = {options}"))
-        assert scene["gas"]["petsc_options"]
+        assert scene.gas.petsc_options
     scene = load(SCENE, ["gas.petsc_options.ksp_rtol=1e-9"])
-    assert scene["gas"]["petsc_options"] == {"ksp_rtol": 1e-9}
+    assert scene.gas.petsc_options == {"ksp_rtol": 1e-9}
 
 
 def test_files_too_large_or_too_deep(tmp_path):

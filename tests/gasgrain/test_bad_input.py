@@ -29,7 +29,7 @@ def box_msh(path: Path, size=(0.102, 0.306, 0.102), cells=(10, 30, 10), names=No
 
 def test_a_good_mesh_file_is_accepted(tmp_path):
     scene = load(SCENE, [f"vessel.mesh='{box_msh(tmp_path / 'bed.msh')}'"])
-    assert scene["vessel"]["mesh"].endswith("bed.msh")
+    assert scene.vessel.mesh.endswith("bed.msh")
 
 
 @pytest.mark.parametrize("case, words", [
@@ -58,7 +58,7 @@ def test_bad_mesh_files(tmp_path, case, words):
 def test_mesh_path_is_relative_to_the_scene(tmp_path):
     box_msh(tmp_path / "bed.msh")
     (tmp_path / "scene.toml").write_text("[vessel]\nmesh = 'bed.msh'\n")
-    assert load(tmp_path / "scene.toml")["vessel"]["mesh"] == str(tmp_path / "bed.msh")
+    assert load(tmp_path / "scene.toml").vessel.mesh == str(tmp_path / "bed.msh")
 
 
 def box_sim():

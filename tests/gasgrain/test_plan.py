@@ -52,7 +52,7 @@ def test_plan_lists_every_run_with_its_steps(scene_and_bed):
     assert set(rows) == {"resolved_6mm_U0.6", "resolved_6mm_U0.9"}
     sim = Simulation(contact_law(scene, case))
     sim.add_particles(bed["x"][:1], bed["r"][:1])
-    dem_dt = sim.default_dt(scene["contact"]["dt_fraction"])
+    dem_dt = sim.default_dt(scene.contact.dt_fraction)
     for name, duration in (("resolved_6mm_U0.6", 0.4), ("resolved_6mm_U0.9", 0.2)):
         _, n, dem_steps, gas_steps, dem_h, gas_h, total = rows[name]
         assert int(n) == len(bed["r"])  # the cached bed's own count

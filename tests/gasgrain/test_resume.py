@@ -78,8 +78,8 @@ def test_resume_validates_the_folders_scene(tmp_path):
     from gasgrain.scene import load
 
     scene = load(SCENE)
-    scene["gas"]["drag"] = "stokes"
-    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    scene.gas.drag = "stokes"
+    (tmp_path / "scene.json").write_text(json.dumps(scene.as_dict()))
     out = subprocess.run(GASGRAIN + ["run", "--resume", str(tmp_path)], capture_output=True,
                          text=True, timeout=120, cwd=tmp_path)
     assert out.returncode == 2 and "Traceback" not in out.stderr

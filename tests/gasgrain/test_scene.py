@@ -20,18 +20,18 @@ def write(tmp_path, text):
 
 def test_shipped_scene_is_the_paper_bed():
     s = load(SCENE)
-    assert s["vessel"]["size"] == [0.102, 0.306, 0.102] and s["vessel"]["cells"] == [10, 30, 10]
-    assert (s["contact"]["stiffness"], s["contact"]["restitution"], s["contact"]["friction"]) \
+    assert s.vessel.size == [0.102, 0.306, 0.102] and s.vessel.cells == [10, 30, 10]
+    assert (s.contact.stiffness, s.contact.restitution, s.contact.friction) \
         == (1e4, 0.5, 0.1)
-    assert (s["gas"]["density"], s["gas"]["viscosity"]) == (1.2, 1.8e-5)
-    assert s["cases"]["inflow"] == PRESETS["demo"]["inflow"]
+    assert (s.gas.density, s.gas.viscosity) == (1.2, 1.8e-5)
+    assert s.cases.inflow == PRESETS["demo"]["inflow"]
 
 
 def test_overrides_and_presets():
     s = load(SCENE, ["study=full", "gas.gas_dt=1e-3", "cases.inflow=[0.5, 1.0]"])
-    assert s["scene"]["study"] == "full" and s["gas"]["gas_dt"] == 1e-3
-    assert s["cases"]["inflow"] == [0.5, 1.0]
-    assert s["cases"]["resolved"] == PRESETS["full"]["resolved"]
+    assert s.scene.study == "full" and s.gas.gas_dt == 1e-3
+    assert s.cases.inflow == [0.5, 1.0]
+    assert s.cases.resolved == PRESETS["full"]["resolved"]
     assert parse_override("walls=slip") == (["scene", "walls"], "slip")
     s = load(SCENE, ["cases.inflow=[0.4, 1.6]", "cases.duration=[0.4, 2]"])
     assert [run_duration(s, u) for u in (0.4, 1.6)] == [0.4, 2.0]
