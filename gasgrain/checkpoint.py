@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import zipfile
 from pathlib import Path
 
 import numpy as np
+from mpi4py import MPI
 
 
 class CheckpointError(ValueError):
@@ -50,3 +52,61 @@ def read(path: Path) -> tuple[dict[str, np.ndarray], dict]:
         raise CheckpointError(f"checkpoint {path} cannot be read ({e}); delete it to start "
                               f"that run afresh") from None
     return arrays, record
+
+
+def rank_path(folder: Path, name: str, comm) -> Path:
+    """A serial run's checkpoint is <name>.ckpt.npz; a decomposed run keeps one per rank
+    (<name>.ckpt.rank<r>of<n>.npz), each with that rank's particles (and gas dofs)."""
+    return folder / (f"{name}.ckpt.npz" if comm.size == 1
+                     else f"{name}.ckpt.rank{comm.rank}of{comm.size}.npz")
+
+
+def read_common(folder: Path | None, name: str, comm) -> tuple[dict | None, dict]:
+    """(state, record) of run `name`'s checkpoint in `folder` for this rank count, (None,
+    {}) if there is none; one written on another number of ranks is refused by name.
+    Every rank resumes from the same step: the newest one all ranks hold (a run killed
+    between two ranks' writes leaves them one checkpoint apart: write_keeping_previous)."""
+    if folder is None:
+        return None, {}
+    path = rank_path(folder, name, comm)
+    held = [p for p in (path, previous(path)) if p.exists()]  # newest first
+    if comm.allreduce(int(bool(held)), op=MPI.MIN):
+        state, record = read(held[0])
+        common = comm.allreduce(_steps(state), op=MPI.MIN)
+        if _steps(state) > common and len(held) > 1:
+            state, record = read(held[1])
+        if not comm.allreduce(int(_steps(state) == common), op=MPI.MIN):
+            raise CheckpointError(
+                f"the checkpoints of run {name} on its {comm.size} ranks hold no common "
+                f"step (this rank's: {held[0]}); delete {name}.ckpt* in {folder} to "
+                f"start that run afresh")
+        return state, record
+    others = sorted(p.name for p in folder.glob(f"{name}.ckpt*.npz")
+                    if _ranks_written_on(p.name) != comm.size)
+    if others:
+        raise CheckpointError(
+            f"run {name} was checkpointed on another number of MPI ranks ({others[0]}); "
+            f"resume it with that many ranks, or delete its checkpoint files to start "
+            f"that run afresh")
+    return None, {}
+
+
+def remove(folder: Path, name: str, comm, keep_last: bool) -> None:
+    """Once every rank holds its final checkpoint, the previous ones go (and the last
+    too unless keep_last); collective."""
+    comm.barrier()
+    path = rank_path(folder, name, comm)
+    previous(path).unlink(missing_ok=True)
+    if not keep_last:
+        path.unlink(missing_ok=True)
+
+
+def _ranks_written_on(checkpoint_name: str) -> int:
+    """n of a checkpoint file named as rank_path names it (...rank<r>of<n>...)."""
+    found = re.search(r"\.rank\d+of(\d+)\.", checkpoint_name)
+    return int(found.group(1)) if found else 1
+
+
+def _steps(state: dict) -> int:
+    """The DEM steps a checkpoint's state has run (dem_core.state.capture)."""
+    return int(state["steps"][0])

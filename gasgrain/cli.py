@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
 
     comm = MPI.COMM_WORLD
     if (scene is not None and not isinstance(scene, StudyScene)) or (
-            args.resume is not None and (args.resume / "sweep.json").is_file()):
+            args.resume is not None and _bed_folder(args.resume)):
         from gasgrain.bed.command import run_bed_command
 
         return run_bed_command(args, scene, comm)
@@ -166,6 +166,16 @@ def main(argv: list[str] | None = None) -> int:
         print_summary(summary)
         print(f"wrote {out}/summary.json, tables, figures and snapshots")
     return 0
+
+
+def _bed_folder(folder: Path) -> bool:
+    """A bed scene's run or sweep folder (its scene.json of kind = "bed", or sweep.json)."""
+    if (folder / "sweep.json").is_file():
+        return True
+    try:
+        return json.loads((folder / "scene.json").read_text())["scene"]["kind"] == "bed"
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
 
 
 def run_folders(args, comm) -> tuple[Path | None, str | None]:

@@ -1,6 +1,7 @@
 """What a run leaves to look at: ParaView files of the particles (.vtp, listed in a
-.pvd) and of the gas (VTX), and a Fig. 6-like cross-section picture (the particles
-within one diameter of the mid-plane z = Z/2, shaded by vertical velocity)."""
+.pvd) and of the gas (VTX), and pictures of the particles within one radius of a
+vessel's mid-plane (Fig. 6-like: the paper's box shaded by vertical velocity; a bed
+scene's settled bed beside its end)."""
 
 from __future__ import annotations
 
@@ -41,31 +42,90 @@ def write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
                     f'<Collection>{rows}</Collection></VTKFile>\n')
 
 
-def cross_section(path: Path, x: np.ndarray, r: np.ndarray, v: np.ndarray, size,
-                  title: str = "") -> None:
+def _pyplot():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    mid = 0.5 * size[2]
-    near = np.abs(x[:, 2] - mid) < r
-    fig, ax = plt.subplots(figsize=(3.2, 7.5))
-    vy = v[near, 1]
-    lim = max(float(np.abs(vy).max(initial=0.0)), 1e-6)
-    # marker area in points^2 from the radius in data units
-    scale = fig.get_size_inches()[1] * 72 / size[1]
-    art = ax.scatter(x[near, 0], x[near, 1], s=(2 * r[near] * scale) ** 2 * 0.8, c=vy,
-                     cmap="coolwarm", vmin=-lim, vmax=lim, linewidths=0)
-    ax.set_xlim(0, size[0])
-    ax.set_ylim(0, size[1])
+    return plt
+
+
+def section(ax, x, r, colour, lo, hi, axes, cmap, norm) -> None:
+    """The particles within one radius of the mid-plane across axes[2] of the box lo..hi,
+    drawn to scale on ax (axes[0] across, axes[1] up), coloured by `colour`. Lay out
+    the figure (its colour bar too) before: the markers are sized from ax's extent."""
+    across, up, depth = axes
+    near = np.abs(x[:, depth] - 0.5 * (lo[depth] + hi[depth])) < r
+    ax.set_xlim(lo[across], hi[across])
+    ax.set_ylim(lo[up], hi[up])
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
+    ax.set_xlabel("xyz"[across] + " [m]")
+    ax.locator_params(axis="x", nbins=3)
+    ax.figure.canvas.draw()
+    # marker area in points^2 from the radius in data units
+    scale = ax.get_window_extent().height / ax.figure.dpi * 72 / (hi[up] - lo[up])
+    ax.scatter(x[near, across], x[near, up], s=(2 * r[near] * scale) ** 2, c=colour[near],
+               cmap=cmap, norm=norm, linewidths=0)
+
+
+def _figure(panels: int, width: float, height: float, cmap, norm, label: str):
+    """(figure, its axes, its colour bar) laid out for `section`."""
+    import matplotlib.cm
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, panels, figsize=(width, height), squeeze=False, sharey=True,
+                             layout="constrained")
+    bar = fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=list(axes[0]),
+                       shrink=0.6, label=label)
+    return fig, list(axes[0]), bar
+
+
+def _speed_colours(lim: float):
+    import matplotlib.colors
+
+    return "coolwarm", matplotlib.colors.Normalize(-max(lim, 1e-6), max(lim, 1e-6))
+
+
+def cross_section(path: Path, x: np.ndarray, r: np.ndarray, v: np.ndarray, size,
+                  title: str = "") -> None:
+    """The paper's box at its mid-plane z = Z/2, shaded by the vertical velocity."""
+    cmap, norm = _speed_colours(float(np.abs(v[:, 1]).max(initial=0.0)))
+    fig, (ax,), _ = _figure(1, 3.4, 7.5, cmap, norm, "v_y [m/s]")
     ax.set_ylabel("y [m]")
     ax.set_title(title, fontsize=8)
-    fig.colorbar(art, ax=ax, label="v_y [m/s]", shrink=0.6)
-    fig.tight_layout()
+    section(ax, x, r, v[:, 1], np.zeros(3), np.asarray(size, float), (0, 1, 2), cmap, norm)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _pyplot().close(fig)
+
+
+def sections_figure(path: Path, frames: list[tuple[str, dict]], lo, hi, axes,
+                    species: list[str], title: str) -> None:
+    """A bed run's frames side by side (e.g. settled and end): each frame's particles
+    (x, r, species, rise: velocity along -gravity) at the vessel's mid-plane, coloured
+    by species where there are several, else by their rise velocity."""
+    import matplotlib.colors
+
+    across, up, _ = axes
+    width = 2.8 * len(frames) * (hi[across] - lo[across]) / (hi[up] - lo[up])
+    if len(species) > 1:
+        cmap = matplotlib.colors.ListedColormap([f"C{k % 10}" for k in range(len(species))])
+        norm = matplotlib.colors.BoundaryNorm(np.arange(len(species) + 1) - 0.5, len(species))
+        colour, label = "species", "species"
+    else:
+        cmap, norm = _speed_colours(max(float(np.abs(f["rise"]).max(initial=0.0))
+                                        for _, f in frames))
+        colour, label = "rise", "rise velocity [m/s]"
+    fig, panels, bar = _figure(len(frames), min(max(width, 2.5), 10) + 1.3, 4.5, cmap, norm,
+                               label)
+    if len(species) > 1:
+        bar.set_ticks(range(len(species)), labels=species)
+    panels[0].set_ylabel("xyz"[up] + " [m]")
+    fig.suptitle(title, fontsize=9)
+    for ax, (name, f) in zip(panels, frames):
+        ax.set_title(name, fontsize=8)
+        section(ax, f["x"], f["r"], f[colour], lo, hi, axes, cmap, norm)
+    fig.savefig(path, dpi=110)
+    _pyplot().close(fig)
 
 
 def write_snapshot(folder: Path, sim, gas, size) -> None:

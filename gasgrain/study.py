@@ -97,9 +97,6 @@ def _saved_scene(out: Path) -> dict:
     except (OSError, ValueError):
         raise NotAStudyFolder(f"{out} holds no study to resume (no readable scene.json); "
                               f"give the folder a `gasgrain run` wrote") from None
-    if scene.get("scene", {}).get("kind") == "bed":
-        raise NotAStudyFolder(f"{out} is a bed scene's run; those are not resumable: run the "
-                              f"scene again (its settings are in {out}/scene.json)")
     try:
         return validate(scene)
     except SceneError as e:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+from pathlib import Path
 
 from gasgrain.cli import run_folders
 from gasgrain.scene_schema import SceneError
@@ -15,7 +16,8 @@ def run_bed_command(args, scene, comm) -> int:
     from gasgrain.bed.sweep import BedSweep
 
     say = print if comm.rank == 0 else (lambda *a, **k: None)
-    sweep = isinstance(scene, BedSweep) or scene is None  # (None: --resume of a sweep)
+    resuming = scene is None
+    sweep = isinstance(scene, BedSweep) or (resuming and (args.resume / "sweep.json").is_file())
     unsupported = [flag for flag, given in (
         ("--plan", args.plan), ("--ranks-per-run", args.ranks_per_run),
         ("--jobs", args.jobs is not None and not sweep)) if given]
@@ -32,13 +34,18 @@ def run_bed_command(args, scene, comm) -> int:
     if problem:
         say(f"gasgrain run: {problem}", file=sys.stderr)
         return 2
-    if scene is None:
+    if resuming:
         out = args.resume
+        what = "sweep.json" if sweep else "scene.json"
         try:
-            scene = BedSweep.read(out)
-        except (OSError, ValueError, KeyError, SceneError) as e:
-            say(f"gasgrain: {out}/sweep.json cannot be resumed: {e}", file=sys.stderr)
+            scene = BedSweep.read(out) if sweep else _saved_run(out)
+        except (OSError, ValueError, KeyError, TypeError, SceneError) as e:
+            say(f"gasgrain: {out}/{what} cannot be resumed: {e}", file=sys.stderr)
             return 2
+        if not sweep and (out / "summary.json").is_file():
+            say(f"gasgrain: the run in {out} has finished (summary.json); nothing to resume",
+                file=sys.stderr)
+            return 0
     if comm.size > 1:
         sys.excepthook = lambda *info: (sys.__excepthook__(*info), comm.Abort(1))
     ranks = f", {comm.size} MPI ranks" if comm.size > 1 else ""
@@ -46,17 +53,27 @@ def run_bed_command(args, scene, comm) -> int:
         say(f"gasgrain: {scene.name} (a sweep of {len(scene.runs)} bed runs{ranks}) -> {out}",
             flush=True)
         return _stopped_or(lambda: _sweep(scene, out, args, comm, say), out, comm, gas=True)
-    say(f"gasgrain: {args.scene} (bed scene{ranks}) -> {out}", flush=True)
+    say(f"gasgrain: {args.scene or 'resuming'} (bed scene{ranks}) -> {out}", flush=True)
     from gasgrain.bed.run import BedRun
     try:
         bed = BedRun(scene, out, comm, say, cache=args.cache)
     except SceneError as e:  # found when the vessel is meshed: every rank has it
         say(f"gasgrain: {e}", file=sys.stderr)
         return 2
-    if comm.rank == 0:
+    if comm.rank == 0 and not resuming:
         (out / "scene.json").write_text(json.dumps(scene.as_dict(), indent=1))
     return _stopped_or(lambda: _report(bed.run(), out, comm), out, comm,
                        gas=bed.gas_mesh is not None)
+
+
+def _saved_run(out):
+    """The scene of the bed run in `out`, read again from the tables its scene.json keeps."""
+    from gasgrain.bed.scene import read_bed_scene
+
+    data = json.loads((out / "scene.json").read_text())
+    scene = read_bed_scene(data["source"], Path(data["base"]))
+    scene.scene.name = data["scene"]["name"]
+    return scene
 
 
 def _sweep(sweep, out, args, comm, say) -> int:
@@ -98,5 +115,5 @@ def _report(summary: dict, out, comm) -> int:
             mean = p["mean_second_half"]
             print(f"  {name}: final {p['final']:.6g}, mean over the second half "
                   + ("-" if mean is None else f"{mean:.6g}"))
-        print(f"wrote {out}/summary.json, probes.csv, particles.pvd")
+        print(f"wrote {out}/summary.json, probes.csv, probes.png, sections.png, particles.pvd")
     return 0

@@ -65,8 +65,9 @@ def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
     return out
 
 
-def coupled_gas(run, clock: Callable[[], float]):
-    """(the CoupledSimulation of run's particles and gas, whether forces are held)."""
+def coupled_gas(run, clock: Callable[[], float], restart: dict | None = None):
+    """(the CoupledSimulation of run's particles and gas, whether forces are held);
+    restart: a checkpoint's state, put into run.sim (which holds walls only)."""
     from coupling import CoupledSimulation
     from fem_gas import GasProperties, GasSolver
     from fem_gas.solver_options import solver_options
@@ -82,5 +83,5 @@ def coupled_gas(run, clock: Callable[[], float]):
                     discretisation=g.discretisation, field_degree=1, petsc_options=options,
                     refactor_every=g.refactor_every if solver == "lagged_lu" else 1)
     coupled = CoupledSimulation(sim, gas, gas_dt=gas_dt, filter_length=g.filter_length or None,
-                                exits=run.outlets)
+                                exits=run.outlets, restart=restart)
     return coupled, hold

@@ -176,6 +176,10 @@ class Output:
     gas_every: float = key(float, 0.0, "s", "interval of the gas's ParaView files (gas/u.bp, "
                            "gas/p_eps.bp: u, p, eps; VTX) once the gas is on; 0: the end only",
                            non_negative)
+    checkpoint_every: float = key(float, 0.1, "s", "interval of the run's checkpoints "
+                                  "(run.ckpt.npz, removed when the run ends): a run stopped "
+                                  "goes on from the last by `gasgrain run --resume DIR`; 0: "
+                                  "none", non_negative)
 
 
 #: Probe kinds that read the particles in the probe's region (and species).
@@ -214,7 +218,9 @@ class Probe:
 
 @dataclass
 class BedScene:
-    """A validated bed scene; `base` is the folder its relative paths start from."""
+    """A validated bed scene; `base` is the folder its relative paths start from,
+    `source` the TOML tables it was read from (quick and --set applied: what a resumed
+    run reads again)."""
 
     scene: SceneTable
     vessel: Vessel
@@ -229,6 +235,7 @@ class BedScene:
     output: Output
     probes: list[Probe]
     base: Path = Path(".")
+    source: dict = dataclasses.field(default_factory=dict)  # the tables it was read from
 
     def as_dict(self) -> dict:
         """Plain data (what scene.json holds)."""

@@ -49,7 +49,8 @@ class ProbeSeries:
     a run stopped at any time keeps its series)."""
 
     def __init__(self, scene: BedScene, path: Path | None, sim, outlets: Outlets,
-                 species_of_id: np.ndarray, d_max: float) -> None:
+                 species_of_id: np.ndarray, d_max: float, rows: list | None = None) -> None:
+        """rows: the series so far (a resumed run's), written to path again."""
         self.scene, self.sim, self.outlets = scene, sim, outlets
         self.species_of_id, self.d_max = species_of_id, d_max
         self.index = {s.name: k for k, s in enumerate(scene.species)}
@@ -65,6 +66,14 @@ class ProbeSeries:
             self._csv = csv.writer(self._fh)
             self._csv.writerow(self.names)
             self._fh.flush()
+        for row in rows or []:
+            self._append(row)
+
+    def _append(self, row: list[float]) -> None:
+        self.rows.append(row)
+        if self._fh is not None:
+            self._csv.writerow([f"{v:.9g}" for v in row])
+            self._fh.flush()
 
     def attach_gas(self, gas) -> None:
         """The gas probes, once the gas is on (before it, they read NaN)."""
@@ -79,10 +88,7 @@ class ProbeSeries:
 
     def sample(self, t: float) -> list[float]:
         row = [t] + [self._value(p) for p in self.scene.probes]
-        self.rows.append(row)
-        if self._fh is not None:
-            self._csv.writerow([f"{v:.9g}" for v in row])
-            self._fh.flush()
+        self._append(row)
         return row
 
     def _value(self, probe) -> float:

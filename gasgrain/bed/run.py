@@ -17,11 +17,13 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from dem_core import state as dem_state
 from gasgrain.bed.fill import density_of, initial_particles, up_of
 from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain.bed.probes import Outlets, ProbeSeries
-from gasgrain.bed import settled
+from gasgrain import checkpoint
+from gasgrain.bed import resume, settled
 from gasgrain.bed.rain import Rain
 from gasgrain.materials import contact_model
 from gasgrain.snapshots import write_pvd, write_vtp
@@ -52,6 +54,7 @@ class BedRun:
         self.contact = contact_model(scene.contact, scene.materials, scene.vessel.wall_material)
         self.dem_dt = self._dem_dt()
         self.sim = self.outlets = self.coupled = None  # (built to settle, or from the cache)
+        self.frames: list[dict] = []  # (rank 0) the first and last particle snapshots
 
     # -- building ---------------------------------------------------------------------
     def _slab_axis(self) -> int:
@@ -150,10 +153,10 @@ class BedRun:
         return math.sqrt(v2 / max(n, 1))
 
     # -- the run ----------------------------------------------------------------------
-    def _couple(self, t0: float) -> None:
+    def _couple(self, t0: float, restart: dict | None = None) -> None:
         from gasgrain.bed.gas import coupled_gas
 
-        self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0)
+        self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0, restart)
         self.comm.Barrier()  # (the run folder exists before the writers open files in it)
         self.gas_writer = self.coupled.gas.writer(self.out / "gas")
         self.say(f"  gas on at t = {self.sim.time - t0:.3g} s: gas step "
@@ -183,71 +186,115 @@ class BedRun:
         self.sim.set_contact_history(bed["history"])
         self.outlets = Outlets(self.scene, self.geometry, self.sim)
 
+    def _resume(self, state: dict, record: dict) -> tuple[dict, resume.Timeline]:
+        """Back where the checkpoint was taken: its particles (and gas), the boundaries
+        it had opened, the open boundaries' tallies."""
+        line = resume.restored_timeline(record)
+        self.sim = self._simulation()
+        for group in line.opened:
+            self.sim.set_surface_active(self.closures[group], False)
+        self.outlets = Outlets(self.scene, self.geometry, self.sim)
+        self.outlets.mass, self.outlets.count = record["left_mass"], record["left_count"]
+        if record["gas_on"]:
+            tau = float(state["clock"][0]) - line.t0
+            if self.comm.rank == 0 and (self.out / "gas").exists():  # its frames so far
+                (self.out / "gas").rename(self.out / f"gas_to_{tau:.3g}s")
+            self._couple(line.t0, restart=state)
+        else:
+            dem_state.restore(self.sim, state)
+        if self.comm.rank == 0:
+            self.frames = [resume.frame_of(state)]
+        self.say(f"  resumed from its checkpoint at t = {self.sim.time - line.t0:.3g} s",
+                 flush=True)
+        return record["settling"], line
+
     def run(self) -> dict:
-        settling, bed = self._settled()
-        self._restart_from(bed)
-        settling["imbalance_settled"] = self._imbalance()
+        state, record = checkpoint.read_common(self.out, resume.NAME, self.comm)
+        if state is None:
+            settling, bed = self._settled()
+            self._restart_from(bed)
+            settling["imbalance_settled"] = self._imbalance()
+            line = resume.Timeline.start(self.scene, self.sim.time)
+        else:
+            settling, line = self._resume(state, record)
         s, sim = self.scene, self.sim
         root = self.comm.rank == 0
         series = ProbeSeries(s, self.out / "probes.csv" if root else None, sim, self.outlets,
-                             self.particles.species, float(self.particles.d.max()))
-        t0, duration = sim.time, s.run.duration
-        snapshots: list[tuple[float, str]] = []
-        self._snapshot(0.0, snapshots)
-        opens = {b.group: b.open_at for b in s.boundaries if b.particles == "open"}
-        next_sample, next_snapshot = 0.0, s.output.particles_every or math.inf
-        next_gas = s.gas.start if s.gas is not None else math.inf
-        series.sample(0.0)
-        next_sample += s.output.sample_every
-        report = duration / 10
-        while (tau := sim.time - t0) < duration - 0.5 * sim.dt:
+                             self.particles.species, float(self.particles.d.max()),
+                             rows=record.get("rows", []))
+        if self.coupled is not None:
+            series.attach_gas(self.coupled.gas)
+        duration = s.run.duration
+        if state is None:
+            self._snapshot(0.0, line.snapshots)
+            self._sample(series, line, 0.0)
+        opens = {b.group: b.open_at for b in s.boundaries
+                 if b.particles == "open" and b.group not in line.opened}
+        while (tau := sim.time - line.t0) < duration - 0.5 * sim.dt:
             for group, at in list(opens.items()):
                 if tau >= at - 0.5 * sim.dt:
                     sim.set_surface_active(self.closures[group], False)
+                    line.opened.append(group)
                     del opens[group]
             if s.gas is not None and self.coupled is None and tau >= s.gas.start - 0.5 * sim.dt:
-                self._couple(t0)
+                self._couple(line.t0)
                 series.attach_gas(self.coupled.gas)
             if self.coupled is not None:
                 self.coupled.step()
             else:
-                events = [next_sample, duration, *opens.values()]
+                events = [line.next_sample, line.next_checkpoint, duration, *opens.values()]
                 if s.gas is not None:
                     events.append(s.gas.start)
                 until = min(e for e in events if e > tau + 0.5 * sim.dt)
                 sim.step(max(1, int(round((until - tau) / sim.dt))))
                 self.outlets.remove()
-            tau = sim.time - t0
-            if tau >= next_sample - 0.5 * sim.dt:
-                series.sample(tau)
-                next_sample += s.output.sample_every
-            if tau >= next_snapshot - 0.5 * sim.dt:
-                self._snapshot(tau, snapshots)
-                next_snapshot += s.output.particles_every
-            if self.coupled is not None and s.output.gas_every and tau >= next_gas - 0.5 * sim.dt:
-                self.gas_writer.write()
-                next_gas += s.output.gas_every
-            if tau >= report:
-                self.say(f"  t = {tau:.3g} / {duration:g} s, {self._count()} particles",
-                         flush=True)
-                report += duration / 10
-        if series.rows[-1][0] < sim.time - t0 - 0.5 * sim.dt:  # the end, sampled too
-            series.sample(sim.time - t0)
-        self._snapshot(sim.time - t0, snapshots)
+            self._after_step(sim.time - line.t0, line, series, settling)
+        tau = sim.time - line.t0
+        if series.rows[-1][0] < tau - 0.5 * sim.dt:  # the end, sampled too
+            series.sample(tau)
+        self._snapshot(tau, line.snapshots)
         if self.coupled is not None:
-            if not s.output.gas_every or next_gas - s.output.gas_every < sim.time - t0 - 0.5 * sim.dt:
+            o = s.output
+            if not o.gas_every or line.next_gas - o.gas_every < tau - 0.5 * sim.dt:
                 self.gas_writer.write()  # the end, unless just written
             self.gas_writer.close()
         series.close()
-        summary = self._summary(settling, series)
+        summary = self._summary(settling, series, line.wall_s + time.perf_counter() - self.wall0)
+        checkpoint.remove(self.out, resume.NAME, self.comm, keep_last=False)
         if root:
             (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
+            self._sections()
             if s.probes:
                 from gasgrain.figures import series_figure
 
                 series_figure(self.out / "probes.png", series.names, series.rows,
                               f"{s.scene.name}: {summary['inserted']} particles")
         return summary
+
+    def _sample(self, series: ProbeSeries, line: resume.Timeline, tau: float) -> None:
+        series.sample(tau)
+        line.next_sample += self.scene.output.sample_every
+
+    def _after_step(self, tau: float, line: resume.Timeline, series: ProbeSeries,
+                    settling: dict) -> None:
+        """What falls due at tau: a sample, a particle snapshot, a gas frame, a
+        checkpoint, a progress line."""
+        o, half = self.scene.output, 0.5 * self.sim.dt
+        if tau >= line.next_sample - half:
+            self._sample(series, line, tau)
+        if tau >= line.next_snapshot - half:
+            self._snapshot(tau, line.snapshots)
+            line.next_snapshot += o.particles_every
+        if self.coupled is not None and o.gas_every and tau >= line.next_gas - half:
+            self.gas_writer.write()
+            line.next_gas += o.gas_every
+        if tau >= line.next_checkpoint - half and tau < self.scene.run.duration - half:
+            line.next_checkpoint += o.checkpoint_every
+            resume.save(self, line, series, settling, self.wall0)
+        if tau >= line.report:
+            self.say(f"  t = {tau:.3g} / {self.scene.run.duration:g} s, {self._count()} "
+                     f"particles", flush=True)
+            line.report += self.scene.run.duration / 10
 
     # -- outputs ----------------------------------------------------------------------
     def _imbalance(self) -> float:
@@ -273,8 +320,22 @@ class BedRun:
         write_vtp(self.out / name, x, {"velocity": v, "diameter": 2 * r, "species": species})
         entries.append((tau, name))
         write_pvd(self.out / "particles.pvd", entries)
+        frame = {"x": x, "r": r, "species": species, "rise": v @ self.up, "t": tau}
+        self.frames = [self.frames[0] if self.frames else frame, frame]  # the first, the last
 
-    def _summary(self, settling: dict, series: ProbeSeries) -> dict:
+    def _sections(self) -> None:
+        """sections.png: the settled bed beside the end, at the vessel's mid-plane."""
+        from gasgrain.snapshots import sections_figure
+
+        up = int(np.argmax(np.abs(self.scene.vessel.gravity)))
+        across = self._slab_axis()
+        first, last = self.frames
+        sections_figure(self.out / "sections.png",
+                        [("settled, t = 0", first), (f"end, t = {last['t']:.3g} s", last)],
+                        self.geometry.lo, self.geometry.hi, (across, up, 3 - across - up),
+                        [sp.name for sp in self.scene.species], self.scene.scene.name)
+
+    def _summary(self, settling: dict, series: ProbeSeries, wall_s: float) -> dict:
         comm, sim = self.comm, self.sim
         present_mass = comm.allreduce(float(sim.masses.sum()), op=MPI.SUM)
         left = {g: {"count": comm.allreduce(self.outlets.count[g], op=MPI.SUM),
@@ -294,4 +355,4 @@ class BedRun:
                 **settling, "duration": self.scene.run.duration,
                 "gas": self.scene.gas is not None,
                 "imbalance": self._imbalance(),
-                "probes": probes, "wall_s": time.perf_counter() - self.wall0}
+                "probes": probes, "wall_s": wall_s}

@@ -6,7 +6,7 @@ inside it, flat open boundaries) run when it is meshed (gasgrain.bed.geometry)."
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 import inspect
 import math
 from collections import Counter
@@ -63,7 +63,7 @@ def read_bed_scene(raw: dict, base: Path) -> BedScene:
         run=read_table(Run, "run", raw.get("run", {})),
         output=read_table(Output, "output", raw.get("output", {})),
         probes=read_tables(Probe, "probes", raw.get("probes")),
-        base=base)
+        base=base, source=copy.deepcopy(raw))
     _check_vessel(scene)
     _check_boundaries(scene)
     _read_materials(scene, raw)

@@ -28,7 +28,8 @@ def _inputs(scene: BedScene) -> dict:
               "gravity": scene.vessel.gravity, "wall_material": scene.vessel.wall_material,
               "species": [dataclasses.asdict(s) for s in scene.species],
               "fill": dataclasses.asdict(scene.fill), "settle": dataclasses.asdict(scene.settle),
-              "contact": dataclasses.asdict(scene.contact), "materials": [m.as_dict() for m in scene.materials]}
+              "contact": dataclasses.asdict(scene.contact),
+              "materials": [m.as_dict() for m in scene.materials]}
     if scene.fill.method == "file":
         inputs["file"] = hashlib.sha1(Path(scene.fill.file).read_bytes()).hexdigest()
     return inputs

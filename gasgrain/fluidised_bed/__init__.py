@@ -35,14 +35,13 @@ gasgrain.cases names the cases and runs, gasgrain.study runs them all.
 
 from gasgrain.fluidised_bed.results import (SERIES, RunResult, SeriesFile, result_from_json,
                                             result_json)
-from gasgrain.fluidised_bed.run import (checkpoint_path, coupled_run, gas_dt_for, gas_mesh,
-                                        holds_gas_forces, lift_off_response_time,
-                                        run_inflow)
+from gasgrain.fluidised_bed.run import (coupled_run, gas_dt_for, gas_mesh, holds_gas_forces,
+                                        lift_off_response_time, run_inflow)
 from gasgrain.fluidised_bed.settling import (contact_law, dem_dt, load_settled,
                                              new_simulation, save_settled, settled_bed,
                                              settled_path)
 
-__all__ = ["SERIES", "RunResult", "SeriesFile", "checkpoint_path", "contact_law",
+__all__ = ["SERIES", "RunResult", "SeriesFile", "contact_law",
            "coupled_run", "dem_dt", "gas_dt_for", "gas_mesh", "holds_gas_forces",
            "lift_off_response_time", "load_settled", "new_simulation", "result_from_json",
            "result_json", "run_inflow", "save_settled", "settled_bed", "settled_path"]

@@ -4,7 +4,6 @@ resumable."""
 
 from __future__ import annotations
 
-import re
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -81,53 +80,6 @@ def holds_gas_forces(scene: StudyScene, case: Case, bed: dict) -> bool:
     return can_hold_forces(stable_gas_dt(scene.gas.gas_dt, tau), tau)
 
 
-def checkpoint_path(run_dir: Path, name: str, comm) -> Path:
-    """A serial run's checkpoint is <run>.ckpt.npz; a decomposed run keeps one per rank
-    (<run>.ckpt.rank<r>of<n>.npz), each with that rank's particles and gas dofs."""
-    return run_dir / (f"{name}.ckpt.npz" if comm.size == 1
-                      else f"{name}.ckpt.rank{comm.rank}of{comm.size}.npz")
-
-
-def _read_checkpoint(run_dir: Path | None, name: str, comm):
-    """(state, record) of this run's checkpoint for this rank count, (None, {}) if there
-    is none; a checkpoint written on another number of ranks is refused by name. Every
-    rank resumes from the same step: the newest one all ranks hold."""
-    if run_dir is None:
-        return None, {}
-    path = checkpoint_path(run_dir, name, comm)
-    held = [p for p in (path, checkpoint.previous(path)) if p.exists()]  # newest first
-    if comm.allreduce(int(bool(held)), op=MPI.MIN):
-        state, record = checkpoint.read(held[0])
-        common = comm.allreduce(_steps(state), op=MPI.MIN)
-        if _steps(state) > common and len(held) > 1:
-            state, record = checkpoint.read(held[1])
-        if not comm.allreduce(int(_steps(state) == common), op=MPI.MIN):
-            raise checkpoint.CheckpointError(
-                f"the checkpoints of run {name} on its {comm.size} ranks hold no common "
-                f"step (this rank's: {held[0]}); delete {name}.ckpt* in {run_dir} to "
-                f"start that run afresh")
-        return state, record
-    others = sorted(p.name for p in run_dir.glob(f"{name}.ckpt*.npz")
-                    if _ranks_written_on(p.name) != comm.size)
-    if others:
-        raise checkpoint.CheckpointError(
-            f"run {name} was checkpointed on another number of MPI ranks ({others[0]}); "
-            f"resume it with that many ranks, or delete its checkpoint files to start "
-            f"that run afresh")
-    return None, {}
-
-
-def _ranks_written_on(checkpoint_name: str) -> int:
-    """n of a checkpoint file named as checkpoint_path names it (...rank<r>of<n>...)."""
-    found = re.search(r"\.rank\d+of(\d+)\.", checkpoint_name)
-    return int(found.group(1)) if found else 1
-
-
-def _steps(state: dict) -> int:
-    """The coupled steps a checkpoint's state has run (CoupledSimulation.capture_state)."""
-    return int(state["coupling_counts"][0])
-
-
 def coupled_run(scene: StudyScene, case: Case, bed: dict, inflow: float, gm, restart=None):
     """The DEM, the gas and their coupling (coupling.CoupledSimulation) of one run on the
     gas mesh gm, from the settled bed or from a checkpoint's state `restart`;
@@ -177,7 +129,7 @@ def run_inflow(scene: StudyScene, case: Case, bed: dict, inflow: float, out: Pat
     g_scene, size = scene.gas, scene.vessel.size
     name = run_name(case, inflow)
     gm = gas_mesh(scene, comm)
-    restart, record = _read_checkpoint(run_dir, name, comm)
+    restart, record = checkpoint.read_common(run_dir, name, comm)
     sim, gas, run = coupled_run(scene, case, bed, inflow, gm, restart)
     held = holds_gas_forces(scene, case, bed)
     measures = BedMeasures(sim, gas, bed["packing"]["height"], size[1], g_scene.density)
@@ -209,7 +161,7 @@ def run_inflow(scene: StudyScene, case: Case, bed: dict, inflow: float, out: Pat
 
     def save_checkpoint():
         res.wall_s = time.perf_counter() - t0
-        checkpoint.write_keeping_previous(checkpoint_path(run_dir, name, comm),
+        checkpoint.write_keeping_previous(checkpoint.rank_path(run_dir, name, comm),
                                           run.capture_state(), {
             "result": asdict(res), "cpu_s": time.process_time() - c0,
             "next_sample": next_sample, "walls_sum": walls_sum,
@@ -242,8 +194,7 @@ def run_inflow(scene: StudyScene, case: Case, bed: dict, inflow: float, out: Pat
         if run_dir is not None and (run.steps % ckpt_steps == 0 or run.steps == steps):
             save_checkpoint()
     if run_dir is not None:
-        comm.barrier()  # every rank holds the final checkpoint: the previous ones can go
-        checkpoint.previous(checkpoint_path(run_dir, name, comm)).unlink(missing_ok=True)
+        checkpoint.remove(run_dir, name, comm, keep_last=True)
     if series is not None:
         series.close()
     res.wall_s = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)

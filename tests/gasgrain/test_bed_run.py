@@ -8,9 +8,13 @@ serially and on 2 ranks."""
 import csv
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
+import time
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,7 +52,8 @@ def balanced(summary: dict) -> None:
 def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     """The silo's quick mode, cut to 0.15 s of discharge, in an interpreter that
     then reports whether any module of the gas stack was loaded; run again, it starts
-    from the settled bed the first run kept, and its series is the same to the digit."""
+    from the settled bed the first run kept, is killed once it has written its
+    checkpoint at 0.1 s and resumed from it, and its series is the same to the digit."""
     out = tmp_path / "silo"
     code = ("import sys; from gasgrain.cli import main; "
             f"rc = main(['run', {str(SCENES / 'silo.toml')!r}, '-o', {str(out)!r}, '--set', "
@@ -69,15 +74,36 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     assert discharged[0] == 0 and all(b >= a for a, b in zip(discharged, discharged[1:]))
     assert len(rows) == 16  # t = 0, 0.01, ..., 0.15
     assert (out / "particles.pvd").is_file() and (out / "particles_0001.vtp").is_file()
+    assert (out / "sections.png").is_file() and (out / "probes.png").is_file()
     assert json.loads((out / "scene.json").read_text())["species"][0]["count"] == 900
-    assert main(["run", "--resume", str(out)]) == 2
-    assert "not resumable: run the scene again" in capsys.readouterr().err
+    assert not list(out.glob("run.ckpt*"))  # a finished run keeps no checkpoint
+    assert main(["run", "--resume", str(out)]) == 0
+    assert "nothing to resume" in capsys.readouterr().err
     assert summary["from_cache"] is None
     again = tmp_path / "again"
-    assert main(["run", str(SCENES / "silo.toml"), "-o", str(again), "--cache",
-                 str(tmp_path / "c"), "--set", "quick=true", "--set", "run.duration=0.15"]) == 0
+    killed_after_checkpoint(
+        [sys.executable, "-m", "gasgrain.cli", "run", str(SCENES / "silo.toml"), "-o",
+         str(again), "--cache", str(tmp_path / "c"), "--set", "quick=true", "--set",
+         "run.duration=0.15"], [again / "run.ckpt.npz"])
+    assert not (again / "summary.json").exists()
+    assert main(["run", "--resume", str(again)]) == 0
+    assert "resumed from its checkpoint at t = 0.1 s" in capsys.readouterr().out
     assert json.loads((again / "summary.json").read_text())["from_cache"]
     assert (again / "probes.csv").read_text() == (out / "probes.csv").read_text()
+
+
+def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: float = 300) -> None:
+    """Run cmd and kill it and its children (SIGKILL) as soon as every one of
+    `checkpoints` exists."""
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    start = time.monotonic()
+    while not all(p.exists() for p in checkpoints):
+        assert proc.poll() is None, proc.stderr.read().decode()[-3000:]
+        assert time.monotonic() - start < timeout
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
 
 
 def small_cylinder(tmp_path, **changes):
@@ -112,6 +138,42 @@ def test_a_short_coupled_bed(tmp_path):
     assert math.isnan(drops[0]) and all(math.isfinite(d) for d in drops[1:])
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_a_coupled_bed_resumes_from_its_checkpoint(tmp_path, ranks):
+    """The short coupled cylinder (gas on from the start, 80 ms) killed once it has
+    written its checkpoint at 40 ms and resumed from it: serially its series is the
+    uninterrupted run's to the digit (the coupled state is restored bit for bit); on
+    2 ranks (where runs are not bit-reproducible) every bead is kept and the series
+    has every sample, its gas flow through the top within 1 % of the serial run's."""
+    raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.08).read_text())
+    raw["output"] = {"checkpoint_every": 0.04}
+    scene = write(tmp_path, raw)
+    whole, rows = gasgrain_run(scene, tmp_path / "whole")
+    out = tmp_path / "resumed"
+    mpi = [str(MPIEXEC), "-n", str(ranks)] if ranks > 1 else []
+    killed_after_checkpoint(mpi + [sys.executable, "-m", "gasgrain.cli", "run", str(scene),
+                                   "-o", str(out), "--cache", str(tmp_path / "cache")],
+                            [out / "run.ckpt.npz"] if ranks == 1 else
+                            [out / f"run.ckpt.rank{r}of2.npz" for r in range(2)])
+    done = subprocess.run(mpi + [sys.executable, "-m", "gasgrain.cli", "run", "--resume",
+                                 str(out), "--cache", str(tmp_path / "cache")],
+                          capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "resumed from its checkpoint at t = 0.04 s" in done.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    balanced(summary)
+    assert (out / "gas" / "u.bp").is_dir() and list(out.glob("gas_to_*"))
+    with (out / "probes.csv").open() as fh:
+        again = list(csv.DictReader(fh))
+    if ranks == 1:
+        assert (out / "probes.csv").read_text() == (tmp_path / "whole" / "probes.csv").read_text()
+    else:
+        assert [r["time"] for r in again] == [r["time"] for r in rows]
+        assert float(again[-1]["gas_out_m3_s"]) == pytest.approx(float(rows[-1]["gas_out_m3_s"]),
+                                                                 rel=0.01)
+
+
 @pytest.mark.parametrize("change, words", [
     ({"fill__region_lo": [0.5, 0.5, 0.5], "fill__region_hi": [0.6, 0.6, 0.6]},
      ["fill region", "lies outside the vessel"]),
@@ -130,6 +192,15 @@ def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words)
     assert not (tmp_path / "o" / "probes.csv").exists()  # refused before any run
 
 
+def discharge_rate(rows: list[dict], window) -> float:
+    """The slope of the discharged mass [kg/s], least squares over the rows where
+    window(times, masses) holds."""
+    t = np.array([float(r["time"]) for r in rows])
+    m = np.array([float(r["discharged_kg"]) for r in rows])
+    keep = window(t, m)
+    return float(np.polyfit(t[keep], m[keep], 1)[0])
+
+
 @pytest.mark.slow
 def test_silo_discharge_against_beverloo(tmp_path):
     """The quick silo (900 beads of 5 mm, orifice 30 mm): the rate over 20-60 % of the
@@ -138,11 +209,8 @@ def test_silo_discharge_against_beverloo(tmp_path):
     fixes the scaling, not the digits), with rho_b the settled fill's bulk density."""
     summary, rows = gasgrain_run(SCENES / "silo.toml", tmp_path / "silo", "quick=true")
     balanced(summary)
-    t = np.array([float(r["time"]) for r in rows])
-    m = np.array([float(r["discharged_kg"]) for r in rows])
     total = summary["inserted_mass"]
-    window = (m >= 0.2 * total) & (m <= 0.6 * total)
-    rate = np.polyfit(t[window], m[window], 1)[0]
+    rate = discharge_rate(rows, lambda t, m: (m >= 0.2 * total) & (m <= 0.6 * total))
     radius, d, d_o = 0.035, 0.005, 0.030
     rho_b = total / (math.pi * radius ** 2 * float(rows[0]["fill_height_m"]))
     lo = 0.55 * rho_b * math.sqrt(G) * (d_o - 2.9 * d) ** 2.5
@@ -230,13 +298,16 @@ def test_spouted_bed_spouts(tmp_path, ranks):
 
 
 @pytest.mark.slow
-def test_polydisperse_bed_segregates(tmp_path):
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_polydisperse_bed_segregates(tmp_path, ranks):
     """250 heavy 4 mm and 3000 light 3 mm beads, mixed at random by the rain fill,
     fluidised at 1.5 m/s (between the species' Wen and Yu minimum fluidisation
     velocities, ~1.7 and ~0.85 m/s): after 0.6 s the heavy beads lie lower than the
-    light ones by 5 mm more than at the start (measured: 1.5 -> 14 mm), and Lacey's
-    index has fallen from its random start by more than 0.05 (measured 0.99 -> 0.87)."""
-    summary, rows = gasgrain_run(SCENES / "polydisperse_bed.toml", tmp_path / "pd", "quick=true")
+    light ones by 5 mm more than at the start (measured: 1.5 -> 14 mm serially, 1.6 ->
+    14 mm on 2 ranks), and Lacey's index has fallen from its random start by more than
+    0.05 (measured 0.99 -> 0.87 serially, 0.99 -> 0.86 on 2 ranks)."""
+    summary, rows = gasgrain_run(SCENES / "polydisperse_bed.toml", tmp_path / "pd", "quick=true",
+                                 ranks=ranks)
     balanced(summary)
     first, last = rows[0], rows[-1]
     m0, m1 = float(first["mixing_index"]), float(last["mixing_index"])
@@ -245,6 +316,27 @@ def test_polydisperse_bed_segregates(tmp_path):
     print(f"mixing index {m0:.3f} -> {m1:.3f}; flotsam above jetsam by {gap0 * 1e3:.1f} -> "
           f"{gap1 * 1e3:.1f} mm")
     assert m1 < m0 - 0.05 and gap1 > gap0 + 0.005
+
+
+@pytest.mark.slow
+def test_gas_coupled_hopper_discharges_alike_on_two_ranks(tmp_path):
+    """The hopper's quick fill as a coarse grain of s = 2 (1,194 beads of 4 mm for 2 mm
+    ones), draining through its orifice with the gas solved, serially and on 2 ranks:
+    every bead is present or counted out; the second half's discharge rate is the same
+    on both within 10 % (a decomposed run is not bit-identical to the serial one; the
+    two measured 59.5 and 59.6 g/s); the gas leaves through the orifice with the beads
+    (its mean outflow over the second half is positive: the beads drag it along)."""
+    sets = ("quick=true", "species.0.diameter=0.004", "species.0.coarse_grain=2")
+    rates = []
+    for ranks in (1, 2):
+        summary, rows = gasgrain_run(SCENES / "hopper_gas.toml", tmp_path / f"h{ranks}", *sets,
+                                     ranks=ranks)
+        balanced(summary)
+        assert summary["left"]["orifice"]["count"] > summary["inserted"] / 4
+        assert summary["probes"]["air_out_m3_s"]["mean_second_half"] > 0
+        rates.append(discharge_rate(rows, lambda t, m: t >= 0.125))
+    print(f"discharge {rates[0] * 1e3:.1f} g/s serially, {rates[1] * 1e3:.1f} g/s on 2 ranks")
+    assert rates[1] == pytest.approx(rates[0], rel=0.10)
 
 
 def test_a_sweep_of_the_silo_resumes(tmp_path, capsys):

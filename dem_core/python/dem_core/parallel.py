@@ -150,6 +150,16 @@ class DistributedSimulation(Simulation):
         """Particles on all ranks (collective)."""
         return self.comm.allreduce(self.n_particles, op=MPI.SUM)
 
+    def update_forces(self) -> None:
+        """Simulation.update_forces, collective: particles added or moved hand over first."""
+        if self.comm.size == 1:
+            super().update_forces()
+            return
+        self._check_step()
+        if self.comm.allreduce(self._dirty, op=MPI.MAX):
+            self._redistribute()
+        self._core.ensure_forces()
+
     # -- stepping ----------------------------------------------------------------------------
     def _advance(self, n: int) -> None:
         if self.comm.size == 1:

@@ -667,6 +667,11 @@ class Simulation:
 
     def contact_energy(self) -> float:
         """Elastic energy in the contact springs [J]."""
-        self._check_step()
-        self._core.ensure_forces()  # needs the current neighbour list and wall bins
+        self.update_forces()  # needs the current neighbour list and wall bins
         return self._core.contact_energy()
+
+    def update_forces(self) -> None:
+        """Forces and torques at the current state where an edit (particles added or
+        removed) left them stale, as the next step would compute them before moving."""
+        self._check_step()
+        self._core.ensure_forces()

@@ -26,7 +26,10 @@ _HISTORY = tuple(ContactHistory.__dataclass_fields__)
 
 def capture(sim: Simulation) -> dict[str, np.ndarray]:
     """Copies of everything the run needs to continue; the running simulation rebuilds
-    its neighbour list at its next step (see the module docstring)."""
+    its neighbour list at its next step (see the module docstring). Forces an edit left
+    stale (a removal) are brought up to date first: the next step would recompute them
+    from the current state, which a restart could not."""
+    sim.update_forces()
     state = {name: np.array(getattr(sim, name)) for name in _PARTICLE}
     state.update(forces=np.array(sim.forces), torques=np.array(sim.torques),
                  clock=np.array([sim.time, sim.dt]), steps=np.array([sim.steps]),

@@ -16,7 +16,6 @@ import numpy as np
 from mpi4py import MPI
 
 from gasgrain import checkpoint
-from gasgrain.fluidised_bed.run import _read_checkpoint, checkpoint_path
 
 SCENARIOS = {  # per rank: steps written, in order
     "one_apart": [[25, 50], [25]],  # rank 0 wrote step 50, rank 1 was killed before
@@ -26,17 +25,17 @@ SCENARIOS = {  # per rank: steps written, in order
 
 comm = MPI.COMM_WORLD
 folder, scenario = Path(sys.argv[1]), SCENARIOS[sys.argv[2]][comm.rank]
-path = checkpoint_path(folder, "run", comm)
+path = checkpoint.rank_path(folder, "run", comm)
 for step in scenario:
     if step == "*":
         path.replace(checkpoint.previous(path))
     else:
         checkpoint.write_keeping_previous(
-            path, {"coupling_counts": np.array([step, 0, 0])}, {"tag": f"r{comm.rank}s{step}"})
+            path, {"steps": np.array([step])}, {"tag": f"r{comm.rank}s{step}"})
 comm.barrier()
 try:
-    state, record = _read_checkpoint(folder, "run", comm)
-    result = {"steps": comm.allgather(int(state["coupling_counts"][0])),
+    state, record = checkpoint.read_common(folder, "run", comm)
+    result = {"steps": comm.allgather(int(state["steps"][0])),
               "tags": comm.allgather(record["tag"])}
 except checkpoint.CheckpointError as e:
     result = {"error": comm.allgather(str(e))}
