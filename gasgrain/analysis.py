@@ -50,6 +50,30 @@ def liftoff_velocity(c: float, plateau: float, void: float, d: float, rho_g: flo
     return (-a + math.sqrt(a * a + 4.0 * b * plateau)) / (2.0 * b)
 
 
+def branches(gradient: np.ndarray, ergun: np.ndarray, regimes: list[str], line: float,
+             void: float, d: float, rho_g: float, eta: float) -> dict:
+    """The packed branch's scale c against Ergun (None without a packed run), and the
+    plateau error against the lift-off line and the measured lift-off velocity of the
+    fluidised runs and of every lifted one (None where there is none)."""
+    packed, fluid = (np.array([r == name for r in regimes], dtype=bool)
+                     for name in ("packed", "fluidised"))
+    c = (float(np.sum(gradient[packed] * ergun[packed]) / np.sum(ergun[packed] ** 2))
+         if packed.any() else None)
+
+    def plateau_and_liftoff(which):
+        if not which.any():
+            return None, None
+        plateau = float(gradient[which].mean())
+        u_lift = None if c is None else liftoff_velocity(c, plateau, void, d, rho_g, eta)
+        return plateau / line - 1.0, u_lift
+
+    (fluid_error, fluid_lift), (lifted_error, lifted_lift) = (
+        plateau_and_liftoff(which) for which in (fluid, ~packed))
+    return {"packed": packed, "fluid": fluid, "c": c, "plateau_error": fluid_error,
+            "liftoff_measured": fluid_lift, "plateau_error_all_lifted": lifted_error,
+            "liftoff_measured_all_lifted": lifted_lift}
+
+
 def regime(expansion: float, walls: float) -> str:
     if expansion <= FLUIDISED_ABOVE:
         return "packed"
@@ -83,22 +107,12 @@ def analyse_case(case, packing: dict, runs: list, scene: StudyScene) -> dict:
     line = liftoff_gradient(void, rho_p, rho_g)
     expansion = np.array([np.mean(r.expansion) for r in runs])
     regimes = [regime(e, w) for e, w in zip(expansion, walls)]
-    packed, fluid = (np.array([r == name for r in regimes], dtype=bool)
-                     for name in ("packed", "fluidised"))
-    lifted = ~packed
-    c = (float(np.sum(mean[packed] * ergun[packed]) / np.sum(ergun[packed] ** 2))
-         if packed.any() else None)
-
-    def plateau_and_liftoff(which):
-        if not which.any():
-            return None, None
-        plateau = float(mean[which].mean())
-        u_lift = None if c is None else liftoff_velocity(c, plateau, void, d_f, rho_g, eta)
-        return plateau / line - 1.0, u_lift
-
+    b = branches(mean, ergun, regimes, line, void, d_f, rho_g, eta)
+    packed, fluid, lifted = b["packed"], b["fluid"], ~b["packed"]
     predicted = ergun_liftoff_velocity(void, d_f, rho_p, rho_g, eta)
-    plateau_error, measured = plateau_and_liftoff(fluid)
-    plateau_error_lifted, measured_lifted = plateau_and_liftoff(lifted)
+    plateau_error, measured = b["plateau_error"], b["liftoff_measured"]
+    plateau_error_lifted, measured_lifted = (b["plateau_error_all_lifted"],
+                                             b["liftoff_measured_all_lifted"])
     error = lambda v: None if v is None else v / predicted - 1.0  # noqa: E731
     return {
         "case": case.name, "diameter": case.diameter, "fine_diameter": d_f,

@@ -10,7 +10,9 @@ import numpy as np
 from gasgrain.correlations import ergun_gradient
 
 
-def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
+def gradient_figure(path: Path, row: dict, rho_g: float, eta: float, title: str = "") -> None:
+    """A case's gradients against inflow (gasgrain.analysis.analyse_case's row; the
+    in-bed slope where the row has it), with Ergun's curve and the lift-off line."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -24,8 +26,9 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
     if held.any():
         ax.errorbar(u[held], mean[held], yerr=std[held], fmt="o", mfc="none", color="C3",
                     capsize=3, label="same, bed held by the walls (not in the plateau)")
-    ax.errorbar(u + 0.02, row["band_gradient_mean"], yerr=row["band_gradient_std"], fmt="s",
-                mfc="none", capsize=3, label="in-bed slope")
+    if "band_gradient_mean" in row:
+        ax.errorbar(u + 0.02, row["band_gradient_mean"], yerr=row["band_gradient_std"],
+                    fmt="s", mfc="none", capsize=3, label="in-bed slope")
     grid = np.linspace(0.0, max(u.max(), row["liftoff_ergun_eq34"]) * 1.05, 200)
     ax.plot(grid, [ergun_gradient(row["void"], x, row["fine_diameter"], rho_g, eta)
                    for x in grid], "k--", label="Ergun (Eq. 33)")
@@ -37,9 +40,9 @@ def gradient_figure(path: Path, row: dict, rho_g: float, eta: float) -> None:
     ax.set_ylim(0, 1.15 * top)
     ax.set_xlabel("inflow velocity [m/s]")
     ax.set_ylabel("pressure gradient less rho_g g [Pa/m]")
-    title = (f"d_f = {row['fine_diameter'] * 1e3:g} mm in d_c = {row['diameter'] * 1e3:g} mm "
-             f"(s = {row['scale']:g})" if row["scale"] > 1 + 1e-12
-             else f"resolved d = {row['diameter'] * 1e3:g} mm")
+    title = title or (f"d_f = {row['fine_diameter'] * 1e3:g} mm in d_c = "
+                      f"{row['diameter'] * 1e3:g} mm (s = {row['scale']:g})"
+                      if row["scale"] > 1 + 1e-12 else f"resolved d = {row['diameter'] * 1e3:g} mm")
     ax.set_title(title)
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -192,7 +192,7 @@ def load(path: str | Path, overrides: list[str] = ()):
         from gasgrain.bed.scene import quick_applied, read_bed_scene
 
         raw = apply_overrides(quick_applied(raw, overridden), overrides)  # --set wins
-        if "sweep" in raw:
+        if "sweep" in raw or "study" in raw:
             from gasgrain.bed.sweep import BedSweep
 
             return BedSweep.from_raw(raw, path)

@@ -80,7 +80,16 @@ def _sweep(sweep, out, args, comm, say) -> int:
     from gasgrain.bed.sweep import run_sweep
 
     run_sweep(sweep, out, args.cache, args.jobs or os.cpu_count() or 1, comm, say)
-    say(f"wrote {out}/sweep.csv and a folder per run")
+    if sweep.study is not None and comm.rank == 0:
+        from gasgrain.bed import fluidisation
+
+        gas = sweep.runs[0][2].gas
+        lines = fluidisation.write(fluidisation.analyse(sweep, out), out,
+                                   f"{sweep.name}: fluidisation", gas.density, gas.viscosity)
+        print("\n".join([f"{sweep.name}: fluidisation study"] + lines))
+        say(f"wrote {out}/study.json, study.csv, study.png, sweep.csv and a folder per run")
+    else:
+        say(f"wrote {out}/sweep.csv and a folder per run")
     return 0
 
 

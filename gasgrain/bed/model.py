@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from gasgrain.scene_model import Contact, GasModel, MaterialTable
-from gasgrain.scene_schema import non_negative, positive
+from gasgrain.scene_schema import non_negative, positive, positive_list
 from gasgrain.tables import REQUIRED, key
 
 
@@ -182,6 +182,21 @@ class Output:
                                   "none", non_negative)
 
 
+@dataclass
+class Study:
+    analysis: str = key(str, REQUIRED, "", "the named study: 'fluidisation' (the scene run at "
+                        "each of `velocities`, then Ergun's packed branch, the plateau against "
+                        "the buoyant weight and the lift-off velocity; the vessel a column "
+                        "above its inlet)", choices=("fluidisation",))
+    velocities: list = key(list, REQUIRED, "m/s", "the inlet's superficial velocities, one run "
+                           "each", positive_list)
+    inlet: str = key(str, "", "", "the gas inlet whose velocity is set ('': the only one)")
+    outlet: str = key(str, "", "", "the gas outlet the pressure drop is taken to ('': the "
+                      "only one)")
+    sample_after: float = key(float, 0.0, "s", "time of the run from which the probes are "
+                              "averaged (0: the run's second half)", non_negative)
+
+
 #: Probe kinds that read the particles in the probe's region (and species).
 PARTICLE_PROBES = ("particles", "bed_height", "mean_height", "rise_velocity",
                    "kinetic_energy", "mixing_index")
@@ -193,12 +208,16 @@ class Probe:
     kind: str = key(str, REQUIRED, "", "'pressure_drop' (area-mean p of between[0] minus "
                     "between[1], Pa), 'gas_flow' (superficial gas volume flow out through "
                     "`boundary`, m^3/s), 'outflow' (mass of particles that left through "
-                    "`boundary`, kg, cumulative); of the particles in the region: 'particles' "
+                    "`boundary`, kg, cumulative), 'wall_load' (the particles' force on all "
+                    "walls along -gravity, N: a floor carrying the bed reads minus its "
+                    "weight, a lid holding it down plus); of the particles in the region: "
+                    "'particles' "
                     "(count), 'bed_height' (98th percentile of their tops along -gravity, m), "
                     "'mean_height' (m), 'rise_velocity' (mean velocity along -gravity, m/s), "
                     "'kinetic_energy' (J) or 'mixing_index' (Lacey's, of `species` against "
                     "the rest: 0 segregated, 1 random)",
-                    choices=("pressure_drop", "gas_flow", "outflow") + PARTICLE_PROBES)
+                    choices=("pressure_drop", "gas_flow", "outflow", "wall_load")
+                    + PARTICLE_PROBES)
     between: list = key(list, [], "", "pressure_drop: two boundary groups", group_pair,
                         numbers=False)
     boundary: str = key(str, "", "", "outflow, gas_flow: a boundary group")
@@ -250,7 +269,7 @@ class BedScene:
 #: Table name -> dataclass, in the order the schema page lists them ([[...]]: arrays).
 TABLES = {"scene": SceneTable, "vessel": Vessel, "[[boundaries]]": Boundary,
           "[[species]]": Species, "fill": Fill, "settle": Settle, "contact": Contact,
-          "gas": Gas, "run": Run, "output": Output, "[[probes]]": Probe}
+          "gas": Gas, "run": Run, "output": Output, "[[probes]]": Probe, "study": Study}
 
 __all__ = ["BedScene", "Boundary", "Contact", "Fill", "Gas", "Output", "Probe", "Run",
-           "SceneTable", "Settle", "Species", "TABLES", "Vessel"]
+           "SceneTable", "Settle", "Species", "Study", "TABLES", "Vessel"]

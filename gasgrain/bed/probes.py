@@ -98,6 +98,8 @@ class ProbeSeries:
                 else float("nan")
         if probe.kind == "outflow":
             return total(self.outlets.mass[probe.boundary])
+        if probe.kind == "wall_load":  # (each rank's wall contacts are its own particles')
+            return total(float(self.sim.wall_loads().sum(axis=0) @ self.up))
         keep = self._selected(probe)
         x, v = sim.positions[keep], sim.velocities[keep]
         if probe.kind == "particles":

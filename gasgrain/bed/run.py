@@ -51,6 +51,11 @@ class BedRun:
         self.up = up_of(scene)
         p = self.particles
         self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
+        # the solids' volume, and the Sauter mean of the diameters whose drag the
+        # particles take (d / s for a coarse grain): what Ergun's equation reads
+        fine = p.d / np.array([sp.coarse_grain for sp in scene.species])[p.species]
+        self.inserted_volume = float(np.sum(math.pi / 6 * p.d ** 3))
+        self.sauter_diameter = float(np.sum(fine ** 3) / np.sum(fine ** 2))
         self.contact = contact_model(scene.contact, scene.materials, scene.vessel.wall_material)
         self.dem_dt = self._dem_dt()
         self.sim = self.outlets = self.coupled = None  # (built to settle, or from the cache)
@@ -349,6 +354,8 @@ class BedRun:
                   for k, name in enumerate(series.names) if k}
         return {"name": self.scene.scene.name, "ranks": comm.size,
                 "inserted": len(self.particles.d), "inserted_mass": self.inserted_mass,
+                "inserted_volume": self.inserted_volume,
+                "sauter_diameter": self.sauter_diameter,
                 "present": self._count(), "present_mass": present_mass, "left": left,
                 "species": {sp.name: int((self.particles.species == k).sum())
                             for k, sp in enumerate(self.scene.species)},

@@ -51,11 +51,17 @@ class BedSweep:
     runs: list[tuple[str, list, BedScene]]  # (folder name, the swept values, its scene)
     raws: list[dict]                        # each run's scene as data (sweep.json)
     base: Path
+    study: dict | None = None               # a named study's table (gasgrain.bed.fluidisation)
 
     @classmethod
     def from_raw(cls, raw: dict, path: Path) -> "BedSweep":
         from gasgrain.scene import set_path
 
+        study = None
+        if "study" in raw:
+            from gasgrain.bed.fluidisation import as_sweep
+
+            raw, study = as_sweep(raw)
         raw = copy.deepcopy(raw)
         table = raw.pop("sweep")
         if not isinstance(table, dict) or not table:
@@ -86,11 +92,11 @@ class BedSweep:
             runs.append((name, list(combo), scene))
             raws.append(one)
         return cls(raw.get("scene", {}).get("name") or path.stem, list(swept), runs, raws,
-                   path.parent)
+                   path.parent, study)
 
     def write(self, out: Path) -> None:
         (out / "sweep.json").write_text(json.dumps(
-            {"name": self.name, "keys": self.keys, "base": str(self.base),
+            {"name": self.name, "keys": self.keys, "base": str(self.base), "study": self.study,
              "runs": [{"name": n, "values": v, "scene": r}
                       for (n, v, _), r in zip(self.runs, self.raws)]}, indent=1))
 
@@ -103,7 +109,8 @@ class BedSweep:
             scene = read_bed_scene(run["scene"], base)
             scene.scene.name = run["name"]
             runs.append((run["name"], run["values"], scene))
-        return cls(data["name"], data["keys"], runs, [r["scene"] for r in data["runs"]], base)
+        return cls(data["name"], data["keys"], runs, [r["scene"] for r in data["runs"]], base,
+                   data.get("study"))
 
 
 def _run_one(scene: BedScene, folder: Path, cache: Path) -> dict:

@@ -189,6 +189,42 @@ def test_bad_gas_input_is_refused_on_load(tmp_path, path, value, words, also):
         assert w in str(err.value), str(err.value)
 
 
+STUDY_BAD = [
+    ("study.analysis", "minimum_fluidisation", ["study.analysis", "one of 'fluidisation'"]),
+    ("study.analysis", None, ["[study] has no analysis"]),
+    ("study.velocities", [], ["study.velocities", "non-empty list of numbers > 0"]),
+    ("study.velocities", [0.5, -1.0], ["study.velocities", "> 0"]),
+    ("study.inlet", "walls", ["study.inlet = 'walls' is not a gas inlet", "['inlet']"]),
+    ("study.outlet", "top", ["study.outlet = 'top' is not a gas outlet"]),
+    ("study.sample_after", -0.1, ["study.sample_after", ">= 0"]),
+    ("study.steps", 3, ["unknown key study.steps"]),
+    ("sweep", {"run.duration": [0.1, 0.2]}, ["[study] sweeps the inlet's velocity itself"]),
+    ("gas", None, ["needs the gas: add [gas]"]),
+    ("study.velocities", [0.5, 0.5], ["study.velocities lists 0.5 m/s more than once"]),
+    ("run.duration", None, ["[sweep] run 0 (boundaries.0.velocity = 0.4)", "no duration"]),
+]
+
+
+@pytest.mark.parametrize("path, value, words", STUDY_BAD, ids=[f"{p}={v!r}"[:50] for p, v, _ in STUDY_BAD])
+def test_bad_study_input_is_refused_on_load(tmp_path, path, value, words):
+    """The fluidisation study's table, checked on load like every other."""
+    raw = tomllib.loads((SCENES / "cylinder_fluidisation.toml").read_text())
+    with pytest.raises(SceneError) as err:
+        load(write(tmp_path, edit(raw, path, value)))
+    for w in words:
+        assert w in str(err.value), str(err.value)
+
+
+def test_a_study_is_a_sweep_of_the_inlet_velocity():
+    """[study] becomes one run per velocity, each with the study's probes."""
+    sweep = load(SCENES / "cylinder_fluidisation.toml", ["quick=true"])
+    assert [values for _, values, _ in sweep.runs] == [[0.4], [0.7], [1.4], [1.8]]
+    scene = sweep.runs[2][2]
+    assert scene.boundary("inlet").velocity == 1.4 and scene.run.duration == 0.3
+    assert {p.name for p in scene.probes} >= {"study_drop_Pa", "study_wall_load_N"}
+    assert sweep.study["inlet"] == "inlet" and sweep.study["outlet"] == "outlet"
+
+
 def test_a_mesh_file_and_its_groups(tmp_path):
     """A gmsh file's surface groups are read on load: a role per group, no others."""
     from meshes import cylinder_bed
