@@ -297,8 +297,9 @@ class GasSolver:
     _STATE_FIELDS = ("u", "p", "_u_n", "_u_nm1", "eps", "_eps_n", "_eps_nm1", "beta",
                      "solid_velocity", "body_force")
 
-    def _state_functions(self) -> dict:
-        """{checkpoint key: Function} of the fields a run continues from."""
+    def state_functions(self) -> dict:
+        """{checkpoint key: Function} of the fields a run continues from (what
+        capture_state copies and fem_gas.transfer moves to another partition)."""
         out = {f"gas{name}" if name.startswith("_") else f"gas_{name}": getattr(self, name)
                for name in self._STATE_FIELDS}
         if self._subscales is not None:
@@ -309,14 +310,14 @@ class GasSolver:
         """Copies of the fields and the clock. The kept preconditioner (LAGGED_LU) is
         rebuilt at the next solve, here as in a run restarted from this state, so that
         both continue with the same factorisation."""
-        state = {key: f.x.array.copy() for key, f in self._state_functions().items()}
+        state = {key: f.x.array.copy() for key, f in self.state_functions().items()}
         state["gas_clock"] = np.array([self.time, self.steps], dtype=float)
         self._since_factor = 0
         return state
 
     def restore_state(self, state: dict[str, np.ndarray]) -> None:
         """Continue from capture_state() of a solver on the same mesh and partition."""
-        for key, f in self._state_functions().items():
+        for key, f in self.state_functions().items():
             if key not in state:
                 raise ValueError(f"checkpoint has no field {key}: it was written by a "
                                  f"gasgrain older than this gas solver's formulation")

@@ -65,9 +65,12 @@ def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
     return out
 
 
-def coupled_gas(run, clock: Callable[[], float], restart: dict | None = None):
+def coupled_gas(run, clock: Callable[[], float], restart: dict | None = None,
+                fields: dict | None = None):
     """(the CoupledSimulation of run's particles and gas, whether forces are held);
-    restart: a checkpoint's state, put into run.sim (which holds walls only)."""
+    restart: a checkpoint's state, put into run.sim (which holds walls only); fields:
+    with it, the gas's fields gathered on another partition (a repartitioned run,
+    gasgrain.bed.rebalance), restart then holding the particles' state only."""
     from coupling import CoupledSimulation
     from fem_gas import GasProperties, GasSolver
     from fem_gas.solver_options import solver_options
@@ -82,6 +85,12 @@ def coupled_gas(run, clock: Callable[[], float], restart: dict | None = None):
                     conditions(s, run.geometry, run.gas_mesh.mesh, clock),
                     discretisation=g.discretisation, field_degree=1, petsc_options=options,
                     refactor_every=g.refactor_every if solver == "lagged_lu" else 1)
+    if fields is not None:
+        from fem_gas.transfer import restore
+
+        restore(gas.state_functions(), fields, run.gas_mesh.smallest_edge())
+        gas.time, gas.steps = float(restart["gas_clock"][0]), int(restart["gas_clock"][1])
+        restart = {**restart, **gas.capture_state()}
     coupled = CoupledSimulation(sim, gas, gas_dt=gas_dt, filter_length=g.filter_length or None,
                                 exits=run.outlets, restart=restart)
     return coupled, hold

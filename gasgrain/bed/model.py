@@ -164,6 +164,11 @@ class Gas(GasModel):
 @dataclass
 class Run:
     duration: float = key(float, REQUIRED, "s", "simulated time after the settling", positive)
+    rebalance_above: float = key(float, 0.0, "", "under mpiexec: cut the vessel afresh at the "
+                                 "particles' positions when the fullest rank holds more than "
+                                 "this times the mean per rank (checked at every sample; e.g. "
+                                 "1.2); 0: never",
+                                 lambda v: None if v == 0 or v > 1 else "must be 0 or > 1")
 
 
 @dataclass

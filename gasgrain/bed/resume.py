@@ -38,6 +38,8 @@ class Timeline:
     opened: list = field(default_factory=list)       # open boundaries opened so far
     snapshots: list = field(default_factory=list)    # (tau, file) of particles.pvd
     wall_s: float = 0.0         # wall time of the run before this process took it on
+    rebalances: int = 0         # repartitions so far (gasgrain.bed.rebalance)
+    balanced: float = 1.0       # the imbalance the last repartition reached
 
     @classmethod
     def start(cls, scene, t0: float) -> "Timeline":
@@ -54,6 +56,8 @@ def save(run, line: Timeline, series, settling: dict, wall0: float) -> None:
              else dem_state.capture(run.sim))
     if run.comm.rank == 0:
         state.update({f"frame_{k}": np.asarray(run.frames[0][k]) for k in FRAME})
+        if run.slab_load is not None:  # the positions the slabs were last cut at
+            state["slab_load"] = run.slab_load
     record = {"timeline": dataclasses.asdict(line), "gas_on": run.coupled is not None,
               "rows": series.rows, "left_mass": run.outlets.mass,
               "left_count": run.outlets.count, "settling": settling,

@@ -21,10 +21,11 @@ from dem_core import state as dem_state
 from gasgrain.bed.fill import density_of, initial_particles, up_of
 from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
-from gasgrain.bed.probes import Outlets, ProbeSeries
 from gasgrain import checkpoint
-from gasgrain.bed import resume, settled
+from gasgrain.bed import rebalance, resume, settled
+from gasgrain.bed.probes import Outlets, ProbeSeries
 from gasgrain.bed.rain import Rain
+from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
 from gasgrain.snapshots import write_pvd, write_vtp
 
@@ -41,13 +42,10 @@ class BedRun:
             if b.particles == "open" or (b.gas == "inlet" and scene.gas is not None):
                 self.geometry.plane(b.group)
         self.particles = initial_particles(scene, self.geometry)
-        self.gas_mesh = None
+        self.gas_mesh = self.slab_load = None  # (slab_load: where a rebalance last cut)
         if scene.gas is not None or comm.size > 1:
             self.geometry.check_cells_hold(float(self.particles.d.max()), scene.gas is not None)
-            from fem_gas.mesh_io import read_msh
-
-            self.gas_mesh = read_msh(self.geometry.path, comm, slab_axis=self._slab_axis(),
-                                     slab_load=self.particles.x[:, self._slab_axis()])
+            self._cut(self.particles.x[:, self._slab_axis()])
         self.up = up_of(scene)
         p = self.particles
         self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
@@ -62,6 +60,14 @@ class BedRun:
         self.frames: list[dict] = []  # (rank 0) the first and last particle snapshots
 
     # -- building ---------------------------------------------------------------------
+    def _cut(self, load: np.ndarray) -> None:
+        """The vessel's mesh for the gas and the decomposition, in slabs holding equal
+        shares of `load` (the particles' coordinates along the slab axis)."""
+        from fem_gas.mesh_io import read_msh
+
+        self.gas_mesh = read_msh(self.geometry.path, self.comm, slab_axis=self._slab_axis(),
+                                 slab_load=load)
+
     def _slab_axis(self) -> int:
         """The decomposition's slabs are cut across the horizontal axis along which the
         fill spreads widest, at the quantiles of the particles' positions on it."""
@@ -158,10 +164,10 @@ class BedRun:
         return math.sqrt(v2 / max(n, 1))
 
     # -- the run ----------------------------------------------------------------------
-    def _couple(self, t0: float, restart: dict | None = None) -> None:
+    def _couple(self, t0: float, restart: dict | None = None, fields: dict | None = None) -> None:
         from gasgrain.bed.gas import coupled_gas
 
-        self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0, restart)
+        self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0, restart, fields)
         self.comm.Barrier()  # (the run folder exists before the writers open files in it)
         self.gas_writer = self.coupled.gas.writer(self.out / "gas")
         self.say(f"  gas on at t = {self.sim.time - t0:.3g} s: gas step "
@@ -195,15 +201,16 @@ class BedRun:
         """Back where the checkpoint was taken: its particles (and gas), the boundaries
         it had opened, the open boundaries' tallies."""
         line = resume.restored_timeline(record)
+        if line.rebalances:  # the slabs the run was last cut in
+            self.slab_load = self.comm.bcast(state.get("slab_load"))
+            self._cut(self.slab_load)
         self.sim = self._simulation()
         for group in line.opened:
             self.sim.set_surface_active(self.closures[group], False)
         self.outlets = Outlets(self.scene, self.geometry, self.sim)
         self.outlets.mass, self.outlets.count = record["left_mass"], record["left_count"]
         if record["gas_on"]:
-            tau = float(state["clock"][0]) - line.t0
-            if self.comm.rank == 0 and (self.out / "gas").exists():  # its frames so far
-                (self.out / "gas").rename(self.out / f"gas_to_{tau:.3g}s")
+            self._keep_gas_frames(float(state["clock"][0]) - line.t0)
             self._couple(line.t0, restart=state)
         else:
             dem_state.restore(self.sim, state)
@@ -213,18 +220,59 @@ class BedRun:
                  flush=True)
         return record["settling"], line
 
+    def _keep_gas_frames(self, tau: float) -> None:
+        """The gas's ParaView files so far kept in gas_to_<tau>s/ (a writer on a new
+        solver starts gas/ afresh)."""
+        if self.comm.rank == 0 and (self.out / "gas").exists():
+            (self.out / "gas").rename(self.out / f"gas_to_{tau:.6g}s")
+        self.comm.Barrier()
+
+    def _rebalance(self, line: resume.Timeline, series: ProbeSeries) -> None:
+        """Cut the vessel afresh at the particles' positions and go on there
+        (gasgrain.bed.rebalance; collective)."""
+        coupled, fields, skip = self.coupled, None, set()
+        tau = self.sim.time - line.t0
+        state = coupled.capture_state() if coupled is not None else dem_state.capture(self.sim)
+        if coupled is not None:
+            from fem_gas.transfer import gathered
+
+            functions = coupled.gas.state_functions()
+            fields, skip = gathered(functions, self.comm), set(functions)
+            self.gas_writer.close()
+        whole = rebalance.gathered(state, self.comm, skip)
+        self.slab_load = whole["positions"][:, self._slab_axis()]
+        self._cut(self.slab_load)
+        self.sim = self._simulation()
+        for group in line.opened:
+            self.sim.set_surface_active(self.closures[group], False)
+        local = rebalance.share(whole, self.sim, self.comm)
+        tallies = self.outlets.mass, self.outlets.count
+        self.outlets = Outlets(self.scene, self.geometry, self.sim)
+        self.outlets.mass, self.outlets.count = tallies
+        if coupled is None:
+            dem_state.restore(self.sim, local)
+        else:
+            self._keep_gas_frames(tau)
+            self._couple(line.t0, restart=local, fields=fields)
+            series.attach_gas(self.coupled.gas)
+        series.sim, series.outlets = self.sim, self.outlets
+        line.rebalances += 1
+        line.balanced = imbalance(self.sim, self.comm)
+        self.say(f"  repartitioned at t = {tau:.3g} s: imbalance now {line.balanced:.3f}",
+                 flush=True)
+
     def run(self) -> dict:
         state, record = checkpoint.read_common(self.out, resume.NAME, self.comm)
         if state is None:
             settling, bed = self._settled()
             self._restart_from(bed)
-            settling["imbalance_settled"] = self._imbalance()
+            settling["imbalance_settled"] = imbalance(self.sim, self.comm)
             line = resume.Timeline.start(self.scene, self.sim.time)
         else:
             settling, line = self._resume(state, record)
-        s, sim = self.scene, self.sim
+        s = self.scene
         root = self.comm.rank == 0
-        series = ProbeSeries(s, self.out / "probes.csv" if root else None, sim, self.outlets,
+        series = ProbeSeries(s, self.out / "probes.csv" if root else None, self.sim, self.outlets,
                              self.particles.species, float(self.particles.d.max()),
                              rows=record.get("rows", []))
         if self.coupled is not None:
@@ -233,15 +281,16 @@ class BedRun:
         if state is None:
             self._snapshot(0.0, line.snapshots)
             self._sample(series, line, 0.0)
+        half = 0.5 * self.sim.dt  # (the DEM step stays as it is)
         opens = {b.group: b.open_at for b in s.boundaries
                  if b.particles == "open" and b.group not in line.opened}
-        while (tau := sim.time - line.t0) < duration - 0.5 * sim.dt:
+        while (tau := self.sim.time - line.t0) < duration - half:
             for group, at in list(opens.items()):
-                if tau >= at - 0.5 * sim.dt:
-                    sim.set_surface_active(self.closures[group], False)
+                if tau >= at - half:
+                    self.sim.set_surface_active(self.closures[group], False)
                     line.opened.append(group)
                     del opens[group]
-            if s.gas is not None and self.coupled is None and tau >= s.gas.start - 0.5 * sim.dt:
+            if s.gas is not None and self.coupled is None and tau >= s.gas.start - half:
                 self._couple(line.t0)
                 series.attach_gas(self.coupled.gas)
             if self.coupled is not None:
@@ -250,21 +299,21 @@ class BedRun:
                 events = [line.next_sample, line.next_checkpoint, duration, *opens.values()]
                 if s.gas is not None:
                     events.append(s.gas.start)
-                until = min(e for e in events if e > tau + 0.5 * sim.dt)
-                sim.step(max(1, int(round((until - tau) / sim.dt))))
+                until = min(e for e in events if e > tau + half)
+                self.sim.step(max(1, int(round((until - tau) / self.sim.dt))))
                 self.outlets.remove()
-            self._after_step(sim.time - line.t0, line, series, settling)
-        tau = sim.time - line.t0
-        if series.rows[-1][0] < tau - 0.5 * sim.dt:  # the end, sampled too
+            self._after_step(self.sim.time - line.t0, line, series, settling)
+        tau = self.sim.time - line.t0
+        if series.rows[-1][0] < tau - half:  # the end, sampled too
             series.sample(tau)
         self._snapshot(tau, line.snapshots)
         if self.coupled is not None:
             o = s.output
-            if not o.gas_every or line.next_gas - o.gas_every < tau - 0.5 * sim.dt:
+            if not o.gas_every or line.next_gas - o.gas_every < tau - half:
                 self.gas_writer.write()  # the end, unless just written
             self.gas_writer.close()
         series.close()
-        summary = self._summary(settling, series, line.wall_s + time.perf_counter() - self.wall0)
+        summary = self._summary(settling, series, line)
         checkpoint.remove(self.out, resume.NAME, self.comm, keep_last=False)
         if root:
             (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
@@ -287,6 +336,10 @@ class BedRun:
         o, half = self.scene.output, 0.5 * self.sim.dt
         if tau >= line.next_sample - half:
             self._sample(series, line, tau)
+            limit, ending = self.scene.run.rebalance_above, tau >= self.scene.run.duration - half
+            if self.comm.size > 1 and limit and not ending and \
+                    imbalance(self.sim, self.comm) > max(limit, rebalance.AGAIN * line.balanced):
+                self._rebalance(line, series)
         if tau >= line.next_snapshot - half:
             self._snapshot(tau, line.snapshots)
             line.next_snapshot += o.particles_every
@@ -302,11 +355,6 @@ class BedRun:
             line.report += self.scene.run.duration / 10
 
     # -- outputs ----------------------------------------------------------------------
-    def _imbalance(self) -> float:
-        """max / mean particles per rank (1: even)."""
-        per_rank = self.comm.allgather(self.sim.n_particles)
-        return max(per_rank) / max(float(np.mean(per_rank)), 1e-300)
-
     def _count(self) -> int:
         return self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
 
@@ -340,7 +388,7 @@ class BedRun:
                         self.geometry.lo, self.geometry.hi, (across, up, 3 - across - up),
                         [sp.name for sp in self.scene.species], self.scene.scene.name)
 
-    def _summary(self, settling: dict, series: ProbeSeries, wall_s: float) -> dict:
+    def _summary(self, settling: dict, series: ProbeSeries, line: resume.Timeline) -> dict:
         comm, sim = self.comm, self.sim
         present_mass = comm.allreduce(float(sim.masses.sum()), op=MPI.SUM)
         left = {g: {"count": comm.allreduce(self.outlets.count[g], op=MPI.SUM),
@@ -361,5 +409,5 @@ class BedRun:
                             for k, sp in enumerate(self.scene.species)},
                 **settling, "duration": self.scene.run.duration,
                 "gas": self.scene.gas is not None,
-                "imbalance": self._imbalance(),
-                "probes": probes, "wall_s": wall_s}
+                "imbalance": imbalance(self.sim, self.comm), "rebalances": line.rebalances,
+                "probes": probes, "wall_s": line.wall_s + time.perf_counter() - self.wall0}

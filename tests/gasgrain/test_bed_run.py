@@ -144,10 +144,13 @@ def test_a_coupled_bed_resumes_from_its_checkpoint(tmp_path, ranks):
     """The short coupled cylinder (gas on from the start, 80 ms) killed once it has
     written its checkpoint at 40 ms and resumed from it: serially its series is the
     uninterrupted run's to the digit (the coupled state is restored bit for bit); on
-    2 ranks (where runs are not bit-reproducible) every bead is kept and the series
-    has every sample, its gas flow through the top within 1 % of the serial run's."""
+    2 ranks (where runs are not bit-reproducible), repartitioned whenever the fuller
+    rank holds over 1 % more than the mean, every bead is kept and the series has every
+    sample, its gas flow through the top within 1 % of the serial run's."""
     raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.08).read_text())
     raw["output"] = {"checkpoint_every": 0.04}
+    if ranks > 1:  # repartitioned too: the resumed run is cut where the killed one was
+        raw["run"]["rebalance_above"] = 1.01
     scene = write(tmp_path, raw)
     whole, rows = gasgrain_run(scene, tmp_path / "whole")
     out = tmp_path / "resumed"
@@ -169,9 +172,30 @@ def test_a_coupled_bed_resumes_from_its_checkpoint(tmp_path, ranks):
     if ranks == 1:
         assert (out / "probes.csv").read_text() == (tmp_path / "whole" / "probes.csv").read_text()
     else:
+        assert summary["rebalances"] >= 1
         assert [r["time"] for r in again] == [r["time"] for r in rows]
         assert float(again[-1]["gas_out_m3_s"]) == pytest.approx(float(rows[-1]["gas_out_m3_s"]),
                                                                  rel=0.01)
+
+
+@pytest.mark.slow
+def test_a_coupled_bed_repartitioned_keeps_its_gas(tmp_path):
+    """The short coupled cylinder on 2 ranks, cut afresh whenever the fuller rank
+    holds over 1 % more than the mean (9 times in 0.1 s), against the same run never
+    cut: the gas's fields move with the cut (fem_gas.transfer), so the pressure drop
+    over the second half agrees within 0.1 % and the gas flow out within 0.01 %
+    (measured: 34.1307 and 34.1309 Pa; the flow to 6 digits); every bead is kept."""
+    sets = ("quick=true", "species.0.count=600", "run.duration=0.1")
+    cut, _ = gasgrain_run(SCENES / "cylinder_bed.toml", tmp_path / "cut", *sets,
+                          "run.rebalance_above=1.01", ranks=2)
+    kept, _ = gasgrain_run(SCENES / "cylinder_bed.toml", tmp_path / "kept", *sets, ranks=2)
+    balanced(cut)
+    assert cut["rebalances"] >= 1 and kept["rebalances"] == 0
+    mean = lambda s, p: s["probes"][p]["mean_second_half"]  # noqa: E731
+    assert mean(cut, "pressure_drop_Pa") == pytest.approx(mean(kept, "pressure_drop_Pa"),
+                                                          rel=1e-3)
+    assert mean(cut, "gas_out_m3_s") == pytest.approx(mean(kept, "gas_out_m3_s"), rel=1e-4)
+
 
 
 @pytest.mark.parametrize("change, words", [
@@ -400,7 +424,8 @@ def test_a_silo_on_two_ranks_keeps_its_particles(tmp_path):
     """The quick silo cut to 400 beads and 0.1 s, decomposed over 2 ranks (cells
     coarsened to the contact cut-off): every particle present or counted at the
     orifice, and some discharged; run again from the settled bed it kept, the same
-    discharge to the particle."""
+    discharge to the particle; run a third time, repartitioned whenever the fuller rank
+    holds over 1 % more than the mean, still every particle present or counted."""
     coarse = "vessel.parameters={radius = 0.035, height = 0.1, orifice_radius = 0.015, " \
              "h = 0.02, orifice_h = 0.02}"
     sets = ("quick=true", coarse, "species.0.count=400", "run.duration=0.1")
@@ -409,3 +434,7 @@ def test_a_silo_on_two_ranks_keeps_its_particles(tmp_path):
     assert summary["ranks"] == 2 and summary["left"]["orifice"]["count"] > 0
     again, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "b", *sets, ranks=2)
     assert again["from_cache"] and again["left"] == summary["left"]
+    moved, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "c", *sets,
+                            "run.rebalance_above=1.01", ranks=2)
+    balanced(moved)
+    assert moved["rebalances"] >= 1 and moved["left"]["orifice"]["count"] > 0

@@ -49,12 +49,21 @@ def write(tmp_path: Path, raw: dict) -> Path:
 
 
 def test_shipped_scenes_load():
+    """Every shipped scene loads, in full and in its quick mode."""
+    from gasgrain.bed.sweep import BedSweep
+    from gasgrain.scene_model import StudyScene
+
+    for path in sorted(SCENES.glob("*.toml")):
+        for sets in ([], ["quick=true"] if "[quick]" in path.read_text() else []):
+            scene = load(path, sets)
+            assert isinstance(scene, (BedScene, BedSweep, StudyScene)), path
     for name in ("silo", "cylinder_bed"):
         scene = load(SCENES / f"{name}.toml")
         assert isinstance(scene, BedScene)
         assert scene.species[0].material == "default"  # the implicit material of [contact]
     assert load(SCENES / "cylinder_bed.toml").gas is not None
     assert load(SCENES / "silo.toml").gas is None
+    assert isinstance(load(SCENES / "paper_box_bed.toml"), BedSweep)
 
 
 def test_quick_lies_under_the_command_line():

@@ -22,6 +22,8 @@ _PARTICLE = ("positions", "velocities", "angular_velocities", "radii", "densitie
              "materials")
 _GAS = ("gas_velocity", "gas_fraction", "pressure_gradient", "drag_scale", "gas_force")
 _HISTORY = tuple(ContactHistory.__dataclass_fields__)
+#: The keys of a captured state with a row per particle (in the simulation's row order).
+PER_PARTICLE = _PARTICLE + ("forces", "torques") + _GAS
 
 
 def capture(sim: Simulation) -> dict[str, np.ndarray]:
