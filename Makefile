@@ -53,6 +53,7 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.coarse_grain_speedup
 	$(PY) -m benchmarks.held_forces_limit
 	$(PY) -m benchmarks.parallel
+	$(PY) -m benchmarks.bed_parallel
 
 validate: $(BUILD_STAMP)
 	$(PY) -m pytest -q tests --runslow
