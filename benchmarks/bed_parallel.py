@@ -1,5 +1,5 @@
 """A bed scene decomposed: the spouted bed's quick mode (demos/scenes/spouted_bed.toml:
-2,300 beads, a jet through the cone's orifice, 0.2 s coupled) run by `gasgrain run`
+2,300 beads of 4 mm, a jet through the cone's orifice, 0.2 s coupled) run by `gasgrain run`
 serially, on 2 ranks and on 4 (the 4-rank runs share this machine's 2 cores: their
 imbalance counts, their time does not), each with the slabs cut once at the settled
 bed's quantiles and with `run.rebalance_above` = 1.05 (cut afresh as the load moves).
