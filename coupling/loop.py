@@ -18,7 +18,7 @@ import numpy as np
 from mpi4py import MPI
 
 from coupling.exchange import GasParticleExchange
-from coupling.policy import TAU_FRACTION, coupling_interval_for, response_time
+from coupling.policy import TAU_FRACTION, coupling_interval_for
 from dem_core import Simulation
 from dem_core import state as dem_state
 from dem_core.parallel import DistributedSimulation

@@ -54,3 +54,35 @@ def share(state: dict, sim, comm) -> dict:
     if "coupling_cells" in state:
         out["coupling_cells"] = cells[mine]
     return out
+
+
+def repartition(run, line, series) -> None:
+    """Cut run's vessel (a gasgrain.bed.run.BedRun) afresh at its particles' positions
+    and go on there (collective); `line`: where the run stands, `series`: its probes."""
+    from dem_core import state as dem_state
+
+    coupled, fields, skip = run.coupled, None, set()
+    tau = run.sim.time - line.t0
+    state = coupled.capture_state() if coupled is not None else dem_state.capture(run.sim)
+    if coupled is not None:
+        from fem_gas.transfer import gathered as gathered_fields
+
+        functions = coupled.gas.state_functions()
+        fields, skip = gathered_fields(functions, run.comm), set(functions)
+        run.gas_writer.close()
+    whole = gathered(state, run.comm, skip)
+    run.slab_load = whole["positions"][:, run.slab_axis()]
+    run.cut(run.slab_load)
+    run.rebuild(line, (run.outlets.mass, run.outlets.count))
+    local = share(whole, run.sim, run.comm)
+    if coupled is None:
+        dem_state.restore(run.sim, local)
+    else:
+        run.keep_gas_frames(tau)
+        run.couple(line.t0, restart=local, fields=fields)
+        series.attach_gas(run.coupled.gas)
+    series.sim, series.outlets = run.sim, run.outlets
+    line.rebalances += 1
+    line.balanced = imbalance(run.sim, run.comm)
+    run.say(f"  repartitioned at t = {tau:.3g} s: imbalance now {line.balanced:.3f}",
+            flush=True)

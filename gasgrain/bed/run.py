@@ -45,7 +45,7 @@ class BedRun:
         self.gas_mesh = self.slab_load = None  # (slab_load: where a rebalance last cut)
         if scene.gas is not None or comm.size > 1:
             self.geometry.check_cells_hold(float(self.particles.d.max()), scene.gas is not None)
-            self._cut(self.particles.x[:, self._slab_axis()])
+            self.cut(self.particles.x[:, self.slab_axis()])
         self.up = up_of(scene)
         p = self.particles
         self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
@@ -60,15 +60,15 @@ class BedRun:
         self.frames: list[dict] = []  # (rank 0) the first and last particle snapshots
 
     # -- building ---------------------------------------------------------------------
-    def _cut(self, load: np.ndarray) -> None:
+    def cut(self, load: np.ndarray) -> None:
         """The vessel's mesh for the gas and the decomposition, in slabs holding equal
         shares of `load` (the particles' coordinates along the slab axis)."""
         from fem_gas.mesh_io import read_msh
 
-        self.gas_mesh = read_msh(self.geometry.path, self.comm, slab_axis=self._slab_axis(),
+        self.gas_mesh = read_msh(self.geometry.path, self.comm, slab_axis=self.slab_axis(),
                                  slab_load=load)
 
-    def _slab_axis(self) -> int:
+    def slab_axis(self) -> int:
         """The decomposition's slabs are cut across the horizontal axis along which the
         fill spreads widest, at the quantiles of the particles' positions on it."""
         vertical = int(np.argmax(np.abs(self.scene.vessel.gravity)))
@@ -164,7 +164,7 @@ class BedRun:
         return math.sqrt(v2 / max(n, 1))
 
     # -- the run ----------------------------------------------------------------------
-    def _couple(self, t0: float, restart: dict | None = None, fields: dict | None = None) -> None:
+    def couple(self, t0: float, restart: dict | None = None, fields: dict | None = None) -> None:
         from gasgrain.bed.gas import coupled_gas
 
         self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0, restart, fields)
@@ -203,15 +203,11 @@ class BedRun:
         line = resume.restored_timeline(record)
         if line.rebalances:  # the slabs the run was last cut in
             self.slab_load = self.comm.bcast(state.get("slab_load"))
-            self._cut(self.slab_load)
-        self.sim = self._simulation()
-        for group in line.opened:
-            self.sim.set_surface_active(self.closures[group], False)
-        self.outlets = Outlets(self.scene, self.geometry, self.sim)
-        self.outlets.mass, self.outlets.count = record["left_mass"], record["left_count"]
+            self.cut(self.slab_load)
+        self.rebuild(line, (record["left_mass"], record["left_count"]))
         if record["gas_on"]:
-            self._keep_gas_frames(float(state["clock"][0]) - line.t0)
-            self._couple(line.t0, restart=state)
+            self.keep_gas_frames(float(state["clock"][0]) - line.t0)
+            self.couple(line.t0, restart=state)
         else:
             dem_state.restore(self.sim, state)
         if self.comm.rank == 0:
@@ -220,46 +216,21 @@ class BedRun:
                  flush=True)
         return record["settling"], line
 
-    def _keep_gas_frames(self, tau: float) -> None:
+    def keep_gas_frames(self, tau: float) -> None:
         """The gas's ParaView files so far kept in gas_to_<tau>s/ (a writer on a new
         solver starts gas/ afresh)."""
         if self.comm.rank == 0 and (self.out / "gas").exists():
             (self.out / "gas").rename(self.out / f"gas_to_{tau:.6g}s")
         self.comm.Barrier()
 
-    def _rebalance(self, line: resume.Timeline, series: ProbeSeries) -> None:
-        """Cut the vessel afresh at the particles' positions and go on there
-        (gasgrain.bed.rebalance; collective)."""
-        coupled, fields, skip = self.coupled, None, set()
-        tau = self.sim.time - line.t0
-        state = coupled.capture_state() if coupled is not None else dem_state.capture(self.sim)
-        if coupled is not None:
-            from fem_gas.transfer import gathered
-
-            functions = coupled.gas.state_functions()
-            fields, skip = gathered(functions, self.comm), set(functions)
-            self.gas_writer.close()
-        whole = rebalance.gathered(state, self.comm, skip)
-        self.slab_load = whole["positions"][:, self._slab_axis()]
-        self._cut(self.slab_load)
+    def rebuild(self, line: resume.Timeline, tallies: tuple[dict, dict]) -> None:
+        """A fresh simulation of the vessel's walls, the boundaries `line` opened open,
+        with the open boundaries' tallies so far (mass, count per group)."""
         self.sim = self._simulation()
         for group in line.opened:
             self.sim.set_surface_active(self.closures[group], False)
-        local = rebalance.share(whole, self.sim, self.comm)
-        tallies = self.outlets.mass, self.outlets.count
         self.outlets = Outlets(self.scene, self.geometry, self.sim)
         self.outlets.mass, self.outlets.count = tallies
-        if coupled is None:
-            dem_state.restore(self.sim, local)
-        else:
-            self._keep_gas_frames(tau)
-            self._couple(line.t0, restart=local, fields=fields)
-            series.attach_gas(self.coupled.gas)
-        series.sim, series.outlets = self.sim, self.outlets
-        line.rebalances += 1
-        line.balanced = imbalance(self.sim, self.comm)
-        self.say(f"  repartitioned at t = {tau:.3g} s: imbalance now {line.balanced:.3f}",
-                 flush=True)
 
     def run(self) -> dict:
         state, record = checkpoint.read_common(self.out, resume.NAME, self.comm)
@@ -291,7 +262,7 @@ class BedRun:
                     line.opened.append(group)
                     del opens[group]
             if s.gas is not None and self.coupled is None and tau >= s.gas.start - half:
-                self._couple(line.t0)
+                self.couple(line.t0)
                 series.attach_gas(self.coupled.gas)
             if self.coupled is not None:
                 self.coupled.step()
@@ -339,7 +310,7 @@ class BedRun:
             limit, ending = self.scene.run.rebalance_above, tau >= self.scene.run.duration - half
             if self.comm.size > 1 and limit and not ending and \
                     imbalance(self.sim, self.comm) > max(limit, rebalance.AGAIN * line.balanced):
-                self._rebalance(line, series)
+                rebalance.repartition(self, line, series)
         if tau >= line.next_snapshot - half:
             self._snapshot(tau, line.snapshots)
             line.next_snapshot += o.particles_every
@@ -381,7 +352,7 @@ class BedRun:
         from gasgrain.snapshots import sections_figure
 
         up = int(np.argmax(np.abs(self.scene.vessel.gravity)))
-        across = self._slab_axis()
+        across = self.slab_axis()
         first, last = self.frames
         sections_figure(self.out / "sections.png",
                         [("settled, t = 0", first), (f"end, t = {last['t']:.3g} s", last)],
