@@ -71,6 +71,9 @@ def _saved_run(out):
     from gasgrain.bed.scene import read_bed_scene
 
     data = json.loads((out / "scene.json").read_text())
+    if "source" not in data:
+        raise SceneError("it keeps no source tables (a run of an older gasgrain): run the "
+                         "scene again")
     scene = read_bed_scene(data["source"], Path(data["base"]))
     scene.scene.name = data["scene"]["name"]
     return scene
@@ -97,7 +100,8 @@ def _stopped_or(work, out, comm, gas: bool) -> int:
     """work(), or one line for the errors that stop a run."""
     from dem_core import InstabilityError
     from gasgrain.bed.rain import FillError
-    stops = (InstabilityError, FillError, SceneError)
+    from gasgrain.checkpoint import CheckpointError
+    stops = (InstabilityError, FillError, SceneError, CheckpointError)
     if gas:  # (a DEM-only serial run imports nothing of the gas stack)
         from coupling.loop import CouplingError
         from fem_gas.solver import GasSolveError
@@ -107,8 +111,9 @@ def _stopped_or(work, out, comm, gas: bool) -> int:
     except stops as e:
         kept = (f"; {out}/probes.csv holds the series up to there"
                 if (out / "probes.csv").is_file() else "")
-        print(f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: the run stopped: "
-              f"{e}{kept}", file=sys.stderr, flush=True)
+        stopped = "" if isinstance(e, CheckpointError) else "the run stopped: "
+        print(f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: {stopped}"
+              f"{e}{kept if stopped else ''}", file=sys.stderr, flush=True)
         if comm.size > 1:
             comm.Abort(2)
         return 2

@@ -9,6 +9,7 @@ import csv
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -86,6 +87,16 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
          str(again), "--cache", str(tmp_path / "c"), "--set", "quick=true", "--set",
          "run.duration=0.15"], [again / "run.ckpt.npz"])
     assert not (again / "summary.json").exists()
+    broken = tmp_path / "broken"  # a damaged checkpoint, a scene.json without its tables
+    shutil.copytree(again, broken)
+    (broken / "run.ckpt.npz").write_bytes(b"not a checkpoint")
+    capsys.readouterr()
+    assert main(["run", "--resume", str(broken)]) == 2
+    assert "cannot be read" in capsys.readouterr().err
+    kept = json.loads((broken / "scene.json").read_text())
+    (broken / "scene.json").write_text(json.dumps({k: v for k, v in kept.items() if k != "source"}))
+    assert main(["run", "--resume", str(broken)]) == 2
+    assert "run the scene again" in capsys.readouterr().err
     assert main(["run", "--resume", str(again)]) == 0
     assert "resumed from its checkpoint at t = 0.1 s" in capsys.readouterr().out
     assert json.loads((again / "summary.json").read_text())["from_cache"]
