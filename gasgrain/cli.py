@@ -89,6 +89,16 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("schema", help="print the scene schema (Markdown)")
     add_mesh_commands(sub)
     args = ap.parse_args(argv)
+    try:
+        return _command(args)
+    except KeyboardInterrupt:  # Ctrl-C: no traceback, and the way on
+        if _launcher_rank() == 0:
+            print("\ngasgrain: interrupted. A run keeps its last checkpoint: `gasgrain run "
+                  "--resume FOLDER` (the folder named above) goes on from it", file=sys.stderr)
+        return 130
+
+
+def _command(args) -> int:
     if args.command == "schema":
         print(schema_markdown(), end="")
         return 0

@@ -53,8 +53,9 @@ def balanced(summary: dict) -> None:
 def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     """The silo's quick mode, cut to 0.15 s of discharge, in an interpreter that
     then reports whether any module of the gas stack was loaded; run again, it starts
-    from the settled bed the first run kept, is killed once it has written its
-    checkpoint at 0.1 s and resumed from it, and its series is the same to the digit."""
+    from the settled bed the first run kept, is interrupted once it has written its
+    checkpoint at 0.1 s (Ctrl-C: one line, no traceback) and resumed from it, and its
+    series is the same to the digit."""
     out = tmp_path / "silo"
     code = ("import sys; from gasgrain.cli import main; "
             f"rc = main(['run', {str(SCENES / 'silo.toml')!r}, '-o', {str(out)!r}, '--set', "
@@ -82,10 +83,11 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     assert "nothing to resume" in capsys.readouterr().err
     assert summary["from_cache"] is None
     again = tmp_path / "again"
-    killed_after_checkpoint(
+    code, err = killed_after_checkpoint(
         [sys.executable, "-m", "gasgrain.cli", "run", str(SCENES / "silo.toml"), "-o",
          str(again), "--cache", str(tmp_path / "c"), "--set", "quick=true", "--set",
-         "run.duration=0.15"], [again / "run.ckpt.npz"])
+         "run.duration=0.15"], [again / "run.ckpt.npz"], sig=signal.SIGINT)  # Ctrl-C
+    assert code == 130 and "interrupted" in err and "Traceback" not in err, err
     assert not (again / "summary.json").exists()
     broken = tmp_path / "broken"  # a damaged checkpoint, a scene.json without its tables
     shutil.copytree(again, broken)
@@ -103,9 +105,10 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     assert (again / "probes.csv").read_text() == (out / "probes.csv").read_text()
 
 
-def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: float = 300) -> None:
-    """Run cmd and kill it and its children (SIGKILL) as soon as every one of
-    `checkpoints` exists."""
+def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: float = 300,
+                            sig=signal.SIGKILL) -> tuple[int, str]:
+    """Run cmd and send its process group `sig` as soon as every one of `checkpoints`
+    exists; returns (its exit code, its stderr)."""
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)
     start = time.monotonic()
@@ -113,8 +116,9 @@ def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: fl
         assert proc.poll() is None, proc.stderr.read().decode()[-3000:]
         assert time.monotonic() - start < timeout
         time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    os.killpg(proc.pid, sig)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, err.decode()
 
 
 def small_cylinder(tmp_path, **changes):
