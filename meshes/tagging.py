@@ -73,3 +73,26 @@ def require_positive(**values: float) -> None:
     for name, v in values.items():
         if not v > 0:
             raise ValueError(f"{name} must be > 0 (m), got {v}")
+
+
+def geo_groups(path: str | Path) -> tuple[list[str], list[str]]:
+    """(surface group names, volume group names) of a gmsh .geo script, without
+    meshing it (inside a gmsh_session); ValueError when gmsh cannot read it."""
+    try:
+        gmsh.open(str(path))
+    except Exception as e:  # gmsh raises a bare Exception with its log's last line
+        raise ValueError(f"gmsh cannot read it ({e})") from None
+    names = [sorted(gmsh.model.getPhysicalName(dim, tag)
+                    for _, tag in gmsh.model.getPhysicalGroups(dim)) for dim in (2, 3)]
+    return names[0], names[1]
+
+
+def mesh_geo(path: str | Path, out: str | Path) -> None:
+    """Mesh a gmsh .geo script in 3D and write it to `out` (inside a gmsh_session);
+    ValueError when gmsh cannot."""
+    try:
+        gmsh.open(str(path))
+        gmsh.model.mesh.generate(3)
+        gmsh.write(str(out))
+    except Exception as e:
+        raise ValueError(f"gmsh cannot mesh it ({e})") from None

@@ -29,12 +29,13 @@ SPLIT_FACES = {"triangle": [0, 1, 2], "triangle6": [0, 1, 2], "quad": [0, 1, 2, 
 
 
 def mesh_vessel(scene, folder: Path, comm) -> Path:
-    """The vessel's .msh: the scene's file, or the generator's written to `folder` by
-    rank 0 (its parameters' errors are the scene's)."""
-    if scene.vessel.mesh:
-        return Path(scene.vessel.mesh)
+    """The vessel's .msh: the scene's file; or, meshed to `folder` by rank 0, the
+    generator's or the scene's .geo script's (their errors are the scene's)."""
+    given = Path(scene.vessel.mesh) if scene.vessel.mesh else None
+    if given is not None and given.suffix != ".geo":
+        return given
     from meshes import VESSELS
-    from meshes.tagging import gmsh_session
+    from meshes.tagging import gmsh_session, mesh_geo
 
     path = folder / "vessel.msh"
     problem = None
@@ -42,9 +43,13 @@ def mesh_vessel(scene, folder: Path, comm) -> Path:
         folder.mkdir(parents=True, exist_ok=True)
         try:
             with gmsh_session():
-                VESSELS[scene.vessel.generator](path=path, **scene.vessel.parameters)
+                if given is not None:
+                    mesh_geo(given, path)
+                else:
+                    VESSELS[scene.vessel.generator](path=path, **scene.vessel.parameters)
         except (ValueError, TypeError) as e:
-            problem = f"vessel.parameters = {scene.vessel.parameters}: {e}"
+            problem = (f"vessel.mesh = {str(given)!r}: {e}" if given is not None
+                       else f"vessel.parameters = {scene.vessel.parameters}: {e}")
     problem = comm.bcast(problem)
     if problem:
         raise SceneError(problem)

@@ -69,7 +69,8 @@ class SceneTable:
 @dataclass
 class Vessel:
     mesh: str = key(str, "", "", "a gmsh .msh of the vessel (relative to the scene file), its "
-                    "boundary as named physical groups; or '' with a generator")
+                    "boundary as named physical groups, or a .geo script gmsh meshes at the "
+                    "run's start; or '' with a generator")
     generator: str = key(str, "", "", "a built-in vessel mesh (`gasgrain mesh KIND --help` "
                          "lists its parameters)", choices=("", "box", "cylinder", "spouted", "silo"))
     parameters: dict = key(dict, {}, "m", "the generator's parameters, e.g. {radius = 0.03, "

@@ -84,9 +84,11 @@ def vessel_groups(scene: BedScene) -> list[str]:
 
     if scene.vessel.generator:
         return list(VESSEL_GROUPS[scene.vessel.generator])
+    path = Path(scene.vessel.mesh)
+    if path.suffix == ".geo":
+        return _geo_groups(path)
     import meshio
 
-    path = Path(scene.vessel.mesh)
     try:
         mesh = meshio.read(path)
     except (Exception, SystemExit) as e:  # meshio raises many kinds (and exits) on a bad file
@@ -117,7 +119,7 @@ def _check_vessel(scene: BedScene) -> None:
         path = Path(v.mesh) if Path(v.mesh).is_absolute() else scene.base / v.mesh
         if not path.is_file():
             raise SceneError(f"vessel.mesh = {str(path)!r}: no such file; give a gmsh .msh "
-                             f"(e.g. from `gasgrain mesh cylinder -o vessel.msh`)")
+                             f"(e.g. from `gasgrain mesh cylinder -o vessel.msh`) or a .geo")
         v.mesh = str(path)
     elif v.parameters:
         known = [n for n in inspect.signature(VESSELS[v.generator]).parameters if n != "path"]
@@ -133,6 +135,23 @@ def _check_vessel(scene: BedScene) -> None:
     if math.hypot(*v.gravity) == 0.0:
         raise SceneError("vessel.gravity = [0, 0, 0]: the bed needs gravity to settle; give "
                          "e.g. [0, -9.81, 0]")
+
+
+def _geo_groups(path: Path) -> list[str]:
+    """The surface groups of a gmsh .geo script (meshed when the run starts)."""
+    from meshes.tagging import geo_groups, gmsh_session
+
+    with gmsh_session():
+        try:
+            surfaces, volumes = geo_groups(path)
+        except ValueError as e:
+            raise SceneError(f"vessel.mesh = {str(path)!r}: {str(e)[:200]}") from None
+    if not surfaces or not volumes:
+        raise SceneError(f"vessel.mesh = {str(path)!r} defines no Physical "
+                         f"{'Surface' if not surfaces else 'Volume'}: name the boundary "
+                         f"surfaces (inlet, walls, ...) and the volume with physical groups "
+                         f"(gmsh meshes and writes only those)")
+    return surfaces
 
 
 def _check_boundaries(scene: BedScene) -> None:

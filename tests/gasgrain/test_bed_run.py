@@ -121,6 +121,16 @@ def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: fl
     return proc.returncode, err.decode()
 
 
+def test_a_bed_in_a_geo_script(tmp_path):
+    """A vessel given as a gmsh .geo script is meshed into the run folder and run."""
+    from tests.gasgrain.test_bed_scene import geo_scene
+
+    summary, rows = gasgrain_run(write(tmp_path, geo_scene(tmp_path)), tmp_path / "out")
+    balanced(summary)
+    assert summary["present"] == 200 and (tmp_path / "out" / "vessel.msh").is_file()
+    assert 0.004 < float(rows[-1]["top_m"]) < 0.02
+
+
 def small_cylinder(tmp_path, **changes):
     raw = tomllib.loads((SCENES / "cylinder_bed.toml").read_text())
     raw = edit(raw, "species.0.count", 600)

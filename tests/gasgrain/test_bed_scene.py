@@ -234,6 +234,41 @@ def test_a_study_is_a_sweep_of_the_inlet_velocity():
     assert sweep.study["inlet"] == "inlet" and sweep.study["outlet"] == "outlet"
 
 
+BOX_GEO = """SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 0.04, 0.06, 0.04};
+Physical Surface("floor") = {3};
+Physical Surface("top") = {4};
+Physical Surface("walls") = {1, 2, 5, 6};
+Physical Volume("vessel") = {1};
+Mesh.CharacteristicLengthMax = 0.01;
+"""
+
+
+def geo_scene(tmp_path: Path, geo: str = BOX_GEO) -> dict:
+    """A DEM-only bed of 200 beads in the gmsh script `geo` (a 40 x 60 x 40 mm box)."""
+    (tmp_path / "box.geo").write_text(geo)
+    return {"scene": {"kind": "bed"}, "vessel": {"mesh": "box.geo"},
+            "boundaries": [{"group": g} for g in ("floor", "top", "walls")],
+            "species": [{"name": "beads", "diameter": 0.004, "density": 1000.0,
+                         "count": 200}],
+            "settle": {"max_time": 0.2}, "run": {"duration": 0.02},
+            "probes": [{"name": "top_m", "kind": "bed_height"}]}
+
+
+def test_a_geo_script_and_its_groups(tmp_path):
+    """A gmsh .geo script: its physical surfaces are the groups, read on load without
+    meshing; one without a physical volume, or one gmsh cannot read, is refused."""
+    scene = load(write(tmp_path, geo_scene(tmp_path)))
+    assert scene.vessel.mesh == str(tmp_path / "box.geo")
+    no_volume = BOX_GEO.replace('Physical Volume("vessel") = {1};', "")
+    with pytest.raises(SceneError, match="defines no Physical Volume"):
+        load(write(tmp_path, geo_scene(tmp_path, no_volume)))
+    with pytest.raises(SceneError, match="box.geo.*gmsh cannot read it"):
+        load(write(tmp_path, geo_scene(tmp_path, "Box(1) = {0, 0;\n")))
+    with pytest.raises(SceneError, match="'lid' is not in the vessel's mesh"):
+        load(write(tmp_path, edit(geo_scene(tmp_path), "boundaries.1.group", "lid")))
+
+
 def test_a_mesh_file_and_its_groups(tmp_path):
     """A gmsh file's surface groups are read on load: a role per group, no others."""
     from meshes import cylinder_bed
