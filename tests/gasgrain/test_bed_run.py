@@ -389,7 +389,8 @@ def test_gas_coupled_hopper_discharges_alike_on_two_ranks(tmp_path):
 
 
 @pytest.mark.slow
-def test_fluidisation_study_of_a_cylinder(tmp_path):
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_fluidisation_study_of_a_cylinder(tmp_path, ranks):
     """The quick fluidisation study of the cylinder (2,100 beads of 4 mm at 0.4, 0.7,
     1.4 and 1.8 m/s, 0.3 s each, sampled after 0.15 s):
     - the three slower runs stay packed, the fastest lifts;
@@ -400,11 +401,14 @@ def test_fluidisation_study_of_a_cylinder(tmp_path):
     - the packed runs follow Ergun's curve in shape, each within 5 % of c x Ergun (c
       the packed branch's fitted scale; measured c = 0.65 on these 12 mm cells, 3 d:
       the coarse cells' deficit of docs/guide/bed_scenes.md, not asserted).
-    study.json, study.csv and study.png are written."""
+    study.json, study.csv and study.png are written. On 2 ranks (the runs one after
+    another, each decomposed) the same holds (measured: the same figures to the
+    printed digit)."""
     out = tmp_path / "study"
-    done = subprocess.run([sys.executable, "-m", "gasgrain.cli", "run",
-                           str(SCENES / "cylinder_fluidisation.toml"), "--set", "quick=true",
-                           "-o", str(out), "--cache", str(tmp_path / "cache")],
+    mpi = [str(MPIEXEC), "-n", str(ranks)] if ranks > 1 else []
+    done = subprocess.run(mpi + [sys.executable, "-m", "gasgrain.cli", "run",
+                                 str(SCENES / "cylinder_fluidisation.toml"), "--set",
+                                 "quick=true", "-o", str(out), "--cache", str(tmp_path / "cache")],
                           capture_output=True, text=True, timeout=900, cwd=ROOT)
     assert done.returncode == 0, done.stderr[-3000:]
     r = json.loads((out / "study.json").read_text())
