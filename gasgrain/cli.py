@@ -94,7 +94,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:  # Ctrl-C: no traceback, and the way on
         if _launcher_rank() == 0:
             print("\ngasgrain: interrupted. A run keeps its last checkpoint: `gasgrain run "
-                  "--resume FOLDER` (the folder named above) goes on from it", file=sys.stderr)
+                  "--resume FOLDER` (the folder named above) goes on from it", file=sys.stderr,
+                  flush=True)
+        mpi = sys.modules.get("mpi4py.MPI")
+        if mpi is not None and mpi.COMM_WORLD.size > 1:  # ranks left in a collective
+            mpi.COMM_WORLD.Abort(130)
         return 130
 
 

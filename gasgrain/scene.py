@@ -196,12 +196,13 @@ def load(path: str | Path, overrides: list[str] = ()):
             from gasgrain.bed.sweep import BedSweep
 
             return BedSweep.from_raw(raw, path)
-        bed = read_bed_scene(raw, path.parent)
+        # an absolute base, kept in scene.json: a run resumes from any folder
+        bed = read_bed_scene(raw, path.parent.resolve())
         bed.scene.name = bed.scene.name or path.stem
         return bed
     scene = validate(overridden)
     if scene.vessel.mesh:
-        check_mesh(scene, path.parent)
+        check_mesh(scene, path.parent.resolve())
     return scene
 
 

@@ -8,6 +8,7 @@ an unknown key answered with a "did you mean"), and the generated schema page.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import difflib
 from typing import Any, Callable
@@ -59,8 +60,7 @@ def read_table(cls, where: str, table: Any):
             label = where if "[" in where else f"[{where}]"
             raise SceneError(f"{label} has no {name}: give {k.doc}" + (f" ({k.unit})" if k.unit else ""))
     values = {name: check_value(f"{where}.{name}", k, table[name]) if name in table
-              else (list(k.default) if isinstance(k.default, list) else k.default)
-              for name, k in known.items()}
+              else copy.deepcopy(k.default) for name, k in known.items()}
     return cls(**values)
 
 

@@ -129,5 +129,6 @@ def _report(summary: dict, out, comm) -> int:
             mean = p["mean_second_half"]
             print(f"  {name}: final {p['final']:.6g}, mean over the second half "
                   + ("-" if mean is None else f"{mean:.6g}"))
-        print(f"wrote {out}/summary.json, probes.csv, probes.png, sections.png, particles.pvd")
+        figure = ", probes.png" if summary["probes"] else ""
+        print(f"wrote {out}/summary.json, probes.csv{figure}, sections.png, particles.pvd")
     return 0

@@ -95,7 +95,9 @@ def analyse(sweep, out: Path) -> dict:
 
     study = sweep.study
     name, _, scene = sweep.runs[0]
-    geometry = VesselGeometry(Path(scene.vessel.mesh) if scene.vessel.mesh
+    given = Path(scene.vessel.mesh) if scene.vessel.mesh else None
+    # a generator's vessel, or a .geo script's, was meshed into the run's folder
+    geometry = VesselGeometry(given if given is not None and given.suffix != ".geo"
                               else out / name / "vessel.msh")
     g = float(np.linalg.norm(scene.vessel.gravity))
     up = -np.asarray(scene.vessel.gravity, float) / g

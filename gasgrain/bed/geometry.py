@@ -30,7 +30,8 @@ SPLIT_FACES = {"triangle": [0, 1, 2], "triangle6": [0, 1, 2], "quad": [0, 1, 2, 
 
 def mesh_vessel(scene, folder: Path, comm) -> Path:
     """The vessel's .msh: the scene's file; or, meshed to `folder` by rank 0, the
-    generator's or the scene's .geo script's (their errors are the scene's)."""
+    generator's or the scene's .geo script's (their errors are the scene's), unless
+    the folder holds it already (a run resumed goes on on the mesh it ran on)."""
     given = Path(scene.vessel.mesh) if scene.vessel.mesh else None
     if given is not None and given.suffix != ".geo":
         return given
@@ -39,7 +40,7 @@ def mesh_vessel(scene, folder: Path, comm) -> Path:
 
     path = folder / "vessel.msh"
     problem = None
-    if comm.rank == 0:
+    if comm.rank == 0 and not path.is_file():
         folder.mkdir(parents=True, exist_ok=True)
         try:
             with gmsh_session():

@@ -11,7 +11,6 @@ imbalance has grown AGAIN times beyond the one the last cut reached."""
 from __future__ import annotations
 
 import numpy as np
-from mpi4py import MPI
 
 from dem_core.state import PER_PARTICLE
 
@@ -40,15 +39,12 @@ def gathered(state: dict, comm, skip=()) -> dict:
     return joined
 
 
-def share(state: dict, sim, comm) -> dict:
+def share(state: dict, sim) -> dict:
     """This rank's part of a gathered state on sim's partition: the particles in its
     cells (one on a shared face goes to the lowest rank), every spring (each rank takes
-    those of its particles), and, coupled, their cells on the new partition."""
-    x = state["positions"]
-    cells = sim.partition.locator.initial_cells(x)
-    claim = np.where(cells >= 0, comm.rank, comm.size).astype(np.int64)
-    comm.Allreduce(MPI.IN_PLACE, claim, op=MPI.MIN)
-    mine = claim == comm.rank
+    those of its particles), and, coupled, their cells on the new partition
+    (collective; a particle in no cell raises ValueError: none is lost)."""
+    mine, cells = sim.owned(state["positions"])
     out = {key: (value[mine] if key in PER_PARTICLE or key in COUPLING_ROWS else value)
            for key, value in state.items()}
     if "coupling_cells" in state:
@@ -74,7 +70,7 @@ def repartition(run, line, series) -> None:
     run.slab_load = whole["positions"][:, run.slab_axis()]
     run.cut(run.slab_load)
     run.rebuild(line, (run.outlets.mass, run.outlets.count))
-    local = share(whole, run.sim, run.comm)
+    local = share(whole, run.sim)
     if coupled is None:
         dem_state.restore(run.sim, local)
     else:

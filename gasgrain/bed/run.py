@@ -29,6 +29,7 @@ from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
 from gasgrain.snapshots import write_pvd, write_vtp
 
+
 class BedRun:
     """One run of a bed scene in `out` (rank 0 writes the files)."""
 
@@ -285,9 +286,10 @@ class BedRun:
             self.gas_writer.close()
         series.close()
         summary = self._summary(settling, series, line)
+        if root:  # (the summary first: a kill between the two leaves a finished run)
+            (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
         checkpoint.remove(self.out, resume.NAME, self.comm, keep_last=False)
         if root:
-            (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
             self._sections()
             if s.probes:
                 from gasgrain.figures import series_figure

@@ -77,22 +77,27 @@ class BedSweep:
             total *= len(values)
         if total > MAX_RUNS:
             raise SceneError(f"[sweep]: {total} runs, beyond the {MAX_RUNS} of one sweep")
-        runs, raws = [], []
+        # an absolute base, kept in sweep.json: a sweep resumes from any folder
+        runs, raws, base = [], [], path.parent.resolve()
         for k, combo in enumerate(itertools.product(*swept.values())):
             one = copy.deepcopy(raw)
             for key, value in zip(swept, combo):
                 set_path(one, key.split("."), value, f"sweep.{key}")
             try:
-                scene = read_bed_scene(one, path.parent)
+                scene = read_bed_scene(one, base)
             except SceneError as e:
                 raise SceneError(f"[sweep] run {k} ({', '.join(f'{a} = {shown(b)}' for a, b in zip(swept, combo))}): {e}") from None
             name = f"{k:03d}_" + "_".join(f"{key.split('.')[-1]}={_label(v)}"
                                           for key, v in zip(swept, combo))
             scene.scene.name = name
+            if study is not None and study["sample_after"] >= scene.run.duration:
+                raise SceneError(f"study.sample_after = {study['sample_after']:g} s is not "
+                                 f"before the runs' end (run.duration = "
+                                 f"{scene.run.duration:g} s)")
             runs.append((name, list(combo), scene))
             raws.append(one)
         return cls(raw.get("scene", {}).get("name") or path.stem, list(swept), runs, raws,
-                   path.parent, study)
+                   base, study)
 
     def write(self, out: Path) -> None:
         (out / "sweep.json").write_text(json.dumps(

@@ -222,7 +222,6 @@ def test_a_coupled_bed_repartitioned_keeps_its_gas(tmp_path):
     assert mean(cut, "gas_out_m3_s") == pytest.approx(mean(kept, "gas_out_m3_s"), rel=1e-4)
 
 
-
 @pytest.mark.parametrize("change, words", [
     ({"fill__region_lo": [0.5, 0.5, 0.5], "fill__region_hi": [0.6, 0.6, 0.6]},
      ["fill region", "lies outside the vessel"]),

@@ -91,15 +91,7 @@ class DistributedSimulation(Simulation):
         mine = np.ones(n, dtype=bool)
         cells = np.full(n, -1, dtype=np.int64)
         if replicated:
-            cells = self.partition.locator.initial_cells(x)
-            claim = np.where(cells >= 0, self.comm.rank, self.comm.size).astype(np.int64)
-            self.comm.Allreduce(MPI.IN_PLACE, claim, op=MPI.MIN)  # a shared face: lowest rank
-            outside = np.flatnonzero(claim == self.comm.size)
-            if len(outside):
-                raise ValueError(f"{len(outside)} particles lie outside the mesh, e.g. at "
-                                 f"{np.round(x[outside[0]], 6).tolist()}: every centre must "
-                                 f"lie in a cell of the decomposition's mesh")
-            mine = claim == self.comm.rank
+            mine, cells = self.owned(x)
         if ids is None:
             first = self._next_id + (0 if replicated else self.comm.exscan(n) or 0)
             ids = first + np.arange(n, dtype=np.int64)
@@ -115,6 +107,21 @@ class DistributedSimulation(Simulation):
         self._ledger += (len(added), float(self.masses[-len(added):].sum()) if len(added) else 0.0)
         self._dirty = self._needs_check = True
         return added
+
+    def owned(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(mask of the positions x, the same on every rank, that lie in this rank's
+        cells, their cells here): a centre on a face two ranks share goes to the lower
+        rank. A centre in no rank's cell raises ValueError (collective)."""
+        cells = self.partition.locator.initial_cells(x)
+        claim = np.where(cells >= 0, self.comm.rank, self.comm.size).astype(np.int64)
+        self.comm.Allreduce(MPI.IN_PLACE, claim, op=MPI.MIN)
+        outside = np.flatnonzero(claim == self.comm.size)
+        if len(outside):
+            raise ValueError(f"{len(outside)} particles lie outside the mesh, e.g. at "
+                             f"{np.round(x[outside[0]], 6).tolist()}: every centre must "
+                             f"lie in a cell of the decomposition's mesh")
+        mine = claim == self.comm.rank
+        return mine, cells
 
     def remove_particles(self, rows) -> int:
         """Remove own particles by row or mask (not collective; the ghosts they left
@@ -149,16 +156,6 @@ class DistributedSimulation(Simulation):
     def global_count(self) -> int:
         """Particles on all ranks (collective)."""
         return self.comm.allreduce(self.n_particles, op=MPI.SUM)
-
-    def update_forces(self) -> None:
-        """Simulation.update_forces, collective: particles added or moved hand over first."""
-        if self.comm.size == 1:
-            super().update_forces()
-            return
-        self._check_step()
-        if self.comm.allreduce(self._dirty, op=MPI.MAX):
-            self._redistribute()
-        self._core.ensure_forces()
 
     # -- stepping ----------------------------------------------------------------------------
     def _advance(self, n: int) -> None:
@@ -262,8 +259,9 @@ class DistributedSimulation(Simulation):
     def _mechanical_energy(self) -> tuple[float, float] | None:
         if self.gas_enabled:
             return None
+        # (contact_energy is collective: every rank calls it, with particles or none)
         local = np.array([self.kinetic_energy(), self.potential_energy(),
-                          self.contact_energy() if self.n_particles else 0.0])
+                          self.contact_energy()])
         self.comm.Allreduce(MPI.IN_PLACE, local, op=MPI.SUM)
         ke, pe, ec = local
         return (ke + pe + ec, ke + ec) if self._count() else None

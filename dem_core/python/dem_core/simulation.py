@@ -672,6 +672,7 @@ class Simulation:
 
     def update_forces(self) -> None:
         """Forces and torques at the current state where an edit (particles added or
-        removed) left them stale, as the next step would compute them before moving."""
+        removed) left them stale, as the next step would compute them before moving
+        (collective in a DistributedSimulation: its _check_step hands particles over)."""
         self._check_step()
         self._core.ensure_forces()
