@@ -75,13 +75,16 @@ GAS = GasProperties(density=1.2, viscosity=1.8e-5, gravity=(0.0, -G, 0.0))
 
 
 # +
-def drag_acceleration(speed: float, d: float = D_F) -> float:
-    """(3/4) C_d rho_g v^2 / (rho d): the drag deceleration at a falling speed."""
+def drag_acceleration(speed: float, d: float = D_F, eps: float = 1.0) -> float:
+    """(3/4) C_d rho_g v^2 eps^(2 - chi) / (rho d): the drag deceleration at a falling
+    speed, with Di Felice's voidage function at a gas fraction eps (1: Eq. 30;
+    Re = rho_g eps v d / eta, chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2))."""
     if speed <= 0.0:
         return 0.0
-    re = GAS.density * speed * d / GAS.viscosity
+    re = GAS.density * eps * speed * d / GAS.viscosity
     cd = (0.63 + 4.8 / np.sqrt(re)) ** 2
-    return 0.75 * cd * GAS.density * speed ** 2 / (RHO_P * d)
+    chi = 3.7 - 0.65 * np.exp(-0.5 * (1.5 - np.log10(re)) ** 2)
+    return 0.75 * cd * GAS.density * speed ** 2 * eps ** (2.0 - chi) / (RHO_P * d)
 
 
 def ode_velocity(times: np.ndarray, h: float = 1e-4) -> np.ndarray:
@@ -103,15 +106,18 @@ def ode_velocity(times: np.ndarray, h: float = 1e-4) -> np.ndarray:
     return np.array(out)
 
 
-def terminal_velocity(buoyancy: bool = False) -> float:
-    """v_t with drag = weight (less the buoyancy rho_g V g, which a real gas's
-    pressure gradient adds and Eq. 30 leaves out), by bisection: the drag grows
-    monotonically with the speed."""
-    net_g = G * (1.0 - GAS.density / RHO_P) if buoyancy else G
+def terminal_velocity(buoyancy: bool = False, eps: float = 1.0,
+                      support: float | None = None) -> float:
+    """v_t with drag = weight less the gas's pressure-gradient force: none (Eq. 30),
+    the buoyancy rho_g V g a real gas's hydrostatic gradient adds (buoyancy), or V
+    times `support` = -dp/dy [Pa/m]; at a gas fraction eps. By bisection: the drag
+    grows monotonically with the speed."""
+    lift = support if support is not None else (GAS.density * G if buoyancy else 0.0)
+    net_g = G - lift / RHO_P
     lo, hi = 0.0, 100.0
     for _ in range(100):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if drag_acceleration(mid) < net_g else (lo, mid)
+        lo, hi = (mid, hi) if drag_acceleration(mid, eps=eps) < net_g else (lo, mid)
     return 0.5 * (lo + hi)
 # -
 
@@ -189,8 +195,11 @@ def two_way(cells_across: int, duration: float = 1.2, gas_dt: float = 4e-3,
     run.run(duration)
     v_p = float(sim.velocities[0, 1])
     u_local = float(sim.gas_velocity[0, 1])
+    eps, support = float(sim.gas_fraction[0]), -float(sim.pressure_gradient[0, 1])
     return dict(cell_size=width / cells_across, cell_over_d=width / cells_across / D_F,
                 v_terminal_one_way=u_far, v_terminal_buoyant=v_tb, v_particle=v_p,
+                eps_at_particle=eps, support_at_particle=support,
+                v_terminal_local=terminal_velocity(eps=eps, support=support),
                 u_at_particle=u_local, deficit=u_far - u_local, slip_local=u_local - v_p,
                 terminal_far_field=u_far - v_p, shift=(u_far - v_p) / u_far - 1.0,
                 time=run.time)
@@ -262,17 +271,18 @@ def report(result: dict, output: Path) -> None:
 # after 1.5 s, between 95 % and 100 % of it (for pure Newton drag
 # $v = v_t \tanh(g t / v_t)$ gives 98.7 %; measured: 98.1 %).
 #
-# *Two-way.* The local slip must equal $v_{t,b}$ within $5 \times 10^{-4}$
-# relative. What is left is the particle's own solid fraction in its cell
-# ($\varepsilon < 1$ in the Di Felice law, $\sim 10^{-4}$) and the unfinished
-# relaxation: the linearised response time is $v_t / (g \, d\ln F / d\ln v)
-# = 0.33$ s ($F \propto v^{1.79}$ at $Re = 776$), so after 1.2 s about $e^{-3.6}$
-# of the initial $10^{-3}$ is left; measured:
-# $-2.2 \times 10^{-4}$ at $h = 10\,d$, forces held or not, and
-# $-2.6 \times 10^{-4}$ at $h = 6\,d$. In the finest box ($h = 4.3\,d$) the
-# particle fills 0.7 % of its cell, and its own solid fraction in the drag law,
-# with the pressure gradient its own drag sets up, moves the slip by
-# $-1.9 \times 10^{-3}$: there the slip is not checked. The deficit must be
+# *Two-way.* The local slip must equal the terminal velocity of the gas the particle
+# sees, `v_terminal_local`: Di Felice's drag at its own gas fraction $\varepsilon_p$
+# (its volume deposited into the P1 field) against its weight less the force of the
+# local pressure gradient (the hydrostatic one plus the share carrying the drag it
+# deposits), within $10^{-4}$ relative. What is left is the unfinished relaxation:
+# the linearised response time is $v_t / (g \, d\ln F / d\ln v) = 0.33$ s
+# ($F \propto v^{1.79}$ at $Re = 776$), so after 1.2 s about $e^{-3.6}$ of the
+# initial $10^{-3}$ is left; measured: $+0.7 \times 10^{-5}$ at $h = 10\,d$, forces
+# held or not, and $-2.7 \times 10^{-5}$ at $h = 6\,d$. Against $v_{t,b}$ at
+# $\varepsilon = 1$ the slip sits lower by about $1.5 (1 - \varepsilon_p)$, Di
+# Felice's voidage factor: $-1.4 \times 10^{-4}$ and $-5.5 \times 10^{-4}$. In the
+# finest box ($h = 4.3\,d$) the slip is not checked. The deficit must be
 # positive and, in the full run, grow as the cells shrink: at $h = 6\,d$ more
 # than 1.5 times that at $h = 10\,d$ (the $1/h^2$ estimate gives 2.8; measured:
 # 2.3), and larger still at $h = 4.3\,d$ (measured: 5.0 times).
@@ -286,7 +296,7 @@ def check(result: dict, quick: bool) -> None:
     rows = result["two_way"] + [result["two_way_held"]]
     for r in rows:
         if r["cell_over_d"] > 5.0:  # h = 10 d and 6 d
-            assert abs(r["slip_local"] / r["v_terminal_buoyant"] - 1.0) < 5e-4, r
+            assert abs(r["slip_local"] / r["v_terminal_local"] - 1.0) < 1e-4, r
         assert r["deficit"] > 0.0, r
     if not quick:
         deficits = [r["deficit"] for r in result["two_way"]]
