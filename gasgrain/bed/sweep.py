@@ -155,6 +155,7 @@ def run_sweep(sweep: BedSweep, out: Path, cache: Path, jobs: int, comm, say) -> 
                 for name, f in futures:
                     f.result()
                     say(f"  finished {name}", flush=True)
+    comm.Barrier()  # (every run's summary written by its rank 0 before any rank reads)
     summaries = [json.loads((out / n / "summary.json").read_text()) for n, _, _ in sweep.runs]
     if comm.rank == 0:
         _write_csv(out / "sweep.csv", sweep, summaries)

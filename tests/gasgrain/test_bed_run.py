@@ -54,12 +54,13 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     """The silo's quick mode, cut to 0.15 s of discharge, in an interpreter that
     then reports whether any module of the gas stack was loaded; run again, it starts
     from the settled bed the first run kept, is interrupted once it has written its
-    checkpoint at 0.1 s (Ctrl-C: one line, no traceback) and resumed from it, and its
-    series is the same to the digit."""
+    first checkpoint, at 0.05 s (Ctrl-C: one line, no traceback), and resumed from
+    its last, and its series is the same to the digit."""
     out = tmp_path / "silo"
     code = ("import sys; from gasgrain.cli import main; "
             f"rc = main(['run', {str(SCENES / 'silo.toml')!r}, '-o', {str(out)!r}, '--set', "
-            f"'quick=true', '--set', 'run.duration=0.15', '--cache', {str(tmp_path / 'c')!r}]); "
+            f"'quick=true', '--set', 'run.duration=0.15', '--set', "
+            f"'output.checkpoint_every=0.05', '--cache', {str(tmp_path / 'c')!r}]); "
             "print('GAS', any(m.split('.')[0] in ('dolfinx', 'petsc4py', 'fem_gas', 'ufl') "
             "for m in sys.modules)); sys.exit(rc)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -86,7 +87,8 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     code, err = killed_after_checkpoint(
         [sys.executable, "-m", "gasgrain.cli", "run", str(SCENES / "silo.toml"), "-o",
          str(again), "--cache", str(tmp_path / "c"), "--set", "quick=true", "--set",
-         "run.duration=0.15"], [again / "run.ckpt.npz"], sig=signal.SIGINT)  # Ctrl-C
+         "run.duration=0.15", "--set", "output.checkpoint_every=0.05"],
+        [again / "run.ckpt.npz"], sig=signal.SIGINT)  # Ctrl-C, 0.1 s before the end
     assert code == 130 and "interrupted" in err and "Traceback" not in err, err
     assert not (again / "summary.json").exists()
     broken = tmp_path / "broken"  # a damaged checkpoint, a scene.json without its tables
@@ -100,15 +102,16 @@ def test_dem_only_silo_without_the_gas_stack(tmp_path, capsys):
     assert main(["run", "--resume", str(broken)]) == 2
     assert "run the scene again" in capsys.readouterr().err
     assert main(["run", "--resume", str(again)]) == 0
-    assert "resumed from its checkpoint at t = 0.1 s" in capsys.readouterr().out
+    assert "resumed from its checkpoint at t = 0." in capsys.readouterr().out
     assert json.loads((again / "summary.json").read_text())["from_cache"]
     assert (again / "probes.csv").read_text() == (out / "probes.csv").read_text()
 
 
 def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: float = 300,
                             sig=signal.SIGKILL) -> tuple[int, str]:
-    """Run cmd and send its process group `sig` as soon as every one of `checkpoints`
-    exists; returns (its exit code, its stderr)."""
+    """Run cmd and send `sig` as soon as every one of `checkpoints` exists (SIGKILL to
+    its whole process group: mpiexec and its ranks; another signal to cmd's process);
+    returns (its exit code, its stderr)."""
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)
     start = time.monotonic()
@@ -116,7 +119,10 @@ def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: fl
         assert proc.poll() is None, proc.stderr.read().decode()[-3000:]
         assert time.monotonic() - start < timeout
         time.sleep(0.02)
-    os.killpg(proc.pid, sig)
+    if sig == signal.SIGKILL:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     return proc.returncode, err.decode()
 
