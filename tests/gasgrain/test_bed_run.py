@@ -112,8 +112,11 @@ def killed_after_checkpoint(cmd: list[str], checkpoints: list[Path], timeout: fl
     """Run cmd and send `sig` as soon as every one of `checkpoints` exists (SIGKILL to
     its whole process group: mpiexec and its ranks; another signal to cmd's process);
     returns (its exit code, its stderr)."""
+    # SIGINT as at a terminal: a shell's background job (make test &) ignores it, and
+    # its children would inherit that
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     start = time.monotonic()
     while not all(p.exists() for p in checkpoints):
         assert proc.poll() is None, proc.stderr.read().decode()[-3000:]
