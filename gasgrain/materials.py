@@ -12,7 +12,7 @@ import dataclasses
 
 from dem_core import ContactModel, Material
 
-from gasgrain.scene_model import MATERIAL_KEYS, MaterialTable
+from gasgrain.scene_model import MaterialTable
 from gasgrain.scene_schema import SceneError, shown
 from gasgrain.tables import read_table
 
@@ -39,7 +39,7 @@ def read_materials(raw: dict, implicit: MaterialTable) -> list[MaterialTable]:
     if given:
         raise SceneError(f"{', '.join(given)} set(s) the one material of a scene without "
                          f"[[materials]]; with [[materials]] set it in each material's table")
-    materials = [_material(k, t) for k, t in enumerate(tables)]
+    materials = [read_table(MaterialTable, f"materials[{k}]", t) for k, t in enumerate(tables)]
     names = [m.name for m in materials]
     if len(set(names)) != len(names):
         raise SceneError(f"[[materials]] names must be unique, got {shown(names)}")
@@ -85,15 +85,6 @@ def validate_materials(raw: dict, scene) -> None:
         raise SceneError("contact.scale_contacts = true scales the linear law's stiffness; it "
                          "does not apply to contact.model = 'hertz_mindlin'")
     check_contact(scene.contact, scene.materials, scene.vessel.wall_material)
-
-
-def _material(k: int, table: dict) -> MaterialTable:
-    where = f"materials[{k}]"
-    for name in ("name", "density"):
-        if name not in table:
-            raise SceneError(f"{where} has no {name}: every material needs a name and a "
-                             f"density ({MATERIAL_KEYS[name].unit or 'a string'})")
-    return read_table(MaterialTable, where, table)
 
 
 def contact_model(contact, materials: list[MaterialTable], wall_material: str = "",

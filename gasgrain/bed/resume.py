@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -50,7 +49,7 @@ class Timeline:
                    report=scene.run.duration / 10)
 
 
-def save(run, line: Timeline, series, settling: dict, wall0: float) -> None:
+def save(run, line: Timeline, series, settling: dict) -> None:
     """Every rank's checkpoint of `run` (a gasgrain.bed.run.BedRun; collective)."""
     state = (run.coupled.capture_state() if run.coupled is not None
              else dem_state.capture(run.sim))
@@ -58,10 +57,10 @@ def save(run, line: Timeline, series, settling: dict, wall0: float) -> None:
         state.update({f"frame_{k}": np.asarray(run.frames[0][k]) for k in FRAME})
         if run.slab_load is not None:  # the positions the slabs were last cut at
             state["slab_load"] = run.slab_load
-    record = {"timeline": dataclasses.asdict(line), "gas_on": run.coupled is not None,
-              "rows": series.rows, "left_mass": run.outlets.mass,
-              "left_count": run.outlets.count, "settling": settling,
-              "wall_s": line.wall_s + time.perf_counter() - wall0}
+    record = {"timeline": {**dataclasses.asdict(line), "wall_s": run.wall_s(line)},
+              "gas_on": run.coupled is not None, "rows": series.rows,
+              "left_mass": run.outlets.mass, "left_count": run.outlets.count,
+              "settling": settling}
     checkpoint.write_keeping_previous(checkpoint.rank_path(run.out, NAME, run.comm), state,
                                       record)
 
@@ -69,7 +68,6 @@ def save(run, line: Timeline, series, settling: dict, wall0: float) -> None:
 def restored_timeline(record: dict) -> Timeline:
     line = Timeline(**record["timeline"])
     line.snapshots = [tuple(e) for e in line.snapshots]
-    line.wall_s = record["wall_s"]
     return line
 
 

@@ -321,13 +321,17 @@ class BedRun:
             line.next_gas += o.gas_every
         if tau >= line.next_checkpoint - half and tau < self.scene.run.duration - half:
             line.next_checkpoint += o.checkpoint_every
-            resume.save(self, line, series, settling, self.wall0)
+            resume.save(self, line, series, settling)
         if tau >= line.report:
             self.say(f"  t = {tau:.3g} / {self.scene.run.duration:g} s, {self._count()} "
                      f"particles", flush=True)
             line.report += self.scene.run.duration / 10
 
     # -- outputs ----------------------------------------------------------------------
+    def wall_s(self, line: resume.Timeline) -> float:
+        """The run's wall time so far: this process's and, resumed, the runs' before."""
+        return line.wall_s + time.perf_counter() - self.wall0
+
     def _count(self) -> int:
         return self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
 
@@ -383,4 +387,4 @@ class BedRun:
                 **settling, "duration": self.scene.run.duration,
                 "gas": self.scene.gas is not None,
                 "imbalance": imbalance(self.sim, self.comm), "rebalances": line.rebalances,
-                "probes": probes, "wall_s": line.wall_s + time.perf_counter() - self.wall0}
+                "probes": probes, "wall_s": self.wall_s(line)}
