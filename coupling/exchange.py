@@ -65,7 +65,7 @@ class GasParticleExchange:
         if not self._lumped:
             self._drag_weight = fem.form(gas.beta * ufl.TestFunction(gas.E) * dx)
             self._u_moments = fem.form(ufl.inner(gas.u, ufl.TestFunction(gas.S)) * dx)
-            self._seen = fem.Function(gas.S, name="u_seen")
+        self._seen = fem.Function(gas.S, name="u_seen")
 
     def _check_inside(self) -> None:
         outside = np.flatnonzero(self.cells < 0)
@@ -101,8 +101,9 @@ class GasParticleExchange:
         phi = ops.solid_fraction(sim.positions, sim.radii, self.cells)
         k = self.drag_coefficient = self.drag_coefficients()
         # a particle on a cell face can get shape functions of -1e-17: clip that
-        summed = np.maximum(ops.deposit(sim.positions, self.cells, k), 0.0)
-        momentum = ops.deposit(sim.positions, self.cells, k[:, None] * sim.velocities)
+        summed = ops.spread(np.maximum(ops.deposit(sim.positions, self.cells, k), 0.0))
+        momentum = ops.spread(ops.deposit(sim.positions, self.cells,
+                                          k[:, None] * sim.velocities))
         self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume)
         weight = summed if self._lumped else assembled(self._drag_weight, self.gas.E)
         vs = np.divide(momentum, weight[:, None], out=np.zeros_like(momentum),
@@ -111,11 +112,17 @@ class GasParticleExchange:
         self.gas.set_fields(solid_velocity=self._vs)
 
     def seen_velocity(self) -> fem.Function:
-        """The P1 gas velocity the particles see (u itself for equal order)."""
-        if self._lumped:
+        """The P1 gas velocity the particles see: ubar, u itself for equal order, and
+        with a filter F the filtered ubar (F is symmetric: sum_p K_p u_p is then
+        D . F(V ubar) = F(D) . V ubar = int beta u)."""
+        ops = self.ops
+        if self._lumped and ops.filter is None:
             return self.gas.u
-        moments = assembled(self._u_moments, self.gas.S)
-        self._seen.x.array[:] = (moments / self.ops.nodal_volume[:, None]).ravel()
+        if self._lumped:
+            moments = ops.nodal_volume[:, None] * self.gas.u.x.array.reshape(-1, 3)
+        else:
+            moments = assembled(self._u_moments, self.gas.S)
+        self._seen.x.array[:] = (ops.spread(moments) / ops.nodal_volume[:, None]).ravel()
         return self._seen
 
     def to_particles(self) -> None:

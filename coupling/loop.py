@@ -18,7 +18,7 @@ import numpy as np
 from mpi4py import MPI
 
 from coupling.exchange import GasParticleExchange
-from coupling.policy import TAU_FRACTION, coupling_interval_for
+from coupling.policy import TAU_FRACTION, cell_size_problem, coupling_interval_for
 from dem_core import Simulation
 from dem_core import state as dem_state
 from dem_core.parallel import DistributedSimulation
@@ -43,17 +43,14 @@ class CouplingError(RuntimeError):
     particles); the message names the step, the quantity and the likely cause."""
 
 
-def check_cells_hold_contacts(sim: Simulation, gas: GasSolver) -> None:
-    """Gas cells no smaller than the contact cut-off (largest diameter + skin): the
-    particle-centroid deposit puts a whole particle into one cell (docs/theory/exchange.md)."""
-    cutoff = 2.0 * float(sim.radii.max(initial=0.0)) + sim.skin
-    cutoff = gas.mesh.comm.allreduce(cutoff, op=MPI.MAX)
-    h = gas.gas_mesh.smallest_edge()
-    if h < cutoff:
-        raise ValueError(f"the smallest gas cell edge, {h * 1e3:.3g} mm, is below the contact "
-                         f"cut-off {cutoff * 1e3:.3g} mm (largest diameter "
-                         f"{2e3 * float(sim.radii.max()):.3g} mm + skin): coarsen the gas mesh "
-                         f"there or use smaller particles")
+def check_cells_hold_contacts(sim: Simulation, gas: GasSolver,
+                              filter_length: float | None) -> None:
+    """Gas cells that can carry the particles with this deposition (coupling.policy.
+    cell_size_problem; docs/theory/exchange.md)."""
+    d_max = gas.mesh.comm.allreduce(2.0 * float(sim.radii.max(initial=0.0)), op=MPI.MAX)
+    problem = cell_size_problem(gas.gas_mesh.smallest_edge(), d_max, sim.skin, filter_length)
+    if problem:
+        raise ValueError(problem)
 
 
 class CoupledSimulation:
@@ -94,7 +91,7 @@ class CoupledSimulation:
         if restart is not None:
             dem_state.restore(sim, restart)
         sim.step(0)  # fixes the DEM time step (t_c / 20 by default)
-        check_cells_hold_contacts(sim, gas)
+        check_cells_hold_contacts(sim, gas, filter_length)
         self.sim, self.gas = sim, gas
         self.coupling_interval = coupling_interval_for(sim.dt, gas_dt)
         self.exits = exits

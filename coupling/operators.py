@@ -88,6 +88,17 @@ class FieldOperators:
             out[:, j] = f.x.array
         return out[:, 0] if vals.ndim == 1 else out
 
+    def spread(self, sums: np.ndarray) -> np.ndarray:
+        """Nodal sums (dofs,) or (dofs, m), complete on the owned dofs, spread by the
+        filter (unchanged without one): still sums, with the same total; divided by
+        nodal_volume they are a density."""
+        if self.filter is None:
+            return sums
+        if sums.ndim == 1:
+            return self.nodal_volume * self.filter.apply(sums)
+        return self.nodal_volume[:, None] * np.column_stack(
+            [self.filter.apply(np.ascontiguousarray(sums[:, j])) for j in range(sums.shape[1])])
+
     def solid_fraction(self, x, radii, cells, target: fem.Function | None = None
                        ) -> fem.Function:
         """Solid volume fraction at the P1 nodes (particle-centroid, or smoothed with
@@ -95,7 +106,7 @@ class FieldOperators:
         self.clamped_nodes)."""
         volume = 4.0 / 3.0 * np.pi * np.asarray(radii, float) ** 3
         deposited = self.deposit(x, cells, volume)
-        phi = deposited / self.nodal_volume if self.filter is None else self.filter.apply(deposited)
+        phi = self.spread(deposited) / self.nodal_volume
         self.clamped_nodes = int(np.sum(phi > MAX_SOLID_FRACTION))
         out = target if target is not None else fem.Function(self.P1, name="solid_fraction")
         out.x.array[:] = np.minimum(phi, MAX_SOLID_FRACTION)

@@ -99,14 +99,20 @@ class MeshPartition:
             owner[away[found[r]]] = r
         return owner
 
-    def check_cut_off(self, cutoff: float) -> None:
-        """Refuse cells smaller than the contact cut-off (largest diameter + skin): the
-        particle-centroid exchange puts a whole particle into one cell."""
-        if self.smallest_edge < cutoff:
-            raise ValueError(
-                f"the smallest gas cell edge is {self.smallest_edge * 1e3:.3g} mm, below the "
-                f"contact cut-off {cutoff * 1e3:.3g} mm (largest diameter + skin): coarsen "
-                f"the mesh there (cells >= the cut-off) or use smaller particles")
+    def check_reach(self, reach: float) -> None:
+        """The ghosts' premise (module docstring): where this rank lies between two ranks
+        that share no vertex, its interfaces with them are at least `reach` apart, so
+        that no contact passes over it unseen. Collective."""
+        neighbours = self.comm.allgather(sorted(self.interface))
+        ranks = sorted(self.interface)
+        for k, a in enumerate(ranks):
+            for b in ranks[k + 1:]:
+                if b not in neighbours[a] and \
+                        _core.points_near(self.interface[a], self.interface[b], reach).any():
+                    raise ValueError(
+                        f"rank {self.comm.rank}'s part of the gas mesh is thinner than the "
+                        f"contact reach {reach * 1e3:.3g} mm between ranks {a} and {b}: run on "
+                        f"fewer ranks, or with a coarser decomposition of this mesh")
 
 
 def _vertex_nodes(mesh) -> np.ndarray:

@@ -53,3 +53,30 @@ def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
     if not target > 0:
         raise ValueError(f"gas_dt must be > 0 (s), got {gas_dt}")
     return max(1, int(round(target / dem_dt)))
+
+
+#: Smoothing lengths (coupling.smoothing) from this many diameters of the largest
+#: particle let gas cells be smaller than the particles: on a frozen 6 mm bed, cells
+#: from 4 d to d / 2 give the same pressure gradient to 0.5 % at L = 2 d, where
+#: centroid deposition misses it by +45 % on cells of d (docs/validation/packed_bed_gradient.md).
+SMOOTHING_FOR_FINE_CELLS = 1.0
+
+
+def cell_size_problem(smallest_edge: float, largest_diameter: float, skin: float,
+                      filter_length: float | None) -> str | None:
+    """Why gas cells with edges down to `smallest_edge` cannot carry particles up to
+    `largest_diameter` (contact skin `skin`) with the deposition of `filter_length`,
+    or None where they can: centroid deposition (or a kernel narrower than the
+    particle) needs cells no smaller than the contact cut-off, as it puts a whole
+    particle's volume and drag on the corners of one cell."""
+    cutoff = largest_diameter + skin
+    if smallest_edge >= cutoff or (filter_length or 0.0) >= SMOOTHING_FOR_FINE_CELLS * \
+            largest_diameter:
+        return None
+    kernel = (f"a smoothing length of {filter_length * 1e3:.3g} mm" if filter_length
+              else "particle-centroid deposition")
+    return (f"the smallest gas cell edge, {smallest_edge * 1e3:.3g} mm, is below the contact "
+            f"cut-off {cutoff * 1e3:.3g} mm (largest diameter {largest_diameter * 1e3:.3g} mm "
+            f"+ skin), where {kernel} puts a whole particle on one cell's corners: smooth "
+            f"over at least {SMOOTHING_FOR_FINE_CELLS:g} diameter (gas.filter_diameters = 2, "
+            f"docs/theory/exchange.md), or coarsen the mesh there, or use smaller particles")

@@ -117,16 +117,16 @@ def largest_diameter(scene: StudyScene) -> float:
 
 
 def check_cell_size(h_min: float, scene: StudyScene, where: str) -> None:
-    """Gas cells no smaller than the contact cut-off: centroid deposition puts a whole
-    particle into one cell."""
+    """Gas cells that can carry the particles with the scene's deposition
+    (coupling.policy.cell_size_problem)."""
+    from coupling.policy import cell_size_problem
     from dem_core.simulation import SKIN_FRACTION_DEFAULT  # skin / largest diameter
 
-    cutoff = (1.0 + SKIN_FRACTION_DEFAULT) * largest_diameter(scene)
-    if h_min < cutoff:
-        raise SceneError(f"{where}: the smallest gas cell, {h_min * 1e3:.3g} mm, is below the "
-                         f"contact cut-off {cutoff * 1e3:.3g} mm (largest diameter "
-                         f"{largest_diameter(scene) * 1e3:.3g} mm + skin); use fewer, larger "
-                         f"cells or smaller particles")
+    d = largest_diameter(scene)
+    problem = cell_size_problem(h_min, d, SKIN_FRACTION_DEFAULT * d,
+                                scene.gas.smoothing_length(d))
+    if problem:
+        raise SceneError(f"{where}: {problem}")
 
 
 def check_mesh(scene: StudyScene, base: Path) -> None:

@@ -101,7 +101,11 @@ def check_scale(scene) -> None:
 
 
 def check_gas_solver(gas) -> None:
-    """gas.solver and gas.discretisation (of a gasgrain.scene_model.GasModel) go together."""
+    """gas.solver and gas.discretisation (of a gasgrain.scene_model.GasModel) go together;
+    the smoothing is given one way."""
+    if gas.filter_length and gas.filter_diameters:
+        raise SceneError(f"gas.filter_length = {gas.filter_length} and gas.filter_diameters = "
+                         f"{gas.filter_diameters} both set the smoothing length: give one")
     if gas.solver == "ilu" and gas.discretisation != "equal-order":
         raise SceneError(f"gas.solver = 'ilu' needs gas.discretisation = 'equal-order' "
                          f"(got {gas.discretisation!r}: its pressure block has no "

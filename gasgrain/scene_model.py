@@ -115,14 +115,27 @@ class GasModel:
                            "'auto': held where gas_dt <= 2 % of the particles' drag response "
                            "time at lift-off (all of the paper's beds), re-evaluated elsewhere "
                            "(fine coarse grains)", choices=(True, False, "auto"))
-    filter_length: float = key(float, 0.0, "m", "Helmholtz smoothing length of the solid "
-                               "fraction; 0: particle-centroid deposition", non_negative)
+    filter_length: float = key(float, 0.0, "m", "smoothing length L of the exchange (solid "
+                               "fraction, drag and the velocity the particles see: a kernel "
+                               "of rms radius sqrt(6) L); 0: particle-centroid deposition",
+                               non_negative)
+    filter_diameters: float = key(float, 0.0, "", "the smoothing length in diameters of the "
+                                  "largest particle (a coarse grain's own), instead of "
+                                  "filter_length: 2 makes the void fraction and drag "
+                                  "independent of the cell size, and lets cells be smaller than "
+                                  "the particles; 0: off", non_negative)
     solver: str = key(str, "auto", "", "linear solver: 'ilu' (GMRES on block ILU(0), equal "
                       "order only), 'lu' (MUMPS every step), 'lagged_lu' (GMRES on an LU kept "
                       "for refactor_every steps) or 'auto' (ilu for equal order, lagged_lu "
                       "for Taylor-Hood)", choices=("auto", "ilu", "lu", "lagged_lu"))
     refactor_every: int = key(int, 10, "", "steps between factorisations (lagged_lu)", positive)
     petsc_options: dict = key(dict, {}, "", "extra PETSc options, e.g. {ksp_rtol = 1e-8}")
+
+    def smoothing_length(self, largest_diameter: float) -> float | None:
+        """The exchange's filter length [m] for particles up to `largest_diameter`, or
+        None for particle-centroid deposition."""
+        length = self.filter_length or self.filter_diameters * largest_diameter
+        return length or None
 
 
 @dataclass

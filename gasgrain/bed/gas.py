@@ -91,6 +91,7 @@ def coupled_gas(run, clock: Callable[[], float], restart: dict | None = None,
         restore(gas.state_functions(), fields, run.gas_mesh.smallest_edge())
         gas.time, gas.steps = float(restart["gas_clock"][0]), int(restart["gas_clock"][1])
         restart = {**restart, **gas.capture_state()}
-    coupled = CoupledSimulation(sim, gas, gas_dt=gas_dt, filter_length=g.filter_length or None,
+    coupled = CoupledSimulation(sim, gas, gas_dt=gas_dt,
+                                filter_length=g.smoothing_length(float(run.particles.d.max())),
                                 exits=run.outlets, restart=restart)
     return coupled, hold

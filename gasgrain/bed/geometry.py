@@ -140,20 +140,17 @@ class VesselGeometry:
         return float(min(np.linalg.norm(v[:, i] - v[:, j], axis=1).min()
                          for i in range(4) for j in range(i + 1, 4)))
 
-    def check_cells_hold(self, d_max: float, coupled: bool) -> None:
-        """A coupled or decomposed run: cells no smaller than the contact cut-off (the
-        particle-centroid exchange puts a whole particle into one cell; the ghost layer
-        of a rank is one cell deep)."""
+    def check_cells_hold(self, d_max: float, filter_length: float | None) -> None:
+        """A coupled run: cells that can carry particles up to d_max with this
+        deposition (coupling.policy.cell_size_problem)."""
+        from coupling.policy import cell_size_problem
         from dem_core.simulation import SKIN_FRACTION_DEFAULT
 
-        cutoff, edge = (1.0 + SKIN_FRACTION_DEFAULT) * d_max, self.smallest_edge()
-        if edge < cutoff:
-            why = "a coupled run" if coupled else "a run on several MPI ranks"
-            raise SceneError(f"vessel: the smallest cell edge of {self.path.name} is "
-                             f"{edge * 1e3:.3g} mm, below the contact cut-off "
-                             f"{cutoff * 1e3:.3g} mm (largest diameter + skin) that {why} "
-                             f"needs; coarsen the mesh there (e.g. vessel.parameters h, "
-                             f"orifice_h, inlet_h) or use smaller particles")
+        problem = cell_size_problem(self.smallest_edge(), d_max,
+                                    SKIN_FRACTION_DEFAULT * d_max, filter_length)
+        if problem:
+            raise SceneError(f"vessel ({self.path.name}): {problem} (e.g. vessel.parameters "
+                             f"h, orifice_h, inlet_h)")
 
     # -- the walls --------------------------------------------------------------------
     def clear_of(self, groups: list[str], x: np.ndarray, radius: float) -> np.ndarray:

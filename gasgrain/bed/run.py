@@ -44,8 +44,10 @@ class BedRun:
                 self.geometry.plane(b.group)
         self.particles = initial_particles(scene, self.geometry)
         self.gas_mesh = self.slab_load = None  # (slab_load: where a rebalance last cut)
+        if scene.gas is not None:
+            d_max = float(self.particles.d.max())
+            self.geometry.check_cells_hold(d_max, scene.gas.smoothing_length(d_max))
         if scene.gas is not None or comm.size > 1:
-            self.geometry.check_cells_hold(float(self.particles.d.max()), scene.gas is not None)
             self.cut(self.particles.x[:, self.slab_axis()])
         self.up = up_of(scene)
         p = self.particles

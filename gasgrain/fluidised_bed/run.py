@@ -105,7 +105,8 @@ def coupled_run(scene: StudyScene, case: Case, bed: dict, inflow: float, gm, res
     open_top = scene.vessel.top == "open"
     try:
         run = CoupledSimulation(sim, gas, gas_dt=gas_dt_for(scene, case, bed),
-                                filter_length=g_scene.filter_length or None, restart=restart,
+                                filter_length=g_scene.smoothing_length(case.diameter),
+                                restart=restart,
                                 exits=(lambda x: x[:, 1] > size[1]) if open_top else None)
     except ValueError as e:
         if restart is None:

@@ -12,7 +12,10 @@ coupling.exchange; every bound is round-off, with margin for summation orders):
   * 2 ranks give the serial totals (the same particles, split by owned cells;
     measured 1e-14, bound 1e-10);
   * the same with Taylor-Hood, whose quadratic velocity the particles see as its
-    nodal averages (the drag integrated by the cells' quadrature, not at vertices).
+    nodal averages (the drag integrated by the cells' quadrature, not at vertices);
+  * smoothed (coupling.smoothing), the solid fraction, the drag and the velocity the
+    particles see go through the same filter, whose adjoint property keeps every one
+    of these balances (the filter's CG solves at 1e-13 relative).
 """
 
 import numpy as np
@@ -44,8 +47,9 @@ def test_exchange_conserves_serial_and_two_ranks(run_case, mesh, smoothing):
 
 
 @pytest.mark.parametrize("mesh", ["hex", "tet"])
-def test_taylor_hood_exchange_conserves(run_case, mesh):
-    serial, parallel = (run_case(CASE, n, mesh, "taylor-hood") for n in (1, 2))
+@pytest.mark.parametrize("smoothing", [[], ["0.01"]], ids=["centroid", "smoothed"])
+def test_taylor_hood_exchange_conserves(run_case, mesh, smoothing):
+    serial, parallel = (run_case(CASE, n, mesh, "taylor-hood", *smoothing) for n in (1, 2))
     for r in (serial, parallel):
         check_balance(r)
     for key in ("dem_drag", "drag_on_gas"):

@@ -58,9 +58,14 @@ def test_settling_conserves_particles_and_packing(run_case):
 @pytest.mark.parametrize("ranks", [2, 3])
 def test_lost_particles_and_small_cells_stop_every_rank(run_case, ranks):
     """Both failures are raised on every rank (no rank left waiting) with a message
-    naming the step, counts and masses per rank, or the thinnest cell and the cut-off."""
+    naming the step, counts and masses per rank, or the slab thinner than the contact
+    reach; a sphere larger than the cells runs where no slab lies between two others."""
     errors = run_case(CASE, ranks, "lost")
     assert errors["lost"].startswith("ParticlesLostError: step ")
     assert "hold 3 particles" in errors["lost"] and "but 4" in errors["lost"]
     assert all(f"rank {r}: holds" in errors["lost"] for r in range(ranks))
-    assert "10.2 mm" in errors["cutoff"] and "cut-off 12.1 mm" in errors["cutoff"]
+    if ranks == 2:
+        assert errors["cutoff"] is None
+    else:
+        assert "rank 1's part of the gas mesh is thinner than the contact reach" in \
+            errors["cutoff"] and "between ranks 0 and 2" in errors["cutoff"]

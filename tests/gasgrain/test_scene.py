@@ -62,7 +62,13 @@ def test_overrides_and_presets():
     ("[contact]\ndt_fraction = 2", ["contact.dt_fraction", "largest stable DEM step, t_c/3"]),
     ("[contact]\noverlap_limit = 1.5", ["contact.overlap_limit", "(0, 1)"]),
     ("[vessel]\ntop = 'roof'", ["vessel.top", "'lid', 'open'"]),
-    ("[vessel]\ncells = [20, 60, 20]", ["vessel.cells", "5.1 mm", "cut-off 6.6 mm"]),
+    ("[vessel]\ncells = [20, 60, 20]", ["vessel.cells", "5.1 mm", "cut-off 6.6 mm",
+                                      "gas.filter_diameters = 2"]),
+    ("[vessel]\ncells = [20, 60, 20]\n[gas]\nfilter_length = 0.003",
+     ["vessel.cells", "a smoothing length of 3 mm", "at least 1 diameter"]),
+    ("[gas]\nfilter_length = 0.01\nfilter_diameters = 2",
+     ["gas.filter_length = 0.01", "gas.filter_diameters = 2", "give one"]),
+    ("[gas]\nfilter_diameters = -1", ["gas.filter_diameters", ">= 0"]),
     ("[output]\ncheckpoint_every = 0", ["output.checkpoint_every", "> 0"]),
     ("[gas]\npetsc_options = 3", ["gas.petsc_options", "expected dict"]),
     ("[gas]\nhold_forces = 'sometimes'", ["gas.hold_forces", "'auto'"]),
@@ -127,3 +133,10 @@ def test_jobs_under_mpiexec_are_refused_before_any_work(tmp_path):
     assert out.returncode == 2
     assert "--jobs does not apply" in out.stderr and out.stderr.count("--jobs") == 1
     assert "Traceback" not in out.stderr and not (tmp_path / "out").exists()
+
+
+def test_cells_finer_than_the_particles_with_a_kernel_of_their_size(tmp_path):
+    """gas.filter_diameters = 2 smooths the exchange over 2 diameters of the largest
+    particle (12 mm for the preset's 6 mm), so 5.1 mm cells are accepted."""
+    scene = load(write(tmp_path, "[vessel]\ncells = [20, 60, 20]\n[gas]\nfilter_diameters = 2"))
+    assert scene.gas.smoothing_length(0.006) == pytest.approx(0.012)

@@ -239,9 +239,9 @@ class DistributedSimulation(Simulation):
         self._needs_check = False
         r_max = self.comm.allreduce(float(self.radii.max(initial=0.0)), op=MPI.MAX)
         self._set_dt_and_skin(self.contact_time(), r_max)
-        self.partition.check_cut_off(2.0 * r_max + self.skin)
         self._core.set_handover_skin(HANDOVER_SKINS * self.skin)
         self._ghost_reach = 2.0 * r_max + (1.0 + HANDOVER_SKINS) * self.skin
+        self._collective(self.partition.check_reach, self._ghost_reach)
         return True
 
     def _check_stable(self) -> None:

@@ -9,7 +9,7 @@
       materials carried in the ghost and migrant blocks) on walls of a third material;
   settle : a 6 mm lattice (2,700 spheres) settles for 10^4 steps; prints the count,
       the solid fraction of the bed's core and the migrations;
-  lost : the ledger and cut-off checks (see lost()).
+  lost : the ledger and the slabs' thickness checks (see lost()).
 """
 
 import json
@@ -89,8 +89,9 @@ def settle() -> dict:
 
 def lost() -> dict:
     """A particle gone missing (the ledger of one rank counts one more than there
-    is: a stand-in for a bug that drops a particle) and a start with spheres too
-    large for the cells: both must stop every rank with a message."""
+    is: a stand-in for a bug that drops a particle) and a sphere whose contact reach
+    spans a whole slab: both must stop every rank with a message, where the slab lies
+    between two others (3 ranks); on 2 ranks that sphere runs, larger than the cells."""
     sim = simulation(10)
     x = np.array([[0.02, 0.05, 0.05], [0.08, 0.05, 0.05], [0.03, 0.02, 0.03]])
     sim.add_particles(x, D / 2, 1000.0, replicated=True)
@@ -103,10 +104,11 @@ def lost() -> dict:
         sim.redistribute()
     except Exception as e:  # noqa: BLE001 (the test reads the message)
         errors["lost"] = f"{type(e).__name__}: {e}"
-    big = simulation(10)
+    big = simulation(10)  # a 40 mm sphere: its contact reach spans a slab of 3-4 cells
+    errors["cutoff"] = None
     try:
-        big.add_particles(np.array([[0.05, 0.05, 0.05]]), 0.0055, 1000.0, replicated=True)
-        big.step(1)
+        big.add_particles(np.array([[0.051, 0.03, 0.05]]), 0.02, 1000.0, replicated=True)
+        big.step(10)
     except ValueError as e:
         errors["cutoff"] = str(e)
     return errors
