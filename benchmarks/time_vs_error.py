@@ -128,14 +128,17 @@ def settings_of(scene, row: dict) -> dict:
 
 def run_bed(quick: bool, only: set | None = None) -> list[dict]:
     """The points of every sweep (of those labelled in `only`, if given)."""
+    return run_points([s for s in sweeps(quick) if only is None or s[1] in only], quick)
+
+
+def run_points(sweep_list: list[tuple[str, str, tuple, dict]], quick: bool) -> list[dict]:
+    """The points of the sweeps (sweep, label, scales, scene overrides) given."""
     from gasgrain.cases import Case
     from gasgrain.fluidised_bed import settled_bed
     from gasgrain.study import run_study
 
     points = []
-    for sweep, label, scales, overrides in sweeps(quick):
-        if only is not None and label not in only:
-            continue
+    for sweep, label, scales, overrides in sweep_list:
         scene = scene_for(scales, overrides, quick)
         out = WORK / f"{sweep}_{label}".replace(" ", "_").replace("/", "")
         shutil.rmtree(out, ignore_errors=True)  # run_study would resume a finished run

@@ -10,7 +10,7 @@ than 1e-6 over five steps). Measured: the pressure drop from the inlet to the ou
 per height, less the gas column's weight.
 
 References: (1) the grids against each other: the spread of the gradient over the
-four grids within 1 % (measured 0.4 % on the central block, 0.6 % on the full
+four grids within 1 % (measured 0.4 % on the central block and on the full
 width). (2) Ergun's equation (Eq. 33) at the block's own void fraction, 1 - (the
 volume of its particles) / (its volume), a figure that no grid enters: within 10 %,
 the bound of the frozen-bed test (tests/coupling/test_frozen_bed.py: our drag is Di

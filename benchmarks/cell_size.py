@@ -1,0 +1,63 @@
+"""The coupled bed's errors against the gas cell size, centroid deposition against the
+exchange smoothed over two particle diameters (gas.filter_diameters = 2).
+
+Scene: the sub-box of benchmarks/time_vs_error.py (0.08 x 0.16 x 0.08 m, Table 1's
+4 mm beads resolved, s = 1, bed 0.08 m; inflows 0.5, 0.8, 1.25, 1.6 x Eq. 34's
+lift-off, 0.3 s each, sampled after 0.1 s), with 3, 5, 10 and 20 gas cells across
+(6.7, 4, 2 and 1 d). Centroid deposition runs where it may (cells no smaller than
+the contact cut-off, 4.4 mm: 3, 5 and 10 across); the smoothed exchange on every
+grid, and with --finest also on 40 cells across (d / 2, the packed 0.5 x run only:
+128,000 cells). Errors as in time_vs_error (gasgrain.analysis): the packed runs'
+in-bed gradient against Ergun (Eq. 33), every lifted run's drop per height against
+the bed's weight (Eq. 34), the lift-off velocity against Eq. 34's. The frozen bed's
+counterpart, the same grids of cells on a block of the settled 6 mm bed, is
+tests/coupling/test_cell_size_independence.py.
+Writes benchmarks/results/cell_size.json (cell_size_quick.json with --quick).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from benchmarks.time_vs_error import run_points
+
+HERE = Path(__file__).resolve().parent
+KERNEL = {"filter_diameters": 2.0}
+CENTROID_ACROSS, SMOOTHED_ACROSS = (3, 5, 10), (3, 5, 10, 20)
+
+
+def grid(across: int) -> dict:
+    return {"vessel": {"cells": [across, 2 * across, across]}}
+
+
+def sweeps(finest: bool) -> list[tuple[str, str, tuple, dict]]:
+    out = [("centroid", f"{n} cells across", (1.0,), grid(n)) for n in CENTROID_ACROSS]
+    out += [("smoothed", f"{n} cells across, L = 2 d", (1.0,), {**grid(n), "gas": KERNEL})
+            for n in SMOOTHED_ACROSS]
+    if finest:
+        out.append(("smoothed", "40 cells across, L = 2 d, packed run only", (1.0,),
+                    {**grid(40), "gas": KERNEL, "cases": {"inflow": [0.5]}}))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="0.05 s runs at two inflows")
+    ap.add_argument("--finest", action="store_true", help="also 40 cells across (d / 2)")
+    args = ap.parse_args()
+    points = run_points(sweeps(args.finest), args.quick)
+    pct = lambda v: "-" if v is None else f"{100 * v:+.1f} %"  # noqa: E731
+    for p in points:
+        st = p["settings"]
+        print(f"{p['sweep']:9s} {st['cells'][0]:3d} across ({st['cell_over_d_f']:.2f} d): "
+              f"Ergun {pct(p['ergun'])}, plateau {pct(p['plateau'])}, lift-off "
+              f"{pct(p['liftoff_eq34'])}, {p['run_s']:.0f} s")
+    path = HERE / "results" / ("cell_size_quick.json" if args.quick else "cell_size.json")
+    path.write_text(json.dumps({"doc": __doc__, "quick": args.quick, "points": points},
+                               indent=1))
+
+
+if __name__ == "__main__":
+    main()
