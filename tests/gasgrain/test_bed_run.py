@@ -298,12 +298,10 @@ def test_fluidised_cylinder_carries_its_weight(tmp_path, ranks):
 
 @pytest.mark.slow
 def test_silo_on_two_ranks(tmp_path):
-    """The quick silo decomposed over 2 ranks (cells coarsened to the contact cut-off):
-    no particle lost between the ranks, and more than a third of the fill discharged."""
-    coarse = "vessel.parameters={radius = 0.035, height = 0.1, orifice_radius = 0.015, " \
-             "h = 0.02, orifice_h = 0.02}"
-    summary, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "silo", "quick=true", coarse,
-                              ranks=2)
+    """The quick silo decomposed over 2 ranks on its own mesh, whose cells at the
+    orifice are smaller than the beads: no particle lost between the ranks, and more
+    than a third of the fill discharged (measured 527 of 900; 522 serially)."""
+    summary, _ = gasgrain_run(SCENES / "silo.toml", tmp_path / "silo", "quick=true", ranks=2)
     balanced(summary)
     assert summary["left"]["orifice"]["count"] > summary["inserted"] / 3
     assert summary["imbalance"] < 1.5
