@@ -12,7 +12,12 @@ in-bed gradient against Ergun (Eq. 33), every lifted run's drop per height again
 the bed's weight (Eq. 34), the lift-off velocity against Eq. 34's. The frozen bed's
 counterpart, the same grids of cells on a block of the settled 6 mm bed, is
 tests/coupling/test_cell_size_independence.py.
-Writes benchmarks/results/cell_size.json (cell_size_quick.json with --quick).
+With --coarse-grain, the coarse grain's own error instead: s = 1, 1.5, 2 and 3 (d_f =
+4 mm) on one grid finer than the largest coarse particle (10 cells across, 8 mm) and
+one kernel (L = 12 mm = d_c at s = 3, so that every case sees the same gas
+resolution), beside the same scales on the default grid (3 across, centroid).
+Writes benchmarks/results/cell_size.json (cell_size_coarse_grain.json; _quick with
+--quick).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import argparse
 import json
 from pathlib import Path
 
-from benchmarks.time_vs_error import run_points
+from benchmarks.time_vs_error import derived_errors, run_points
 
 HERE = Path(__file__).resolve().parent
 KERNEL = {"filter_diameters": 2.0}
@@ -42,19 +47,36 @@ def sweeps(finest: bool) -> list[tuple[str, str, tuple, dict]]:
     return out
 
 
+SCALES = (1.0, 1.5, 2.0, 3.0)
+SAME_KERNEL = {"filter_length": 0.012}
+
+
+def coarse_grain_sweeps() -> list[tuple[str, str, tuple, dict]]:
+    return [("centroid", "3 cells across", SCALES, grid(3)),
+            ("smoothed", "10 cells across, L = 12 mm", SCALES, {**grid(10), "gas": SAME_KERNEL})]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="0.05 s runs at two inflows")
     ap.add_argument("--finest", action="store_true", help="also 40 cells across (d / 2)")
+    ap.add_argument("--coarse-grain", action="store_true",
+                    help="the coarse grain's error on one fine grid and kernel")
     args = ap.parse_args()
-    points = run_points(sweeps(args.finest), args.quick)
+    points = run_points(coarse_grain_sweeps() if args.coarse_grain else sweeps(args.finest),
+                        args.quick)
+    derived_errors(points)  # the lift-off against the s = 1 run of the same grid and kernel
     pct = lambda v: "-" if v is None else f"{100 * v:+.1f} %"  # noqa: E731
     for p in points:
         st = p["settings"]
-        print(f"{p['sweep']:9s} {st['cells'][0]:3d} across ({st['cell_over_d_f']:.2f} d): "
+        print(f"{p['sweep']:9s} s = {st['s']:g}, {st['cells'][0]:3d} across "
+              f"({st['cell_over_d_f']:.2f} d_f): "
               f"Ergun {pct(p['ergun'])}, plateau {pct(p['plateau'])}, lift-off "
-              f"{pct(p['liftoff_eq34'])}, {p['run_s']:.0f} s")
-    path = HERE / "results" / ("cell_size_quick.json" if args.quick else "cell_size.json")
+              f"{pct(p['liftoff_eq34'])} (against s = 1 on this grid: "
+              f"{pct(p['liftoff_resolved_same_settings'])}), {p['run_s']:.0f} s")
+    name = "cell_size" + ("_coarse_grain" if args.coarse_grain else "") + \
+        ("_quick" if args.quick else "")
+    path = HERE / "results" / f"{name}.json"
     path.write_text(json.dumps({"doc": __doc__, "quick": args.quick, "points": points},
                                indent=1))
 

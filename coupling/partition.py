@@ -73,7 +73,6 @@ class MeshPartition:
                 shared.setdefault(r, []).append(v)
         self.interface = {r: mesh.geometry.x[nodes[vs]] for r, vs in sorted(shared.items())}
         self.longest_edge = _longest_edge(mesh)
-        self.smallest_edge = gas_mesh.smallest_edge()
 
     def ghost_candidates(self, x: np.ndarray, reach: float) -> dict[int, np.ndarray]:
         """{rank r: rows of the points x (n, 3) that may lie within `reach` of r's

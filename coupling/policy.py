@@ -57,7 +57,7 @@ def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
 
 #: Smoothing lengths (coupling.smoothing) from this many diameters of the largest
 #: particle let gas cells be smaller than the particles: on a frozen 6 mm bed, cells
-#: from 4 d to d / 2 give the same pressure gradient to 0.5 % at L = 2 d, where
+#: from 4 d to d / 2 give the same pressure gradient to 0.4 % at L = 2 d, where
 #: centroid deposition misses it by +45 % on cells of d (docs/validation/packed_bed_gradient.md).
 SMOOTHING_FOR_FINE_CELLS = 1.0
 

@@ -2,15 +2,17 @@
 
 The particle-centroid solid fraction jumps by a particle's whole volume as its centre
 crosses a cell face; on cells only a few diameters wide that noise reaches the gas.
-The filter spreads the deposited volume D_a over a length L by solving
+The filter spreads the deposited volume D_a over a length L in two passes, each
+solving
 
-    (M_L + L^2 K) phi = D,      M_L the lumped (vertex) mass, K the P1 stiffness,
+    (M_L + l^2 K) phi = D,      l = L / sqrt(2), M_L the lumped (vertex) mass, K the
+                                P1 stiffness,
 
-i.e. phi - L^2 lap(phi) = phi_centroid with zero flux through the boundary, twice,
-each pass at L / sqrt(2). Why this form:
+i.e. phi - l^2 lap(phi) = phi_centroid with zero flux through the boundary (the second
+pass's D is M_L phi of the first). Why this form:
   * conservative: K's rows sum to zero, so sum_a (M_L phi)_a = sum_a D_a: the
     smoothed field holds exactly the particles' volume (to the solver tolerance);
-  * bounded: M_L + L^2 K is an M-matrix on boxes of hexahedra and on non-obtuse
+  * bounded: M_L + l^2 K is an M-matrix on boxes of hexahedra and on non-obtuse
     tetrahedra, so 0 <= phi <= max(centroid phi): smoothing never creates a solid
     fraction above what the centroid method gave (on obtuse tetrahedra phi may dip
     below 0 by a few 1e-7 of its maximum);
