@@ -49,6 +49,9 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.locate
 	$(PY) -m benchmarks.dt_stability
 	$(PY) -m benchmarks.time_vs_error
+	$(PY) -m benchmarks.cell_size
+	$(PY) -m benchmarks.cell_size --kernel 1
+	$(PY) -m benchmarks.cell_size --coarse-grain
 	$(PY) -m benchmarks.features
 	$(PY) -m benchmarks.coarse_grain_speedup
 	$(PY) -m benchmarks.held_forces_limit

@@ -58,7 +58,8 @@ def coupling_interval_for(dem_dt: float, gas_dt: float | None) -> int:
 #: Smoothing lengths (coupling.smoothing) from this many diameters of the largest
 #: particle let gas cells be smaller than the particles: on a frozen 6 mm bed, cells
 #: from 4 d to d / 2 give the same pressure gradient to 0.4 % at L = 2 d, where
-#: centroid deposition misses it by +45 % on cells of d (docs/validation/packed_bed_gradient.md).
+#: centroid deposition misses it by +45 % on cells of d; coupled, at L = d on cells of
+#: d, a bed's packed branch and lift-off are within 5 % (docs/validation/packed_bed_gradient.md).
 SMOOTHING_FOR_FINE_CELLS = 1.0
 
 
@@ -78,5 +79,6 @@ def cell_size_problem(smallest_edge: float, largest_diameter: float, skin: float
     return (f"the smallest gas cell edge, {smallest_edge * 1e3:.3g} mm, is below the contact "
             f"cut-off {cutoff * 1e3:.3g} mm (largest diameter {largest_diameter * 1e3:.3g} mm "
             f"+ skin), where {kernel} puts a whole particle on one cell's corners: smooth "
-            f"over at least {SMOOTHING_FOR_FINE_CELLS:g} diameter (gas.filter_diameters = 2, "
-            f"docs/theory/exchange.md), or coarsen the mesh there, or use smaller particles")
+            f"over at least {SMOOTHING_FOR_FINE_CELLS:g} diameter (gas.filter_diameters = 1 "
+            f"to 2, docs/theory/exchange.md), or coarsen the mesh there, or use smaller "
+            f"particles")

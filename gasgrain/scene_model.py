@@ -121,9 +121,10 @@ class GasModel:
                                non_negative)
     filter_diameters: float = key(float, 0.0, "", "the smoothing length in diameters of the "
                                   "largest particle (a coarse grain's own), instead of "
-                                  "filter_length: 2 makes the void fraction and drag "
-                                  "independent of the cell size, and lets cells be smaller than "
-                                  "the particles; 0: off", non_negative)
+                                  "filter_length; from 1, cells may be smaller than the "
+                                  "particles: 1 keeps a bed's top sharper, 2 makes a filled "
+                                  "bed's drag independent of the cell size down to d/2 but "
+                                  "spreads a free surface over ~3 L; 0: off", non_negative)
     solver: str = key(str, "auto", "", "linear solver: 'ilu' (GMRES on block ILU(0), equal "
                       "order only), 'lu' (MUMPS every step), 'lagged_lu' (GMRES on an LU kept "
                       "for refactor_every steps) or 'auto' (ilu for equal order, lagged_lu "

@@ -236,7 +236,7 @@ def test_a_coupled_bed_repartitioned_keeps_its_gas(tmp_path):
      ["fill region", "lies outside the vessel"]),
     ({"species__0__count": 100000}, ["lattice sites", "for 100000 particles"]),
     ({"vessel__parameters__h": 0.004}, ["smallest gas cell edge", "below the contact cut-off",
-                                        "gas.filter_diameters = 2"]),
+                                        "gas.filter_diameters = 1 to 2"]),
     ({"boundaries__2__particles": "open"}, ["'walls' is not flat"]),
 ], ids=["region", "count", "cells", "open-wall"])
 def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words):

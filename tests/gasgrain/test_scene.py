@@ -63,7 +63,7 @@ def test_overrides_and_presets():
     ("[contact]\noverlap_limit = 1.5", ["contact.overlap_limit", "(0, 1)"]),
     ("[vessel]\ntop = 'roof'", ["vessel.top", "'lid', 'open'"]),
     ("[vessel]\ncells = [20, 60, 20]", ["vessel.cells", "5.1 mm", "cut-off 6.6 mm",
-                                      "gas.filter_diameters = 2"]),
+                                      "gas.filter_diameters = 1 to 2"]),
     ("[vessel]\ncells = [20, 60, 20]\n[gas]\nfilter_length = 0.003",
      ["vessel.cells", "a smoothing length of 3 mm", "at least 1 diameter"]),
     ("[gas]\nfilter_length = 0.01\nfilter_diameters = 2",
