@@ -172,6 +172,22 @@ def test_a_short_coupled_bed(tmp_path):
     assert math.isnan(drops[0]) and all(math.isfinite(d) for d in drops[1:])
 
 
+def test_a_coupled_bed_on_cells_finer_than_its_beads(tmp_path):
+    """The short coupled cylinder meshed at 4 mm (one bead diameter, below the 4.4 mm
+    contact cut-off that centroid deposition needs), the exchange smoothed over one
+    diameter, on 2 ranks: it runs, every bead present, and the gas leaving the top is
+    the gas entering the base to 0.1 % (as on the 12 mm cells)."""
+    raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.06,
+                                       vessel__parameters__h=0.004).read_text())
+    raw["gas"]["filter_diameters"] = 1.0
+    raw["probes"].append({"name": "gas_in_m3_s", "kind": "gas_flow", "boundary": "inlet"})
+    summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out", ranks=2)
+    balanced(summary)
+    assert summary["ranks"] == 2 and summary["present"] == summary["inserted"] == 600
+    flow_out, flow_in = float(rows[-1]["gas_out_m3_s"]), -float(rows[-1]["gas_in_m3_s"])
+    assert flow_in > 0 and flow_out == pytest.approx(flow_in, rel=1e-3)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("ranks", [1, 2])
 def test_a_coupled_bed_resumes_from_its_checkpoint(tmp_path, ranks):
