@@ -17,8 +17,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from gasgrain.scene_checks import (check_finite, check_gas_solver, check_petsc_options,
-                                   check_runs_distinct, check_scale)
+from gasgrain.scene_checks import (check_cell_size, check_finite, check_gas_solver,
+                                   check_petsc_options, check_runs_distinct, check_scale)
 from gasgrain.scene_model import MATERIAL_KEYS, SCHEMA, SECTIONS, StudyScene
 from gasgrain.scene_schema import (DT_FRACTION_MIN, PRESETS, SceneError,  # noqa: F401
                                    check_value, short, shown)
@@ -106,7 +106,7 @@ def validate(raw: dict) -> StudyScene:
     check_scale(scene)
     if not scene.vessel.mesh:
         size, cells = scene.vessel.size, scene.vessel.cells
-        check_cell_size(min(s / n for s, n in zip(size, cells)), scene, "vessel.cells")
+        check_cells(min(s / n for s, n in zip(size, cells)), scene, "vessel.cells")
     check_petsc_options(scene.gas)
     return scene
 
@@ -116,17 +116,9 @@ def largest_diameter(scene: StudyScene) -> float:
     return max(list(c.resolved) + [pair[1] for pair in c.coarse_grain])
 
 
-def check_cell_size(h_min: float, scene: StudyScene, where: str) -> None:
-    """Gas cells that can carry the particles with the scene's deposition
-    (coupling.policy.cell_size_problem)."""
-    from coupling.policy import cell_size_problem
-    from dem_core.simulation import SKIN_FRACTION_DEFAULT  # skin / largest diameter
-
+def check_cells(h_min: float, scene: StudyScene, where: str) -> None:
     d = largest_diameter(scene)
-    problem = cell_size_problem(h_min, d, SKIN_FRACTION_DEFAULT * d,
-                                scene.gas.smoothing_length(d))
-    if problem:
-        raise SceneError(f"{where}: {problem}")
+    check_cell_size(h_min, d, scene.gas.smoothing_length(d), where)
 
 
 def check_mesh(scene: StudyScene, base: Path) -> None:
@@ -165,7 +157,7 @@ def check_mesh(scene: StudyScene, base: Path) -> None:
     if max(abs(lo).max(), abs(hi - size).max()) > 1e-9 * max(size):
         raise SceneError(f"vessel.mesh = {str(path)!r} spans {lo.tolist()} to {hi.tolist()}, "
                          f"not the box [0, 0, 0] to vessel.size = {size} (m)")
-    check_cell_size(gm.smallest_edge(), scene, "vessel.mesh")
+    check_cells(gm.smallest_edge(), scene, "vessel.mesh")
 
 
 def load(path: str | Path, overrides: list[str] = ()):

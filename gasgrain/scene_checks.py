@@ -100,6 +100,20 @@ def check_scale(scene) -> None:
                              f"beyond the {MAX_CELLS:.0e} one run can hold; use fewer cells")
 
 
+def check_cell_size(smallest_edge: float, d_max: float, filter_length: float | None,
+                    where: str) -> None:
+    """Gas cells down to `smallest_edge` that can carry particles up to d_max with the
+    exchange's smoothing (coupling.policy.cell_size_problem), else a SceneError
+    naming `where`."""
+    from coupling.policy import cell_size_problem
+    from dem_core.simulation import SKIN_FRACTION_DEFAULT  # skin / largest diameter
+
+    problem = cell_size_problem(smallest_edge, d_max, SKIN_FRACTION_DEFAULT * d_max,
+                                filter_length)
+    if problem:
+        raise SceneError(f"{where}: {problem}")
+
+
 def check_gas_solver(gas) -> None:
     """gas.solver and gas.discretisation (of a gasgrain.scene_model.GasModel) go together;
     the smoothing is given one way."""

@@ -140,18 +140,6 @@ class VesselGeometry:
         return float(min(np.linalg.norm(v[:, i] - v[:, j], axis=1).min()
                          for i in range(4) for j in range(i + 1, 4)))
 
-    def check_cells_hold(self, d_max: float, filter_length: float | None) -> None:
-        """A coupled run: cells that can carry particles up to d_max with this
-        deposition (coupling.policy.cell_size_problem)."""
-        from coupling.policy import cell_size_problem
-        from dem_core.simulation import SKIN_FRACTION_DEFAULT
-
-        problem = cell_size_problem(self.smallest_edge(), d_max,
-                                    SKIN_FRACTION_DEFAULT * d_max, filter_length)
-        if problem:
-            raise SceneError(f"vessel ({self.path.name}): {problem} (e.g. vessel.parameters "
-                             f"h, orifice_h, inlet_h)")
-
     # -- the walls --------------------------------------------------------------------
     def clear_of(self, groups: list[str], x: np.ndarray, radius: float) -> np.ndarray:
         """True where a sphere of `radius` at x touches no triangle of `groups`: the

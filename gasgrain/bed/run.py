@@ -27,6 +27,7 @@ from gasgrain.bed.probes import Outlets, ProbeSeries
 from gasgrain.bed.rain import Rain
 from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
+from gasgrain.scene_checks import check_cell_size
 from gasgrain.snapshots import write_pvd, write_vtp
 
 
@@ -46,7 +47,10 @@ class BedRun:
         self.gas_mesh = self.slab_load = None  # (slab_load: where a rebalance last cut)
         if scene.gas is not None:
             d_max = float(self.particles.d.max())
-            self.geometry.check_cells_hold(d_max, scene.gas.smoothing_length(d_max))
+            check_cell_size(self.geometry.smallest_edge(), d_max,
+                            scene.gas.smoothing_length(d_max),
+                            f"vessel ({self.geometry.path.name}; coarsen with vessel.parameters "
+                            f"h, orifice_h, inlet_h)")
         if scene.gas is not None or comm.size > 1:
             self.cut(self.particles.x[:, self.slab_axis()])
         self.up = up_of(scene)
