@@ -10,16 +10,15 @@ u_p the gas velocity it sees there. With the P1 shape functions N_a the nodal su
 D_a = sum_p K_p N_a(x_p) and m_a = sum_p K_p v_p N_a(x_p) give beta_a = D_a / V_a
 (V_a = int N_a, by vertex quadrature) and v_s,a = m_a / int(beta N_a), the integral
 on the measure of the solver's drag term (fem_gas.forms.drag_measure). The gas
-receives int beta (u - v_s) and the particles sum_p K_p (u_p - v_p); the second
-terms agree, int beta v_s = sum_a v_s,a int(beta N_a) = sum_p K_p v_p, and the
-first agree when the particles see
+receives int beta (u - v_s), u = j / eps, and the particles sum_p K_p (u_p - v_p);
+the second terms agree, int beta v_s = sum_a v_s,a int(beta N_a) = sum_p K_p v_p,
+and the first agree when the particles see
 
     u_p = sum_a N_a(x_p) ubar_a,   ubar_a = int(N_a u) / V_a,
 
-since then sum_p K_p u_p = sum_a D_a ubar_a = int beta u. Equal order (P1 u, vertex
-quadrature): ubar is u itself and int(beta N_a) = D_a, so nothing is assembled. Taylor-Hood: ubar is the quadratic velocity averaged
-over each node's cells, one assembly per exchange. Either way momentum is conserved
-to round-off (drag_on_gas / drag_on_particles check it).
+the gas velocity averaged over each node's cells (one assembly per exchange), since
+then sum_p K_p u_p = sum_a D_a ubar_a = int beta u. Momentum is conserved to
+round-off (drag_on_gas / drag_on_particles check it).
 """
 
 from __future__ import annotations
@@ -56,15 +55,12 @@ class GasParticleExchange:
         self._vs = fem.Function(gas.S)
         self.drag_coefficient = np.zeros(sim.n_particles)  # K_p of the last to_gas
         dx = drag_measure(gas.discretisation, gas.mesh)
-        self._gas_drag = [fem.form((gas.beta * (gas.u - gas.solid_velocity))[i] * dx)
+        u = gas.interstitial
+        self._gas_drag = [fem.form((gas.beta * (u - gas.solid_velocity))[i] * dx)
                           for i in range(3)]
-        # With the drag lumped at the vertices (equal order) int beta N_a is the
-        # deposited sum and the particles see u itself: nothing is assembled. Else
-        # the weights and the nodal averages ubar of u are (see the module docstring).
-        self._lumped = gas.discretisation == "equal-order"
-        if not self._lumped:
-            self._drag_weight = fem.form(gas.beta * ufl.TestFunction(gas.E) * dx)
-            self._u_moments = fem.form(ufl.inner(gas.u, ufl.TestFunction(gas.S)) * dx)
+        # the weights int beta N_a and the moments of ubar (the module docstring)
+        self._drag_weight = fem.form(gas.beta * ufl.TestFunction(gas.E) * dx)
+        self._u_moments = fem.form(ufl.inner(u, ufl.TestFunction(gas.S)) * dx)
         self._seen = fem.Function(gas.S, name="u_seen")
 
     def _check_inside(self) -> None:
@@ -105,23 +101,18 @@ class GasParticleExchange:
         momentum = ops.spread(ops.deposit(sim.positions, self.cells,
                                           k[:, None] * sim.velocities))
         self.gas.set_fields(eps=1.0 - phi.x.array, beta=summed / ops.nodal_volume)
-        weight = summed if self._lumped else assembled(self._drag_weight, self.gas.E)
+        weight = assembled(self._drag_weight, self.gas.E)
         vs = np.divide(momentum, weight[:, None], out=np.zeros_like(momentum),
                        where=weight[:, None] > 0)
         self._vs.x.array[:] = vs.ravel()
         self.gas.set_fields(solid_velocity=self._vs)
 
     def seen_velocity(self) -> fem.Function:
-        """The P1 gas velocity the particles see: ubar, u itself for equal order, and
-        with a filter F the filtered ubar (F is symmetric: sum_p K_p u_p is then
-        D . F(V ubar) = F(D) . V ubar = int beta u)."""
+        """The P1 gas velocity the particles see: ubar, with a filter F the filtered
+        ubar (F is symmetric: sum_p K_p u_p is then D . F(V ubar) = F(D) . V ubar =
+        int beta u)."""
         ops = self.ops
-        if self._lumped and ops.filter is None:
-            return self.gas.u
-        if self._lumped:
-            moments = ops.nodal_volume[:, None] * self.gas.u.x.array.reshape(-1, 3)
-        else:
-            moments = assembled(self._u_moments, self.gas.S)
+        moments = assembled(self._u_moments, self.gas.S)
         self._seen.x.array[:] = (ops.spread(moments) / ops.nodal_volume[:, None]).ravel()
         return self._seen
 
@@ -132,7 +123,7 @@ class GasParticleExchange:
 
     def _interpolate_gas_state(self) -> None:
         sim, ops, gas = self.sim, self.ops, self.gas
-        gas.u.x.scatter_forward()
+        gas.j.x.scatter_forward()
         gas.p.x.scatter_forward()
         sim.gas_velocity[:] = ops.interpolate(self.seen_velocity(), sim.positions, self.cells)
         sim.gas_fraction[:] = ops.interpolate(gas.eps, sim.positions, self.cells)
@@ -165,7 +156,7 @@ class GasParticleExchange:
         """Total drag on the particles, with each particle's K_p of the last to_gas
         and the current gas velocity it sees: sum_p K_p (u_p - v_p), all ranks (3,)."""
         sim = self.sim
-        self.gas.u.x.scatter_forward()
+        self.gas.j.x.scatter_forward()
         u = self.ops.interpolate(self.seen_velocity(), sim.positions, self.cells)
         local = (self.drag_coefficient[:, None] * (u - sim.velocities)).sum(axis=0)
         return self.gas.mesh.comm.allreduce(local, op=MPI.SUM)

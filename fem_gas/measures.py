@@ -1,5 +1,5 @@
 """Measures of a gas solution over all ranks: boundary means and forces, probes at
-points and over planes."""
+points and over planes, the flux through a layer of cells."""
 
 from __future__ import annotations
 
@@ -23,10 +23,11 @@ def boundary_mean(gas, name: str) -> Callable[[], float]:
 
 def boundary_flux(gas, name: str) -> Callable[[], float]:
     """Superficial gas volume flow out through the boundary group `name`, the integral
-    of eps u . n (n outward) [m^3/s; in 2D per unit depth], as a callable (all ranks)."""
+    of j . n, j = eps u (n outward) [m^3/s; in 2D per unit depth], as a callable (all
+    ranks)."""
     gm = gas.gas_mesh
     ds = ufl.Measure("ds", domain=gas.mesh, subdomain_data=gm.facet_tags)(gm.tag(name))
-    form = fem.form(gas.eps * ufl.dot(gas.u, ufl.FacetNormal(gas.mesh)) * ds)
+    form = fem.form(ufl.dot(gas.j, ufl.FacetNormal(gas.mesh)) * ds)
     return lambda: gas.mesh.comm.allreduce(fem.assemble_scalar(form))
 
 
@@ -63,6 +64,52 @@ def boundary_force(gas, name: str) -> Callable[[], np.ndarray]:
         return -gas.mesh.comm.allreduce(residual.array.reshape(-1, gas.dim)[nodes].sum(axis=0))
 
     return force
+
+
+@dataclass
+class LayerFlux:
+    """The superficial gas flux through a layer of cells [m^3/s; m^2/s in 2D], as the
+    discrete continuity equation counts it: `resolved`, that of the velocity
+    unknown j, and `subscale`, that of equal order's stabilisation (its subscale
+    velocity times eps; 0 for Taylor-Hood). Their sum is what the solve conserves."""
+
+    resolved: float
+    subscale: float
+
+    @property
+    def total(self) -> float:
+        return self.resolved + self.subscale
+
+
+def layer_flux(gas, point, normal) -> Callable[[], LayerFlux]:
+    """The flux through the layer of cells that the plane through `point` with
+    `normal` cuts: -int (j + eps u') . grad H, H the pressure-space function that is 1
+    at the nodes on the plane's back side and 0 at the others. Testing the continuity
+    equation with H gives it: at a steady state with the flow entering on the back
+    side only through inlets and leaving on the front side, `total` equals the inflow
+    to the solver's tolerance, through every layer (sources and d_t eps apart). A
+    callable reading the current solution (all ranks)."""
+    from fem_gas.forms import QUADRATURE_DEGREE
+
+    d = gas.dim
+    n = np.asarray(normal, dtype=float).reshape(d)
+    if not np.linalg.norm(n) > 0:
+        raise ValueError(f"plane normal {tuple(normal)} must not be zero")
+    side = fem.Function(gas.Q)
+    x = gas.Q.tabulate_dof_coordinates()[:, :d]
+    side.x.array[:] = ((x - np.asarray(point, dtype=float).reshape(d)) @ n < 0).astype(float)
+    dx = ufl.dx(domain=gas.mesh,
+                metadata={"quadrature_degree": QUADRATURE_DEGREE[gas.discretisation]})
+    resolved = fem.form(-ufl.dot(gas.j, ufl.grad(side)) * dx)
+    subscale = None if gas.subscale is None else fem.form(
+        -gas.eps * ufl.dot(gas.subscale, ufl.grad(side)) * dx)
+
+    def flux() -> LayerFlux:
+        total = [gas.mesh.comm.allreduce(fem.assemble_scalar(f)) if f is not None else 0.0
+                 for f in (resolved, subscale)]
+        return LayerFlux(*total)
+
+    return flux
 
 
 def _located(mesh, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -115,7 +162,7 @@ def point_probe(gas, points) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
 class PlaneSample:
     """Over the section of the gas domain by a plane (a line in 2D): its area [m^2;
     m in 2D], the area means of p and u, and the superficial flux of gas through it,
-    the integral of eps u.n [m^3/s; m^2/s in 2D]."""
+    the integral of j.n, j = eps u [m^3/s; m^2/s in 2D]."""
 
     area: float
     pressure: float
@@ -159,10 +206,12 @@ def plane_probe(gas, point, normal, samples: int = 100) -> Callable[[], PlaneSam
                          f"does not cut the gas mesh")
 
     def sample() -> PlaneSample:
-        u = gas.u.eval(xs[mine], cells[mine]).reshape(-1, d) if len(mine) else np.zeros((0, d))
-        p = gas.p.eval(xs[mine], cells[mine]).ravel() if len(mine) else np.zeros(0)
-        eps = gas.eps.eval(xs[mine], cells[mine]).ravel() if len(mine) else np.zeros(0)
-        sums = mesh.comm.allreduce(np.concatenate([[weight @ p, weight @ (eps * (u @ n))],
+        def at(f, width):
+            return f.eval(xs[mine], cells[mine]).reshape(-1, width) if len(mine) \
+                else np.zeros((0, width))
+
+        u, j, p = at(gas.u, d), at(gas.j, d), at(gas.p, 1).ravel()
+        sums = mesh.comm.allreduce(np.concatenate([[weight @ p, weight @ (j @ n)],
                                                    weight @ u]), op=MPI.SUM)
         return PlaneSample(area, sums[0] / area, sums[2:] / area, sums[1])
 

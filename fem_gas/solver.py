@@ -1,9 +1,10 @@
 """Volume-averaged incompressible gas flow, "model A" (pressure shared by both phases),
-for the interstitial velocity u and pressure p given the gas fraction eps, the
-implicit drag coefficient beta, the solid velocity v_s and a body force f:
+for the superficial velocity j = eps u (u: the interstitial velocity) and pressure p
+given the gas fraction eps, the implicit drag coefficient beta, the solid velocity
+v_s and a body force f:
 
-    rho [d(eps u)/dt + div(eps u (x) u)] = -eps grad p + div(eps tau) - beta (u - v_s)
-                                           + f + eps rho g,      d(eps)/dt + div(eps u) = 0.
+    rho [d j/dt + div(j (x) u)] = -eps grad p + div(eps tau(u)) - beta (u - v_s)
+                                  + f + eps rho g,      d(eps)/dt + div j = 0.
 
 Discretisations in fem_gas.forms; the model, its weak form and the solver choices
 are derived in docs/theory/vans.md.
@@ -56,7 +57,8 @@ class StepTiming:
 
 class GasSolver:
     """The gas of one mesh. Set fields with set_fields(), advance with step(dt) or
-    solve_steady(); u and p are dolfinx Functions.
+    solve_steady(); j (the unknown superficial velocity), u = j / eps (at the
+    velocity's nodes) and p are dolfinx Functions.
 
     discretisation: "equal-order" (default: Q1/Q1 or P1/P1 stabilised, cheap) or
         "taylor-hood" (Q2/Q1, P2/P1: more accurate per unknown, ~10x dearer per cell).
@@ -106,13 +108,14 @@ class GasSolver:
         kf = self._degree_u if field_degree is None else int(field_degree)
         self.E = fem.functionspace(mesh, element("Lagrange", cell, kf))
         self.S = fem.functionspace(mesh, element("Lagrange", cell, kf, shape=(dim,)))
-        self.u, self.p = fem.Function(self.V, name="u"), fem.Function(self.Q, name="p")
-        self._u_n, self._u_nm1, self._w = (fem.Function(self.V) for _ in range(3))
+        self.j, self.u = fem.Function(self.V, name="j"), fem.Function(self.V, name="u")
+        self.p = fem.Function(self.Q, name="p")
+        self._j_n, self._j_nm1, self._w = (fem.Function(self.V) for _ in range(3))
         # fields given by the caller (gas fraction at the new and old levels, drag)
         self.eps = fem.Function(self.E, name="eps")
         self.eps.x.array[:] = 1.0
         self._eps_n, self._eps_nm1 = fem.Function(self.E), fem.Function(self.E)
-        # eps at the velocity's nodes, for the inlet's superficial -> interstitial
+        # eps at the velocity's nodes: u = j / eps there
         self._eps_at_u = self.eps if kf == self._degree_u else fem.Function(
             fem.functionspace(mesh, element("Lagrange", cell, self._degree_u)))
         self._eps_n.x.array[:] = 1.0
@@ -181,22 +184,44 @@ class GasSolver:
 
     def _refresh_bc_values(self) -> None:
         for g, cond in self._bc_values:
-            if isinstance(cond, Inlet):  # superficial U -> interstitial U / eps
+            if isinstance(cond, Inlet):  # superficial already
                 g.interpolate(lambda x: vector_values(cond.velocity, x, self.dim))
-                if self._eps_at_u is not self.eps:
-                    self._eps_at_u.interpolate(self.eps)
-                g.x.array.reshape(-1, self.dim)[:] /= self._eps_at_u.x.array[:, None]
-            elif isinstance(cond, Velocity):
+            elif isinstance(cond, Velocity):  # interstitial: j = eps u
                 if isinstance(cond.value, ufl.core.expr.Expr):
                     g.interpolate(fem.Expression(cond.value, self.V.element.interpolation_points))
                 else:
                     g.interpolate(lambda x: vector_values(cond.value, x, self.dim))
+                g.x.array.reshape(-1, self.dim)[:] *= self._eps_at_nodes()[:, None]
+
+    def _eps_at_nodes(self) -> np.ndarray:
+        """eps at the velocity's nodes (this rank's, ghosts included)."""
+        if self._eps_at_u is not self.eps:
+            self._eps_at_u.interpolate(self.eps)
+        return self._eps_at_u.x.array
+
+    def _update_interstitial(self) -> None:
+        """u = j / eps at the velocity's nodes: what the particles see, probes and
+        output read."""
+        self.j.x.scatter_forward()
+        self.u.x.array.reshape(-1, self.dim)[:] = (
+            self.j.x.array.reshape(-1, self.dim) / self._eps_at_nodes()[:, None])
+
+    @property
+    def subscale(self):
+        """Equal order's velocity subscale u' at the cells' quadrature points, of the
+        last solve (None for Taylor-Hood)."""
+        return None if self._subscales is None else self._subscales.current
+
+    @property
+    def interstitial(self):
+        """u = j / eps as a UFL expression: what the drag term of the forms reads."""
+        return self.j / self.eps
 
     # -- forms ------------------------------------------------------------------------
     def _build_system(self, momentum_source, mass_source, opts: dict,
                       prefix: str) -> LinearSystem:
         self._fields = FormFields(
-            u_n=self._u_n, u_nm1=self._u_nm1, w=self._w, eps=self.eps, eps_n=self._eps_n,
+            j_n=self._j_n, j_nm1=self._j_nm1, w=self._w, eps=self.eps, eps_n=self._eps_n,
             eps_nm1=self._eps_nm1, beta=self.beta, solid_velocity=self.solid_velocity,
             body_force=self.body_force, bdf=self._c, convection=self._conv,
             gravity=fem.Constant(self.mesh, self._gravity.astype(PETSc.ScalarType)),
@@ -205,7 +230,7 @@ class GasSolver:
         if self._subscales is not None:
             self._fields.subscale = self._subscales.previous
             self._fields.subscale_rate = self._subscales.rate
-            self._subscales.bind(subscale_update(self.u, self.p, self._fields, momentum_source),
+            self._subscales.bind(subscale_update(self.j, self.p, self._fields, momentum_source),
                                  JIT_OPTIONS)
         self._sources = (momentum_source, mass_source)
         a, L = vans_forms(*self._layout.arguments(), self._fields, self.discretisation,
@@ -240,7 +265,7 @@ class GasSolver:
         with its terms left out, it is the force the gas exerts there
         (fem_gas.measures.boundary_force)."""
         test = (ufl.TestFunction(self.V), ufl.TestFunction(self.Q))
-        (a_u, _), (L_u, _) = vans_forms((self.u, self.p), test, self._fields,
+        (a_u, _), (L_u, _) = vans_forms((self.j, self.p), test, self._fields,
                                         self.discretisation, *self._sources,
                                         *self._boundary_terms(leave_out))
         return sum(f for f in a_u if f is not None) - L_u
@@ -285,16 +310,19 @@ class GasSolver:
             raise ValueError("drag coefficient beta must be >= 0")
 
     def set_initial_velocity(self, value) -> None:
-        """Initial gas velocity (a Function, UFL expression or callable x -> values)."""
+        """Initial interstitial gas velocity (a Function, UFL expression or callable
+        x -> values), for the gas fraction set last."""
         if isinstance(value, ufl.core.expr.Expr) and not isinstance(value, fem.Function):
             value = fem.Expression(value, self.V.element.interpolation_points)
         self.u.interpolate(value)
-        self._u_n.x.array[:] = self._u_nm1.x.array[:] = self.u.x.array
+        self.j.x.array.reshape(-1, self.dim)[:] = (
+            self.u.x.array.reshape(-1, self.dim) * self._eps_at_nodes()[:, None])
+        self._j_n.x.array[:] = self._j_nm1.x.array[:] = self.j.x.array
 
     # -- checkpoints ------------------------------------------------------------------
     #: The fields a run continues from (this rank's dof values; restore on the same
     #: mesh partition).
-    _STATE_FIELDS = ("u", "p", "_u_n", "_u_nm1", "eps", "_eps_n", "_eps_nm1", "beta",
+    _STATE_FIELDS = ("j", "p", "_j_n", "_j_nm1", "eps", "_eps_n", "_eps_nm1", "beta",
                      "solid_velocity", "body_force")
 
     def state_functions(self) -> dict:
@@ -328,6 +356,7 @@ class GasSolver:
             target[:] = state[key]
         self.time, steps = state["gas_clock"]
         self.steps = int(steps)
+        self._update_interstitial()
         self._since_factor = 0
 
     # -- stepping ---------------------------------------------------------------------
@@ -343,15 +372,15 @@ class GasSolver:
         if self._subscales is not None:
             self._subscales.start_step(dt)
         # convection about the extrapolated velocity
-        un, unm1 = self._u_n.x.array, self._u_nm1.x.array
+        un, unm1 = self._j_n.x.array, self._j_nm1.x.array
         self._w.x.array[:] = 2.0 * un - unm1 if bdf2 else un
         self.time += dt
         self._solve_linear()
         if self._subscales is not None:
             self._subscales.advance()
         # shift the histories
-        self._u_nm1.x.array[:] = un
-        self._u_n.x.array[:] = self.u.x.array
+        self._j_nm1.x.array[:] = un
+        self._j_n.x.array[:] = self.j.x.array
         self._eps_nm1.x.array[:] = self._eps_n.x.array
         self._eps_n.x.array[:] = self.eps.x.array
         self.steps += 1
@@ -364,13 +393,13 @@ class GasSolver:
         if self._subscales is not None:
             self._subscales.start_step(None)
         for it in range(1, max_iterations + 1):
-            self._w.x.array[:] = self.u.x.array
-            before = self.u.x.petsc_vec.copy()
+            self._w.x.array[:] = self.j.x.array
+            before = self.j.x.petsc_vec.copy()
             self._solve_linear()
-            change = (self.u.x.petsc_vec - before).norm()
-            scale = self.u.x.petsc_vec.norm()
+            change = (self.j.x.petsc_vec - before).norm()
+            scale = self.j.x.petsc_vec.norm()
             if change <= rtol * max(scale, 1e-300) or not self._conv.value:
-                self._u_n.x.array[:] = self._u_nm1.x.array[:] = self.u.x.array
+                self._j_n.x.array[:] = self._j_nm1.x.array[:] = self.j.x.array
                 if self._subscales is not None:
                     self._subscales.advance()
                 return it
@@ -392,17 +421,19 @@ class GasSolver:
             raise GasSolveError(self._failure_report()) from None
         if self.ksp.getConvergedReason() <= 0:
             raise GasSolveError(self._failure_report())
-        self._system.distribute(self.u, self.p)
+        self._system.distribute(self.j, self.p)
+        self._update_interstitial()
         self.timing.assemble_s += t1 - t0
         self.timing.solve_s += time.perf_counter() - t1
         self.timing.steps += 1
         self.timing.iterations += self.ksp.getIterationNumber()
 
     def _failure_report(self) -> str:
-        return failure_report(self.ksp, self.mesh, self._u_n.x.array.reshape(-1, self.dim),
+        u_n = self._j_n.x.array.reshape(-1, self.dim) / self._eps_at_nodes()[:, None]
+        return failure_report(self.ksp, self.mesh, u_n,
                               self._dt if self._c[0].value else 0.0,  # 0: a steady solve
                               (self._system.b.array_r, self.eps.x.array, self.beta.x.array,
-                               self._u_n.x.array), self.eps.x.array, self.steps + 1, self.time)
+                               self._j_n.x.array), self.eps.x.array, self.steps + 1, self.time)
 
     # -- output -----------------------------------------------------------------------
     def writer(self, folder: str | Path):

@@ -53,6 +53,8 @@ def test_time_stepping_reaches_the_steady_solve(column, dt):
     steady.solve_steady()
     stepped = stepped_to_steady(column, dt)
     peak = np.abs(steady.u.x.array).max()
-    assert peak > 1.1 * 0.2 / 0.45  # walls slow the gas: the core is faster than U / eps
+    freeboard = steady.V.tabulate_dof_coordinates()[:, 1] > BED_TOP + 0.02
+    core = np.abs(steady.u.x.array.reshape(-1, 3)[freeboard]).max()
+    assert core > 1.05 * 0.2  # walls slow the gas: the freeboard's core is faster than U
     assert np.abs(stepped.u.x.array - steady.u.x.array).max() < 1e-8 * peak
     assert np.abs(stepped.p.x.array - steady.p.x.array).max() < 1e-8 * np.ptp(steady.p.x.array)

@@ -37,9 +37,13 @@ sim.enable_gas("di_felice", density=1.2, viscosity=1.8e-5)
 gas = GasSolver(gm, GasProperties(), {"inlet": Inlet((0, 1.0, 0)), "outlet": "outlet",
                                       "walls": "slip"},
                 discretisation=discretisation, field_degree=1)
+ex = GasParticleExchange(sim, gas, filter_length)
+# The gas's unknown is j = eps u: set the particles' gas fraction first, then the
+# interstitial velocity, so that the second deposit's particles see the u that the
+# gas's drag term reads.
+ex.to_gas()
 gas.set_initial_velocity(lambda p: np.vstack([0.2 * np.sin(30 * p[1]), 1.0 + 5 * p[0],
                                               0.1 * np.cos(40 * p[2])]))
-ex = GasParticleExchange(sim, gas, filter_length)
 ex.to_gas()
 
 total = lambda a: comm.allreduce(np.asarray(a, dtype=float), op=MPI.SUM)  # noqa: E731
