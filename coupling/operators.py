@@ -56,8 +56,8 @@ class FieldOperators:
         # geometry node -> P1 dof: both follow the reference cell's vertex order
         self.node_to_dof = np.empty(locator.n_vertices, dtype=np.int64)
         self.node_to_dof[geom.ravel()] = dofs.ravel()
-        # the node's share of the volume by vertex quadrature: the same weights the gas
-        # solver's lumped drag uses, so that deposited densities integrate back exactly
+        # the node's share of the volume, V_a = int N_a by vertex quadrature (exact on
+        # affine cells): a deposited density, a nodal sum over V_a, integrates back to it
         vertex_dx = ufl.dx(domain=mesh, scheme="vertex", degree=1)
         self.nodal_volume = assembled(fem.form(ufl.TestFunction(self.P1) * vertex_dx),
                                       self.P1)  # per dof

@@ -21,7 +21,7 @@
 # mpiexec -n 2 python -m mpi4py demos/cylinder_bed.py [--quick]
 # ```
 #
-# `--quick` (0.45 s of gas) takes about 1.5 min serially and 2 min on 2 ranks
+# `--quick` (1.05 s of gas) takes about 3 min serially and 4 min on 2 ranks
 # sharing 2 cores with other work; the full run follows the bed for 2 s (5.5 min
 # serially).
 # (`python -m mpi4py` makes an exception on one rank stop all of them.) Rank 0
@@ -94,9 +94,11 @@ def inside(x: np.ndarray, r: float) -> np.ndarray:
 #
 # with $A$ the base's meshed area, the pressures area means over the inlet and
 # the outlet, and $\rho_g g H$ the gas column's own weight. The narrow bed (15
-# diameters across) slugs: the drop swings between about 0.7 and 1.35 $W/A$ with a
-# period of about 0.2 s, so the mean is taken over whole swings, 0.05-0.45 s after
-# the gas is turned on (`--quick`) or 0.2-2 s.
+# diameters across) slugs: the drop swings between about 0.55 and 1.35 $W/A$ with a
+# period of about 0.2 s, so the mean is taken over five swings or more, 0.05-1.05 s
+# after the gas is turned on (`--quick`) or 0.2-2 s. Over two swings (0.05-0.45 s)
+# it read 0.805, over five 0.880 and over the full run's nine 0.881: two swings
+# leave the mean at the mercy of the phase.
 
 
 def simulate(quick: bool) -> dict:
@@ -117,7 +119,7 @@ def simulate(quick: bool) -> dict:
     run = couple(sim, gas_mesh, 1.5 * u_lift)
     p_in, p_out = boundary_mean(run.gas, "inlet"), boundary_mean(run.gas, "outlet")
     area = boundary_area(gas_mesh, "inlet")
-    duration, start = (0.45, 0.05) if quick else (2.0, 0.2)  # after the gas is on [s]
+    duration, start = (1.05, 0.05) if quick else (2.0, 0.2)  # after the gas is on [s]
     samples = []
     for step in range(1, int(round(duration / run.gas_dt)) + 1):
         run.step()
@@ -133,10 +135,12 @@ def simulate(quick: bool) -> dict:
 #
 # * The mean pressure drop must carry the bed's weight within 15 %. In the paper's
 #   box beds the project accepts 10 %; this column is narrow, and its side wall
-#   carries part of the weight by friction (as in Janssen's silo), the mean is over
-#   two swings only (`--quick`), and the gas cells (12 mm tetrahedra) are three
-#   diameters. Measured (`--quick`): 0.87 of the weight serially, 0.86 on 2 ranks;
-#   the full run, over 0.2-2 s: 0.93.
+#   carries part of the weight by friction (as in Janssen's silo: with the walls'
+#   friction of 0.1 and a pressure ratio of 0.4 a static bed of this height and
+#   width hangs about 9 % of its weight on the wall), the mean is over five swings
+#   only (`--quick`), and the gas cells (12 mm tetrahedra) are three diameters.
+#   Measured (`--quick`): 0.880 of the weight serially, 0.875 on 2 ranks; the full
+#   run, over 0.2-2 s: 0.881.
 # * No particle is lost: every rank's particles add up to the fill's.
 # * On several ranks, particles crossed between the ranks' slabs (the
 #   decomposition was exercised: 1,434 migrations in the 2-rank `--quick` run).
