@@ -227,9 +227,9 @@ def test_bad_study_input_is_refused_on_load(tmp_path, path, value, words):
 def test_a_study_is_a_sweep_of_the_inlet_velocity():
     """[study] becomes one run per velocity, each with the study's probes."""
     sweep = load(SCENES / "cylinder_fluidisation.toml", ["quick=true"])
-    assert [values for _, values, _ in sweep.runs] == [[0.4], [0.7], [1.4], [1.8]]
+    assert [values for _, values, _ in sweep.runs] == [[0.4], [0.7], [1.0], [1.8]]
     scene = sweep.runs[2][2]
-    assert scene.boundary("inlet").velocity == 1.4 and scene.run.duration == 0.3
+    assert scene.boundary("inlet").velocity == 1.0 and scene.run.duration == 0.3
     assert {p.name for p in scene.probes} >= {"study_drop_Pa", "study_wall_load_N"}
     assert sweep.study["inlet"] == "inlet" and sweep.study["outlet"] == "outlet"
 
