@@ -20,10 +20,9 @@ balances to round-off; the particles' -V grad p(x_p) matches the gas's integral 
 (1 - eps) grad p up to the deposit's quadrature: measured 1.2e-6). The march is
 steady to round-off (measured 3e-16 between the last five steps; bound 1e-6), and
 eps = 0.30 to round-off away from the corners (measured 1e-14; bound 1e-9).
-Not covered here, and measured instead (README, "Known limits"): where such a bed ends
-inside the column, the gas fraction jumps 0.3 -> 1 within one cell and the velocity
-near that top is off by up to 35 % on 10 mm cells (equal order; Taylor-Hood
-oscillates there too).
+Where such a bed ends inside the column (the gas fraction jumps 0.3 -> 1 within a
+cell or two), mass conservation through every layer is tests/coupling/
+test_bed_top_mass_flux.py's.
 """
 
 import warnings
