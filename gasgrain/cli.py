@@ -174,8 +174,9 @@ def _command(args) -> int:
             print(f"gasgrain: {stopped}{e}", file=sys.stderr)
             return 2
         # met on one rank only, perhaps: the others may be waiting for it, so stop them all
-        print(f"gasgrain (rank {comm.rank}): {stopped}{e}", file=sys.stderr, flush=True)
-        comm.Abort(2)
+        from gasgrain.mpi_stop import stop_every_rank
+
+        stop_every_rank(comm, f"gasgrain (rank {comm.rank}): {stopped}{e}", 2)
     if comm.rank == 0:
         print_summary(summary)
         print(f"wrote {out}/summary.json, tables, figures and snapshots")

@@ -112,10 +112,13 @@ def _stopped_or(work, out, comm, gas: bool) -> int:
         kept = (f"; {out}/probes.csv holds the series up to there"
                 if (out / "probes.csv").is_file() else "")
         stopped = "" if isinstance(e, CheckpointError) else "the run stopped: "
-        print(f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: {stopped}"
-              f"{e}{kept if stopped else ''}", file=sys.stderr, flush=True)
+        message = (f"gasgrain{f' (rank {comm.rank})' if comm.size > 1 else ''}: {stopped}"
+                   f"{e}{kept if stopped else ''}")
         if comm.size > 1:
-            comm.Abort(2)
+            from gasgrain.mpi_stop import stop_every_rank
+
+            stop_every_rank(comm, message, 2)
+        print(message, file=sys.stderr, flush=True)
         return 2
 
 
