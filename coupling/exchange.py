@@ -52,6 +52,7 @@ class GasParticleExchange:
         self.ops = FieldOperators(self.locator, filter_length)
         self.cells = self.locator.initial_cells(sim.positions)
         self._check_inside()
+        sim.on_reorder(self._reorder)
         self._vs = fem.Function(gas.S)
         self.drag_coefficient = np.zeros(sim.n_particles)  # K_p of the last to_gas
         dx = drag_measure(gas.discretisation, gas.mesh)
@@ -80,6 +81,11 @@ class GasParticleExchange:
         keep = ~np.asarray(rows, dtype=bool)
         self.cells = self.cells[keep]
         self.drag_coefficient = self.drag_coefficient[keep]
+
+    def _reorder(self, order: np.ndarray) -> None:
+        """The particles' rows were sorted (dem_core.spatial_order): follow them."""
+        self.cells = self.cells[order]
+        self.drag_coefficient = self.drag_coefficient[order]
 
     def to_gas(self) -> None:
         """Locate the particles, read the gas state at their new positions, and

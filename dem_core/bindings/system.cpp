@@ -128,6 +128,8 @@ void bind_system(py::module_& m) {
              return s.pack(to_rows(rows), cols);
            }, py::arg("rows"), py::arg("cols"))
       .def("set_ghost_motion", &DemSystem::set_ghost_motion, py::arg("motion"))
+      .def("reorder", [](DemSystem& s, const IntArray& order) { s.reorder(to_rows(order)); },
+           py::arg("order"))
       .def("set_handover_skin", &DemSystem::set_handover_skin, py::arg("skin"))
       .def_readonly_static("HANDOVER_STALE", &DemSystem::kHandoverStale)
       .def("redistribute", [](DemSystem& s, const py::array_t<bool, py::array::c_style | py::array::forcecast>& keep,

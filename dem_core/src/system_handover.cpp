@@ -80,11 +80,7 @@ void DemSystem::redistribute(const std::vector<char>& keep,
     throw std::invalid_argument("redistribute: ghosts need one ghost row per id");
   std::vector<char> rows(keep);
   rows.resize(static_cast<std::size_t>(p_.size()), 0);  // every old ghost goes
-  if (friction_on()) {  // history leaves the row layout (by ids) and comes back at the build
-    std::vector<PairHistory> listed = pair_history();
-    listed.insert(listed.end(), pending_history_.begin(), pending_history_.end());
-    pending_history_ = std::move(listed);
-  }
+  pair_history_to_pending();
   if (wall_slots_.enabled()) wall_slots_.keep_rows(rows, p_.n_owned);  // blocks move with their rows
   compact_rows(rows);
   const auto append = [&](const Eigen::Ref<const Block>& b, const std::vector<std::int64_t>& ids,
@@ -112,6 +108,47 @@ void DemSystem::redistribute(const std::vector<char>& keep,
   x_at_handover_ = p_.x.leftCols(p_.n_owned);
   size_gas_arrays();
   size_wall_slots();
+  history_.resize(width_, 0);
+  nl_.release();
+  list_valid_ = false;
+}
+
+void DemSystem::pair_history_to_pending() {
+  if (!friction_on()) return;  // history leaves the row layout (by ids), back at the build
+  std::vector<PairHistory> listed = pair_history();
+  listed.insert(listed.end(), pending_history_.begin(), pending_history_.end());
+  pending_history_ = std::move(listed);
+}
+
+void DemSystem::reorder(const std::vector<Index>& order) {
+  const Index n = p_.n_owned;
+  if (static_cast<Index>(order.size()) != n)
+    throw std::invalid_argument("reorder: order needs one entry per owned row");
+  std::vector<char> seen(static_cast<std::size_t>(n), 0);
+  for (const Index r : order) {
+    if (r < 0 || r >= n || seen[static_cast<std::size_t>(r)])
+      throw std::invalid_argument("reorder: order must be a permutation of the owned rows");
+    seen[static_cast<std::size_t>(r)] = 1;
+  }
+  pair_history_to_pending();
+  if (wall_slots_.enabled()) wall_slots_.permute(order, n);
+  p_.permute_owned(order);
+  const auto permute = [&](Mat3X& a) {
+    if (a.cols() < n) return;
+    Mat3X cols(3, n);
+    for (Index k = 0; k < n; ++k) cols.col(k) = a.col(order[static_cast<std::size_t>(k)]);
+    a.leftCols(n) = cols;
+  };
+  if (gas_on_) {
+    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force}) permute(*a);
+    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) {
+      Eigen::VectorXd values(n);
+      for (Index k = 0; k < n; ++k) values[k] = (*a)[order[static_cast<std::size_t>(k)]];
+      a->head(n) = values;
+    }
+  }
+  permute(x_at_handover_);
+  worst_ = {};
   history_.resize(width_, 0);
   nl_.release();
   list_valid_ = false;

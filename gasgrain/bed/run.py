@@ -85,6 +85,7 @@ class BedRun:
     def _simulation(self):
         from dem_core import Simulation
         from dem_core.parallel import DistributedSimulation
+        from dem_core.spatial_order import sort_interval
 
         s = self.scene
         kwargs = dict(gravity=tuple(s.vessel.gravity), overlap_limit=s.contact.overlap_limit,
@@ -96,6 +97,7 @@ class BedRun:
 
             sim = DistributedSimulation(MeshPartition(self.gas_mesh), self.contact, **kwargs)
         sim.dt = self.dem_dt
+        sim.sort_every = sort_interval(len(self.particles.d))
         walls = [b.group for b in s.boundaries if b.particles == "wall"]
         if walls:
             sim.add_surface(self.geometry.surface(walls))

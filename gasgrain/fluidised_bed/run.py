@@ -88,6 +88,7 @@ def coupled_run(scene: StudyScene, case: Case, bed: dict, inflow: float, gm, res
 
     from coupling import CoupledSimulation
     from coupling.partition import MeshPartition
+    from dem_core.spatial_order import sort_interval
 
     g_scene, size = scene.gas, scene.vessel.size
     decomposed = gm.mesh.comm.size > 1
@@ -101,6 +102,9 @@ def coupled_run(scene: StudyScene, case: Case, bed: dict, inflow: float, gm, res
         sim.set_contact_history(bed["history"])
         sim.dt = dem_dt(scene, sim)
         sim.drag_scale[:] = case.scale  # Eq. 25, 28: C_d and Re at d_f, drag x s
+    sim.sort_every = sort_interval(len(bed["x"]))  # (a restart's step count keeps its sorts)
+    if sim.sort_every and restart is None:
+        sim.sort_spatially()  # the settled bed's rows in the fill's order
     gas = _gas_solver(scene, inflow, gm)
     open_top = scene.vessel.top == "open"
     try:

@@ -7,7 +7,11 @@ coupled step the gas's drag equals minus the particles' drag, each particle's
 K_p (u(x_p) - v_p) at the solved gas velocity, to 1e-10 relative to the sum of the
 drag magnitudes (the exchange's exact balance, coupling.exchange, through the loop's
 deposits and solves; measured 4e-15), for the equal-order and the Taylor-Hood gas;
-(3) the default gas step is DEFAULT_GAS_DT to within one DEM step.
+(3) the default gas step is DEFAULT_GAS_DT to within one DEM step; (4) with the rows
+sorted in space at every gas step (dem_core.spatial_order) the run is the unsorted
+one: the exchange follows the rows, so only the order of sums changes (positions by
+id within 1e-12 m, pressure within 1e-9 relative; measured 7e-18 m and 1e-14;
+leaving the exchange's cells unsorted moves them by 1.5e-8 m and 7e-9).
 """
 
 import dolfinx_solver  # noqa: F401
@@ -34,6 +38,19 @@ def test_loop_keeps_clocks_and_momentum_balance(discretisation):
     assert sim.time == pytest.approx(20 * run.coupling_interval * sim.dt, rel=1e-12)
     assert sim.velocities[:, 1].min() < -0.05  # the particles did fall: real drag
     assert np.all(np.isfinite(gas.u.x.array))
+
+
+def test_rows_sorted_at_every_gas_step_change_nothing():
+    runs = []
+    for sort in (False, True):
+        sim, gas = small_bed()
+        run = CoupledSimulation(sim, gas)
+        sim.sort_every = run.coupling_interval if sort else 0
+        run.step(10)
+        runs.append((sim.positions[np.argsort(sim.ids)], gas.p.x.array.copy()))
+    (x0, p0), (x1, p1) = runs
+    assert np.abs(x1 - x0).max() <= 1e-12
+    assert np.abs(p1 - p0).max() <= 1e-9 * np.abs(p0).max()
 
 
 def test_bad_coupling_settings_are_refused():

@@ -45,6 +45,19 @@ def test_collisions_across_ranks_match_serial(run_case, serial_collision, tmp_pa
     assert np.abs(frames[..., 3:] - serial_collision[..., 3:]).max() <= 1e-9
 
 
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_rows_sorted_in_space_follow_the_unsorted_run(run_case, serial_collision, tmp_path,
+                                                       ranks):
+    """Rows sorted every 7 steps (dem_core.spatial_order), serially and on 2 ranks:
+    only the order of the pair sums changes, so the bounds above hold."""
+    law, serial_collision = serial_collision
+    out = tmp_path / f"sorted{ranks}.npy"
+    run_case(CASE, ranks, "collision", str(out), law, "sorted")
+    frames = np.load(out)
+    assert np.abs(frames[..., :3] - serial_collision[..., :3]).max() <= 1e-12
+    assert np.abs(frames[..., 3:] - serial_collision[..., 3:]).max() <= 1e-9
+
+
 def test_settling_conserves_particles_and_packing(run_case):
     serial = run_case(CASE, 1, "settle")
     for ranks in (2, 3):

@@ -45,6 +45,9 @@ struct Particles {
 
   /// Keep the rows with keep[i] != 0, in order (owned rows stay before ghosts).
   void compact(const std::vector<char>& keep);
+  /// Owned row k becomes old owned row order[k] (a permutation of [0, n_owned)); the
+  /// ghosts stay. The arrays keep their storage, so views of them stay valid.
+  void permute_owned(const std::vector<Index>& order);
 };
 
 }  // namespace dem

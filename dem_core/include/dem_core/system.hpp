@@ -106,6 +106,12 @@ class DemSystem {
                     const std::vector<std::int64_t>& arrival_ids,
                     const Eigen::Ref<const Block>& ghosts,
                     const std::vector<std::int64_t>& ghost_ids);
+  /// Put the owned rows in a new order: row k becomes old row order[k] (a permutation
+  /// of [0, n_owned); ghosts stay). Particles, their forces, held gas state and wall
+  /// histories move with their rows; pair histories go by ids and are placed at the
+  /// list build before the next step. A spatial order makes the pair loop's reads of
+  /// the partners' rows local in memory.
+  void reorder(const std::vector<Index>& order);
   /// History of the pairs and wall contacts that involve any of `rows` (what a
   /// migrating particle takes along).
   std::vector<PairHistory> pair_history_of(const std::vector<Index>& rows);
@@ -190,6 +196,9 @@ class DemSystem {
   void size_wall_slots();
   void refresh_list();
   void place_pending_history();
+  /// The listed pairs' history, by ids, joins the pending history (the rows are about
+  /// to change).
+  void pair_history_to_pending();
   /// History of the listed pairs with mark[i] or mark[j] set.
   std::vector<PairHistory> pair_history_marked(const std::vector<char>& mark);
   void compute_forces(bool advance_history);

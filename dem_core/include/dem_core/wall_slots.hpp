@@ -78,6 +78,13 @@ class WallSlots {
     block_.resize(static_cast<std::size_t>(out));
   }
 
+  /// Row k of the first n takes the block of old row order[k] (a permutation).
+  void permute(const std::vector<Index>& order, Index n) {
+    const std::vector<std::int32_t> old(block_.begin(), block_.begin() + n);
+    for (Index k = 0; k < n; ++k)
+      block_[static_cast<std::size_t>(k)] = old[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+  }
+
   /// Slots held (in blocks given out or free).
   Index slots() const { return static_cast<Index>(key_.size()); }
   std::size_t memory_bytes() const {

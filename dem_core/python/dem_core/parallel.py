@@ -356,7 +356,16 @@ class DistributedSimulation(Simulation):
         self._given_history = []
         self._check_ledger(int((~keep).sum()), len(arrival_ids))
         self._dirty = False
+        if self._sort_due():  # (every rank's step count is the same)
+            self.sort_spatially()
         self.timing["redistribute_s"] += MPI.Wtime() - t0
+
+    def _after_reorder(self, order: np.ndarray) -> None:
+        """The cells and the rows sent as ghosts follow the owned rows."""
+        self.cells = self.cells[order]
+        new_row = np.empty_like(order)
+        new_row[order] = np.arange(len(order))
+        self._sends = {r: new_row[rows] for r, rows in self._sends.items()}
 
     @property
     def _migrant_cols(self) -> int:

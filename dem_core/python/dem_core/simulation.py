@@ -11,6 +11,7 @@ import numpy as np
 from dem_core import _core
 from dem_core.contact import ContactLaw, ContactModel
 from dem_core.contact_history import ContactHistory
+from dem_core.spatial_order import SpatialSorting
 from dem_core.surfaces import TriangleSurface
 
 
@@ -71,13 +72,15 @@ SKIN_FRACTION_DEFAULT = 0.1
 OVERLAP_LIMIT_DEFAULT = 0.25
 
 
-class Simulation:
+class Simulation(SpatialSorting):
     """Spheres under gravity with planes and triangle walls.
 
     Arrays (``positions``, ``velocities``, ...) are numpy views of the C++ storage,
     shape (n, 3) or (n,), writable, and valid until particles are next added; call
-    ``invalidate()`` after writing to them. Rows keep insertion order; ``ids`` are the
-    stable global identifiers.
+    ``invalidate()`` after writing to them. Rows keep insertion order unless
+    ``sort_every`` is set (dem_core.spatial_order: rows sorted in space at intervals,
+    as scenes do for large beds); ``ids`` are the stable global identifiers, and
+    ``rows_of(ids)`` finds their rows.
 
     contact: a ContactModel (materials, law, rolling resistance) or a ContactLaw (the
         paper's linear law for one material); default ContactLaw().
@@ -454,13 +457,21 @@ class Simulation:
         self._advance(int(n))
 
     def _advance(self, n: int) -> None:
-        try:
-            self._core.step(n)
-        except _core.UnstableError as e:
-            raise InstabilityError(f"at step {self.steps + 1} (t = {self.time:.6g} s): {e}; a "
-                                   f"force that was NaN (given gas state, edited arrays) or a "
-                                   f"time step beyond the stability limit") from None
-        self._check_stable()
+        while True:  # (n = 0 still makes the core prepare its forces)
+            chunk = self._steps_to_sort(n)
+            try:
+                self._core.step(chunk)
+            except _core.UnstableError as e:
+                raise InstabilityError(
+                    f"at step {self.steps + 1} (t = {self.time:.6g} s): {e}; a force that "
+                    f"was NaN (given gas state, edited arrays) or a time step beyond the "
+                    f"stability limit") from None
+            self._check_stable()
+            n -= chunk
+            if self._sort_due():
+                self.sort_spatially()
+            if n <= 0:
+                return
 
     def _check_stable(self) -> None:
         if not (np.isfinite(self.positions).all() and np.isfinite(self.velocities).all()):
@@ -550,6 +561,7 @@ class Simulation:
     def set_clock(self, time: float, steps: int) -> None:
         """Time and step count (of a restarted run)."""
         self._core.set_clock(float(time), int(steps))
+        self._restart_sort_clock()
 
     @property
     def overlap_limit(self) -> float:

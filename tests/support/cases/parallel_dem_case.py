@@ -7,6 +7,7 @@
       every 10 steps) written to OUT.npy; with "hertz", under a two-material
       Hertz-Mindlin law with EPSD rolling resistance (6 history values per contact,
       materials carried in the ghost and migrant blocks) on walls of a third material;
+      with "sorted", the rows sorted in space every 7 steps (sort_every);
   settle : a 6 mm lattice (2,700 spheres) settles for 10^4 steps; prints the count,
       the solid fraction of the bed's core and the migrations;
   lost : the ledger and the slabs' thickness checks (see lost()).
@@ -38,8 +39,10 @@ def simulation(height_cells: int, law: str = "linear") -> DistributedSimulation:
     return sim
 
 
-def collision(out: str, law: str = "linear") -> dict:
+def collision(out: str, law: str = "linear", order: str = "") -> dict:
     sim = simulation(10, law)
+    if order == "sorted":
+        sim.sort_every = 7
     x, v = [], []
     for k, xb in enumerate((0.034, 0.051, 0.068)):  # a pair meeting on each boundary
         y, z = 0.02 + 0.025 * k, 0.03 + 0.02 * k
@@ -115,7 +118,7 @@ def lost() -> dict:
 
 
 if __name__ == "__main__":
-    result = {"collision": lambda: collision(*sys.argv[2:4]), "settle": settle,
+    result = {"collision": lambda: collision(*sys.argv[2:5]), "settle": settle,
               "lost": lost}[sys.argv[1]]()
     if MPI.COMM_WORLD.rank == 0:
         print("RESULT " + json.dumps(result))
