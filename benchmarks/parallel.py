@@ -4,6 +4,8 @@ Scenes:
   dense3    the settled dense 3 mm bed of dem_throughput.py (83,000 spheres, six plane
             walls, mu = 0.1, dt = t_c/20, skin 0.1 d) decomposed over the paper's
             10 x 30 x 10 gas grid cut in slabs along x; a fixed number of DEM steps;
+  dense2    the same for dem_throughput's dense 2 mm bed (the settled 4 mm bed halved
+            and tiled, 306,936 spheres);
   coupled6  the demo's settled 6 mm bed (demos/scenes/fluidised_bed.toml, 11,172
             spheres) with gas entering at 1.6 m/s (above lift-off), 150 gas steps
             (0.3 s from rest: the bed lifts off and bubbles) of the scene's solver
@@ -28,6 +30,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 SCENE = ROOT / "demos" / "scenes" / "fluidised_bed.toml"
@@ -50,28 +54,40 @@ def _partition(gm):
     return MeshPartition(gm) if gm.mesh.comm.size > 1 else None
 
 
-def dense3(steps: int) -> dict:
+def _dense(steps: int, x: np.ndarray, v: np.ndarray, d: float) -> dict:
+    """`steps` DEM steps of the bed (x, v) of diameter d in the paper's box."""
     import dolfinx_solver  # noqa: F401
     from mpi4py import MPI
 
-    from benchmarks.dem_throughput import BOX_HI, BOX_LO, DENSITY, LAW, dense_bed
+    from benchmarks.dem_throughput import BOX_HI, BOX_LO, DENSITY, LAW
     from dem_core import Simulation
     from dem_core.parallel import DistributedSimulation
     from fem_gas.mesh_io import box_mesh
 
     comm = MPI.COMM_WORLD
-    x, v = dense_bed(0.003, 83000, settle_s=0.15)  # cached by dem_throughput
     part = _partition(box_mesh(tuple(BOX_HI), (10, 30, 10), comm=comm, slab_axis=0))
-    sim = (Simulation(LAW, skin=3e-4) if part is None
-           else DistributedSimulation(part, LAW, skin=3e-4))
+    sim = (Simulation(LAW, skin=0.1 * d) if part is None
+           else DistributedSimulation(part, LAW, skin=0.1 * d))
     sim.add_box(BOX_LO, BOX_HI)
     if part is None:
-        sim.add_particles(x, 0.0015, DENSITY, v)
+        sim.add_particles(x, 0.5 * d, DENSITY, v)
     else:
-        sim.add_particles(x, 0.0015, DENSITY, v, replicated=True)
+        sim.add_particles(x, 0.5 * d, DENSITY, v, replicated=True)
     sim.step(0)
     wall = _timed(sim, lambda: sim.step(steps), comm)
     return dict(n=len(x), steps=steps, wall_s=wall, **_dem_parts(sim, comm))
+
+
+def dense3(steps: int) -> dict:
+    from benchmarks.dem_throughput import dense_bed
+
+    return _dense(steps, *dense_bed(0.003, 83000, settle_s=0.15), 0.003)  # cached by dem_throughput
+
+
+def dense2(steps: int) -> dict:
+    from benchmarks.dem_throughput import dense2_bed
+
+    return _dense(steps, *dense2_bed(), 0.002)
 
 
 def _dem_parts(sim, comm) -> dict:
@@ -132,7 +148,7 @@ def coupled2(steps: int, overrides=()) -> dict:
     return coupled(steps, Case(0.002, 0.002), 0.4, warmup=1, tiled=True, overrides=overrides)
 
 
-WORKERS = {"dense3": dense3, "coupled6": coupled6, "coupled2": coupled2,
+WORKERS = {"dense3": dense3, "dense2": dense2, "coupled6": coupled6, "coupled2": coupled2,
            "coupled2_tc10": lambda steps: coupled2(steps, ["contact.dt_fraction=10"])}
 
 
@@ -163,7 +179,7 @@ def main() -> None:
             print("RESULT " + json.dumps(result))
         return
     # coupled6: 0.3 s, the bed lifts and bubbles; coupled2: 6 ms of a packed bed
-    steps = {"dense3": 1000, "coupled6": 150, "coupled2": 3, "coupled2_tc10": 3}
+    steps = {"dense3": 1000, "dense2": 500, "coupled6": 150, "coupled2": 3, "coupled2_tc10": 3}
     results = []
     for scene in args.scenes:
         n = args.steps or steps[scene]
