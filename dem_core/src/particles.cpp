@@ -58,23 +58,15 @@ void Particles::compact(const std::vector<char>& keep) {
 }
 
 void Particles::permute_owned(const std::vector<Index>& order) {
-  const Index n = n_owned;
-  Mat3X cols(3, n);
-  for (Mat3X* a : {&x, &v, &omega, &force, &torque}) {
-    for (Index k = 0; k < n; ++k) cols.col(k) = a->col(order[static_cast<std::size_t>(k)]);
-    a->leftCols(n) = cols;
-  }
-  Eigen::VectorXd values(n);
-  for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia}) {
-    for (Index k = 0; k < n; ++k) values[k] = (*a)[order[static_cast<std::size_t>(k)]];
-    a->head(n) = values;
-  }
+  for (Mat3X* a : {&x, &v, &omega, &force, &torque}) permute_leading(*a, order);
+  for (Eigen::VectorXd* a : {&radius, &density, &mass, &inv_mass, &inv_inertia})
+    permute_leading(*a, order);
   const std::vector<std::int64_t> old_id(id);
   const std::vector<std::int32_t> old_material(material);
-  for (Index k = 0; k < n; ++k) {
-    const auto from = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
-    id[static_cast<std::size_t>(k)] = old_id[from];
-    material[static_cast<std::size_t>(k)] = old_material[from];
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto from = static_cast<std::size_t>(order[k]);
+    id[k] = old_id[from];
+    material[k] = old_material[from];
   }
 }
 

@@ -133,21 +133,11 @@ void DemSystem::reorder(const std::vector<Index>& order) {
   pair_history_to_pending();
   if (wall_slots_.enabled()) wall_slots_.permute(order, n);
   p_.permute_owned(order);
-  const auto permute = [&](Mat3X& a) {
-    if (a.cols() < n) return;
-    Mat3X cols(3, n);
-    for (Index k = 0; k < n; ++k) cols.col(k) = a.col(order[static_cast<std::size_t>(k)]);
-    a.leftCols(n) = cols;
-  };
   if (gas_on_) {
-    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force}) permute(*a);
-    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) {
-      Eigen::VectorXd values(n);
-      for (Index k = 0; k < n; ++k) values[k] = (*a)[order[static_cast<std::size_t>(k)]];
-      a->head(n) = values;
-    }
+    for (Mat3X* a : {&gas_.velocity, &gas_.pressure_gradient, &gas_.force}) permute_leading(*a, order);
+    for (Eigen::VectorXd* a : {&gas_.fraction, &gas_.scale}) permute_leading(*a, order);
   }
-  permute(x_at_handover_);
+  if (x_at_handover_.cols() == n) permute_leading(x_at_handover_, order);
   worst_ = {};
   history_.resize(width_, 0);
   nl_.release();

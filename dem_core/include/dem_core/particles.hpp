@@ -18,6 +18,21 @@ struct Unstable : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Column (entry) k of the first order.size() becomes old column (entry) order[k]: a
+/// permutation applied in place, so the array keeps its storage (and views of it).
+inline void permute_leading(Mat3X& a, const std::vector<Index>& order) {
+  const Index n = static_cast<Index>(order.size());
+  Mat3X cols(3, n);
+  for (Index k = 0; k < n; ++k) cols.col(k) = a.col(order[static_cast<std::size_t>(k)]);
+  a.leftCols(n) = cols;
+}
+inline void permute_leading(Eigen::VectorXd& a, const std::vector<Index>& order) {
+  const Index n = static_cast<Index>(order.size());
+  Eigen::VectorXd values(n);
+  for (Index k = 0; k < n; ++k) values[k] = a[order[static_cast<std::size_t>(k)]];
+  a.head(n) = values;
+}
+
 /// Rows [0, n_owned) are particles this rank integrates; rows [n_owned, size()) are
 /// ghosts, read-only copies of neighbours owned elsewhere (none in a serial run).
 /// `id` is global and stable: history and output key on it, never on the row.
