@@ -52,6 +52,7 @@ bench: $(BUILD_STAMP)
 	$(PY) -m benchmarks.cell_size
 	$(PY) -m benchmarks.cell_size --kernel 1
 	$(PY) -m benchmarks.cell_size --coarse-grain
+	$(PY) -m benchmarks.coarse_grain_packing
 	$(PY) -m benchmarks.features
 	$(PY) -m benchmarks.coarse_grain_speedup
 	$(PY) -m benchmarks.held_forces_limit
