@@ -11,8 +11,9 @@ height against the bed weight (Eq. 34), the measured lift-off velocity against
 Eq. 34's and against the resolved (s = 1) run's.
 Knobs: coarse-grain scale s in {1, 1.5, 2, 3, 4} at the defaults; s = 6 (24 mm)
 needs a box over 4 d_c wide (the packing measure keeps 2 d from the walls), so
-s = 3, 4, 6 also run in a 0.12 x 0.24 x 0.12 m box with 30 mm cells (its lift-off
-against the sub-box's resolved run mixes two boxes). Then one knob at a time at
+s = 1, 3, 4, 6 also run in a 0.12 x 0.24 x 0.12 m box with 30 mm cells (its coarse
+grain against the resolved run of that box, and against the sub-box's, which mixes
+two boxes). Then one knob at a time at
 s = 2: DEM dt t_c/10 and t_c/50 (t_c/20 the default), gas step (so n_c) 1 and 4 ms
 (2 ms), 6 and 9 gas cells across (3), the Gidaspow and Beetstra drag laws (Di
 Felice), Taylor-Hood gas elements (Q2/Q1, also at s = 1; equal order), the gas
@@ -54,7 +55,7 @@ D_F = 0.004
 U_LIFT = 1.0  # Eq. 34 for d_f = 4 mm at void 0.4 (gasgrain.correlations), m/s
 SCALES = (1.0, 1.5, 2.0, 3.0, 4.0)
 #: s = 6 (24 mm) needs a box wider and a bed taller than 4 d_c (the packing measure's
-#: wall margins): s = 3, 4, 6 in a 0.12 m box (30 d_f) with 30 mm cells
+#: wall margins): s = 1, 3, 4, 6 in a 0.12 m box (30 d_f) with 30 mm cells
 LARGE_BOX = {"vessel": {"size": [0.12, 0.24, 0.12], "cells": [4, 8, 4]}}
 BASE = {"vessel": {"size": [0.08, 0.16, 0.08], "cells": [3, 6, 3], "fill_fraction": 0.5},
         "output": {"snapshot": False, "checkpoint_every": 10.0},
@@ -81,7 +82,7 @@ def sweeps(quick: bool) -> list[tuple[str, str, tuple, dict]]:
         return [("coarse grain", "defaults", (2.0, 4.0), {}),
                 ("DEM dt", "t_c/10", (2.0,), {"contact": {"dt_fraction": 10.0}})]
     out = [("coarse grain", "defaults", SCALES, {}),
-           ("coarse grain, 0.12 m box", "0.12 m box", (3.0, 4.0, 6.0), LARGE_BOX)]
+           ("coarse grain, 0.12 m box", "0.12 m box", (1.0, 3.0, 4.0, 6.0), LARGE_BOX)]
     out += [("DEM dt", "t_c/10", (1.0, 2.0), {"contact": {"dt_fraction": 10.0}}),
             ("DEM dt", "t_c/50", (2.0,), {"contact": {"dt_fraction": 50.0}})]
     out += [("coupling interval", f"gas_dt {1e3 * g:g} ms", (2.0,), {"gas": {"gas_dt": g}})

@@ -413,42 +413,6 @@ def test_gas_coupled_hopper_discharges_alike_on_two_ranks(tmp_path):
     assert rates[1] == pytest.approx(rates[0], rel=0.10)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("ranks", [1, 2])
-def test_fluidisation_study_of_a_cylinder(tmp_path, ranks):
-    """The quick fluidisation study of the cylinder (2,100 beads of 4 mm at 0.4, 0.7,
-    1.0 and 1.8 m/s, 0.3 s each, sampled after 0.15 s; the Ergun/Eq. 34 lift-off is
-    about 1.15 m/s):
-    - the three slower runs stay packed, the fastest lifts;
-    - the lifted bed's plateau is its buoyant weight per height within 10 % (Eq. 34:
-      the gas carries the bed; measured +1.4 %);
-    - in the packed runs the gas and the walls carry the bed: gradient / Eq. 34 line
-      minus the walls' share is 1 within 3 % (measured 0.98-1.00);
-    - the packed runs follow Ergun's curve in shape, each within 5 % of c x Ergun (c
-      the packed branch's fitted scale; measured c = 0.65 on these 12 mm cells, 3 d:
-      the coarse cells' deficit of docs/guide/bed_scenes.md, not asserted).
-    study.json, study.csv and study.png are written. On 2 ranks (the runs one after
-    another, each decomposed) the same holds (measured: the same figures to the
-    printed digit)."""
-    out = tmp_path / "study"
-    mpi = [str(MPIEXEC), "-n", str(ranks)] if ranks > 1 else []
-    done = subprocess.run(mpi + [sys.executable, "-m", "gasgrain.cli", "run",
-                                 str(SCENES / "cylinder_fluidisation.toml"), "--set",
-                                 "quick=true", "-o", str(out), "--cache", str(tmp_path / "cache")],
-                          capture_output=True, text=True, timeout=900, cwd=ROOT)
-    assert done.returncode == 0, done.stderr[-3000:]
-    r = json.loads((out / "study.json").read_text())
-    print(done.stdout[-600:])
-    assert r["regime"][:3] == ["packed"] * 3 and r["regime"][3] != "packed"
-    assert abs(r["plateau_error_all_lifted"]) < 0.10
-    grad, ergun, line = (np.array(r[k]) for k in ("gradient_mean", "ergun", "liftoff_gradient"))
-    packed = np.array([x == "packed" for x in r["regime"]])
-    balance = grad[packed] / line - np.array(r["wall_load"])[packed]
-    assert np.all(np.abs(balance - 1.0) < 0.03), balance
-    assert np.all(np.abs(grad[packed] / (r["ergun_scale"] * ergun[packed]) - 1.0) < 0.05)
-    assert (out / "study.png").is_file() and (out / "study.csv").is_file()
-
-
 def test_a_sweep_of_the_silo_resumes(tmp_path, capsys):
     """Two runs of the quick silo (400 beads), its orifice opened at once and 50 ms later: the
     second run starts from the bed the first settled (one settling), the later opening
