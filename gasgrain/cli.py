@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
+import math
 import os
 import re
 import sys
@@ -275,19 +276,43 @@ def add_mesh_commands(sub) -> None:
 
 def write_mesh(args) -> int:
     from fem_gas.mesh_io import gmsh_session
+    from gasgrain.scene_checks import MAX_CELLS
     from meshes import VESSELS
+    from meshes.estimate import estimated_cells
 
     make = VESSELS[args.kind]
     kwargs = {k: getattr(args, k) for k in inspect.signature(make).parameters if k != "path"}
     if args.output.suffix != ".msh":
         print(f"gasgrain mesh: -o {args.output}: write a gmsh .msh file", file=sys.stderr)
         return 2
-    args.output.parent.mkdir(parents=True, exist_ok=True)
+    numbers = [(k, x) for k, v in kwargs.items() if not isinstance(v, bool)
+               for x in (v if isinstance(v, (tuple, list)) else (v,)) if x is not None]
+    bad = next(((k, x) for k, x in numbers if not math.isfinite(x)), None)
+    if bad is not None:
+        print(f"gasgrain mesh {args.kind}: --{bad[0]} {bad[1]}: give a finite number",
+              file=sys.stderr)
+        return 2
+    if (n := estimated_cells(args.kind, kwargs)) > MAX_CELLS:
+        print(f"gasgrain mesh {args.kind}: ~{n:.2g} cells, beyond the {MAX_CELLS:.0e} one run "
+              f"can hold; raise the mesh size (--h, or fewer --cells) or shrink the vessel",
+              file=sys.stderr)
+        return 2
+    try:
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        if args.output.is_dir() or not os.access(args.output.parent, os.W_OK):
+            raise OSError("not a file this process can write")
+    except OSError as e:
+        print(f"gasgrain mesh: -o {args.output}: {e.strerror or e}; give a writable .msh path",
+              file=sys.stderr)
+        return 2
     try:
         with gmsh_session():
             make(path=args.output, **kwargs)
     except ValueError as e:
         print(f"gasgrain mesh {args.kind}: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # gmsh's own errors are plain Exceptions
+        print(f"gasgrain mesh {args.kind}: gmsh: {str(e)[:300]}", file=sys.stderr)
         return 2
     print(f"wrote {args.output}")
     return 0

@@ -202,11 +202,13 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
     """raw with each --set section.key=value written in (raw itself, changed)."""
     for text in overrides:
         keys, value = parse_override(text)
-        nested = len(keys) == 3 and (keys[:2] == ["gas", "petsc_options"] or keys[1].isdigit())
+        nested = len(keys) == 3 and (keys[:2] in (["gas", "petsc_options"],
+                                                   ["vessel", "parameters"]) or keys[1].isdigit())
         if len(keys) != 2 and not nested:
             raise SceneError(f"--set {shown(text)}: use section.key=value (sections: "
                              f"{', '.join(SCHEMA)}; or gas.petsc_options.NAME=value; in a bed "
-                             f"scene, species.K.key=value for the K-th [[species]], from 0)")
+                             f"scene, species.K.key=value for the K-th [[species]], from 0, "
+                             f"and vessel.parameters.NAME=value for one of the generator's)")
         set_path(raw, keys, value, f"--set {shown(text)}")
     return raw
 

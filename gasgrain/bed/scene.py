@@ -132,9 +132,25 @@ def _check_vessel(scene: BedScene) -> None:
                                       and x > 0 for x in numbers):
                 raise SceneError(f"vessel.parameters.{name} = {shown(value)}: must be a number "
                                  f"> 0 (m), or a list of them")
+    if v.generator:
+        _check_cell_count(v.generator, v.parameters)
     if math.hypot(*v.gravity) == 0.0:
         raise SceneError("vessel.gravity = [0, 0, 0]: the bed needs gravity to settle; give "
                          "e.g. [0, -9.81, 0]")
+
+
+def _check_cell_count(generator: str, parameters: dict) -> None:
+    from gasgrain.scene_checks import MAX_CELLS
+    from meshes.estimate import estimated_cells
+
+    try:
+        n = estimated_cells(generator, parameters)
+    except (TypeError, ValueError):  # (the generator names what is wrong when it runs)
+        return
+    if n > MAX_CELLS:
+        raise SceneError(f"vessel.parameters = {shown(parameters)}: the {generator} would have "
+                         f"~{n:.2g} cells, beyond the {MAX_CELLS:.0e} one run can hold; raise "
+                         f"its mesh size (h, orifice_h, inlet_h; in m) or shrink the vessel")
 
 
 def _geo_groups(path: Path) -> list[str]:

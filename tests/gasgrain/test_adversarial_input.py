@@ -169,3 +169,44 @@ def test_command_lines_refused_before_any_work(tmp_path, capsys, case, words):
         assert w in err, err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert "settling" not in out and not cache.exists() and not out_dir.exists()
+
+
+@pytest.mark.parametrize("args, words", [
+    (["cylinder", "--radius", "inf"], ["--radius inf", "finite"]),
+    (["box", "--size", "1", "nan", "1"], ["--size nan", "finite"]),
+    (["cylinder", "--h", "1e-5"], ["~1.2e+13 cells", "beyond the 1e+07", "--h"]),
+    (["silo", "--orifice_h", "1e-6"], ["cells", "beyond"]),
+    (["box", "--cells", "10000", "10000", "10000"], ["~1e+12 cells", "fewer --cells"]),
+    (["cylinder", "--radius", "1e300"], ["~inf cells"]),
+    (["cylinder", "--h", "0"], ["h must be > 0"]),
+    (["box", "-o", "under_a_file/vessel.msh"], ["-o", "writable .msh path"]),
+    (["box", "-o", "a_folder.msh"], ["not a file this process can write"]),
+    (["box", "-o", "/proc/vessel.msh"], ["gmsh: Unable to open file"]),
+])
+def test_mesh_commands_refused(tmp_path, capsys, monkeypatch, args, words):
+    """`gasgrain mesh` refuses a size gmsh cannot mesh (a non-finite length: gmsh
+    crashes on it) or would take hours over (cells estimated from the volume and h, as
+    scenes count them), and an output it cannot write: exit code 2, one line, no file."""
+    monkeypatch.chdir(tmp_path)
+    write(tmp_path, "", "under_a_file")
+    (tmp_path / "a_folder.msh").mkdir()
+    argv = ["mesh", *args] + ([] if "-o" in args else ["-o", "vessel.msh"])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err, err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "vessel.msh").exists()
+
+
+def test_a_generator_mesh_too_fine_for_any_run_is_refused_on_load():
+    """A bed scene whose generator parameters ask for ~10^12 cells is refused naming
+    them and the mesh sizes to raise; one parameter can be set on its own."""
+    from tests.gasgrain.test_bed_scene import SCENES
+
+    with pytest.raises(SceneError) as err:
+        load(SCENES / "silo.toml", ["vessel.parameters.h=1e-5"])
+    assert "vessel.parameters" in str(err.value) and "cells" in str(err.value)
+    assert "h, orifice_h" in str(err.value)
+    scene = load(SCENES / "silo.toml", ["vessel.parameters.h=0.007"])
+    assert scene.vessel.parameters["h"] == 0.007 and scene.vessel.parameters["radius"] == 0.04
