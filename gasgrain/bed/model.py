@@ -152,7 +152,8 @@ class Fill:
 class Settle:
     max_time: float = key(float, 1.0, "s", "longest settling before the run", non_negative)
     rest_speed: float = key(float, 0.02, "m/s", "settled when the particles' rms speed falls "
-                            "below this", positive)
+                            "below this (checked from 10 rest_speed / g on: a bed let go at rest "
+                            "has then started to fall)", positive)
     check_every: float = key(float, 0.01, "s", "interval between rest checks", positive)
 
 

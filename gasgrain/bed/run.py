@@ -31,6 +31,10 @@ from gasgrain.scene_checks import check_cell_size
 from gasgrain.snapshots import write_pvd, write_vtp
 
 
+#: Rest is not checked before a bed let go at rest would fall at this many rest speeds.
+REST_CHECK_FROM = 10.0
+
+
 class BedRun:
     """One run of a bed scene in `out` (rank 0 writes the files)."""
 
@@ -154,14 +158,15 @@ class BedRun:
             self.say(f"  rained in {len(self.particles.d)} particles in {sim.time:.3g} s",
                      flush=True)
         end = sim.time + st.max_time
+        # a bed let go at rest falls at g t: not at rest before it would fall at
+        # REST_CHECK_FROM times the rest speed (so a short check_every cannot stop it mid-air)
+        earliest = sim.time + REST_CHECK_FROM * st.rest_speed / math.hypot(*self.scene.vessel.gravity)
         chunk = max(1, int(round(st.check_every / sim.dt)))
-        rms = math.inf
-        while sim.time < end - 0.5 * sim.dt:
+        rms, settled = math.inf, st.max_time == 0
+        while sim.time < end - 0.5 * sim.dt and not settled:
             sim.step(min(chunk, max(1, int(round((end - sim.time) / sim.dt)))))
             rms = self._rms_speed()
-            if rms < st.rest_speed:
-                break
-        settled = rms < st.rest_speed or st.max_time == 0
+            settled = rms < st.rest_speed and sim.time >= earliest - 0.5 * sim.dt
         self.say(f"  settled: {settled} after {sim.time:.3g} s (rms speed "
                  f"{rms if math.isfinite(rms) else 0:.3g} m/s)", flush=True)
         return {"settle_time": sim.time, "settled": bool(settled),

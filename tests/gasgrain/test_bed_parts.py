@@ -194,3 +194,28 @@ def test_random_places_do_not_overlap(cylinder):
     assert gaps.min() >= 0.004
     with pytest.raises(SceneError, match="found room for"):
         random_places(scene, cylinder, np.full(20000, 0.004), np.random.default_rng(0))
+
+
+def test_a_bed_let_go_at_rest_is_not_settled_before_it_has_fallen(tmp_path):
+    """200 beads of 5 mm placed at random in the quick silo's upper part and let go at
+    rest, their rest checked every DEM step: in free fall the rms speed is g t, under the
+    0.02 m/s rest speed for the first 2 ms, so a rest check alone would stop there with
+    the beads in mid-air. Settling instead ends after they have landed: later than
+    10 x 0.02 / g (20 ms, when rest is first checked) and with the beads' mean height
+    lowered by more than a bead diameter."""
+    import tomllib
+
+    from gasgrain.bed.run import BedRun
+    from gasgrain.scene import load
+    from tests.gasgrain.test_bed_scene import SCENES, write
+
+    raw = tomllib.loads((SCENES / "silo.toml").read_text())
+    raw["fill"] = {"method": "random", "region_lo": [-0.02, 0.06, -0.02],
+                   "region_hi": [0.02, 0.09, 0.02]}
+    scene = load(write(tmp_path, raw), ["quick=true", "species.0.count=200",
+                                        "settle.check_every=1e-9", "settle.max_time=0.5"])
+    run = BedRun(scene, tmp_path / "out", say=lambda *a, **k: None)
+    start = float(run.particles.x[:, 1].mean())
+    settling = run.settle()
+    assert settling["settled"] and settling["settle_time"] > 10 * 0.02 / 9.81
+    assert float(run.sim.positions[:, 1].mean()) < start - 0.005
