@@ -83,6 +83,8 @@ def validate(raw: dict) -> StudyScene:
         values[section] = {name: (check_value(f"{section}.{name}", key, given[name])
                                   if name in given else copy.deepcopy(key.default))
                            for name, key in keys.items()}
+    if values["scene"]["quick"]:
+        values["scene"]["study"] = "quick"
     preset = PRESETS[values["scene"]["study"]]
     for name, value in values["cases"].items():
         if value is None:

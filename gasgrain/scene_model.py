@@ -22,9 +22,12 @@ class StudyTable:
     kind: str = key(str, "fluidised_bed", "", "what the scene runs: 'fluidised_bed' (the paper's "
                     "study, this page) or 'bed' (any vessel and bed: docs/guide/bed_scenes.md)",
                     choices=("fluidised_bed", "bed"))
-    study: str = key(str, "demo", "", "preset of cases and inflows: 'demo' (reduced, "
-                     "<= 15 min on 2 cores) or 'full' (the paper's whole matrix); keys "
-                     "of [cases] override it", choices=("demo", "full"))
+    study: str = key(str, "demo", "", "preset of cases and inflows: 'quick' (a packed and a "
+                     "lifted inflow, 0.15 s each: a few minutes), 'demo' (reduced, <= 15 min "
+                     "on 2 cores) or 'full' (the paper's whole matrix); keys of [cases] "
+                     "override it", choices=("quick", "demo", "full"))
+    quick: bool = key(bool, False, "", "true: the 'quick' preset, whatever study says (as "
+                      "`--set quick=true` gives every shipped scene its quick mode)")
 
 
 @dataclass

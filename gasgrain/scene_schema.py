@@ -111,6 +111,8 @@ PER_INFLOW = (float, list)
 
 #: The presets of [scene] study; [cases] keys override them one by one.
 PRESETS = {
+    "quick": {"resolved": [0.006], "coarse_grain": [[0.004, 0.006]], "inflow": [0.4, 2.0],
+              "duration": 0.15, "sample_after": 0.05},
     "demo": {"resolved": [0.006], "coarse_grain": [[0.004, 0.006]],
              "inflow": [0.4, 0.8, 1.2, 1.6, 2.0], "duration": 0.4, "sample_after": 0.15},
     "full": {"resolved": [0.006, 0.005, 0.004, 0.003, 0.002],

@@ -1,6 +1,6 @@
-"""The shipped fluidisation studies (bed scenes with [study] analysis = "fluidisation"),
-run as a user runs them: `gasgrain run SCENE --set quick=true`, serially and on 2 ranks
-(the runs one after another, each decomposed)."""
+"""The shipped fluidisation studies (the fluidised-bed scene, and bed scenes with
+[study] analysis = "fluidisation"), run as a user runs them: `gasgrain run SCENE --set
+quick=true`, serially and on 2 ranks (the runs one after another, each decomposed)."""
 
 from __future__ import annotations
 
@@ -16,8 +16,9 @@ from tests.support.demos import ROOT
 from tests.support.processes import MPIEXEC
 
 
-def quick_study(scene: str, tmp_path, ranks: int) -> dict:
-    """study.json of the scene's quick study, after checking its files are written."""
+def quick_study(scene: str, tmp_path, ranks: int, result: str = "study.json") -> dict:
+    """The `result` file of the scene's quick study (a bed scene's study.json, after
+    checking its table and figure are written)."""
     out = tmp_path / "study"
     mpi = [str(MPIEXEC), "-n", str(ranks)] if ranks > 1 else []
     done = subprocess.run(mpi + [sys.executable, "-m", "gasgrain.cli", "run",
@@ -26,8 +27,9 @@ def quick_study(scene: str, tmp_path, ranks: int) -> dict:
                           capture_output=True, text=True, timeout=900, cwd=ROOT)
     assert done.returncode == 0, done.stderr[-3000:]
     print(done.stdout[-600:])
-    assert (out / "study.png").is_file() and (out / "study.csv").is_file()
-    return json.loads((out / "study.json").read_text())
+    if result == "study.json":
+        assert (out / "study.png").is_file() and (out / "study.csv").is_file()
+    return json.loads((out / result).read_text())
 
 
 def packed_runs_carried(r: dict) -> np.ndarray:
@@ -81,3 +83,23 @@ def test_fluidisation_study_of_the_papers_box(tmp_path, ranks):
     assert abs(r["ergun_error_prelift"]) < 0.15
     assert np.all(np.abs(packed_runs_carried(r) - 1.0) < 0.03), packed_runs_carried(r)
     assert abs(r["plateau_error_all_lifted"]) < 0.10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_quick_fluidised_bed_scene(tmp_path, ranks):
+    """The fluidised-bed scene's quick study (`scene.study = "quick"`): the paper's box
+    with its 6 mm bed resolved and as a coarse grain of d_f = 4 mm (s = 1.5), at 0.4 and
+    2.0 m/s for 0.15 s each, sampled after 0.05 s (Eq. 34's lift-off at the bed's void:
+    1.26 and 0.98 m/s). For each case, with the bounds of the paper's box as a bed
+    scene above: 0.4 m/s stays packed, 2.0 m/s lifts; the packed run's in-bed gradient
+    (the slope between 15 and 85 % of the bed's height) is Ergun's within 15 %, gas and
+    walls carry the packed bed within 3 %, and the lifted bed's plateau is its buoyant
+    weight within 10 %."""
+    cases = quick_study("fluidised_bed.toml", tmp_path, ranks, "summary.json")["cases"]
+    assert [c["case"] for c in cases] == ["resolved_6mm", "cg_4mm_in_6mm"]
+    for r in cases:
+        assert r["regime"][0] == "packed" and r["regime"][1] != "packed", r["regime"]
+        assert abs(r["ergun_error_prelift"]) < 0.15
+        assert np.all(np.abs(packed_runs_carried(r) - 1.0) < 0.03), packed_runs_carried(r)
+        assert abs(r["plateau_error_all_lifted"]) < 0.10

@@ -36,6 +36,9 @@ def test_overrides_and_presets():
     s = load(SCENE, ["cases.inflow=[0.4, 1.6]", "cases.duration=[0.4, 2]"])
     assert [run_duration(s, u) for u in (0.4, 1.6)] == [0.4, 2.0]
     assert run_duration(load(SCENE), 1.6) == PRESETS["demo"]["duration"]
+    quick = load(SCENE, ["study=full", "quick=true"])  # quick=true wins over the study
+    assert quick.scene.study == "quick" and quick.cases.inflow == [0.4, 2.0]
+    assert run_duration(quick, 2.0) == PRESETS["quick"]["duration"]
 
 
 @pytest.mark.parametrize("text, words", [
