@@ -13,7 +13,8 @@ Knobs: coarse-grain scale s in {1, 1.5, 2, 3, 4} at the defaults; s = 6 (24 mm)
 needs a box over 4 d_c wide (the packing measure keeps 2 d from the walls), so
 s = 1, 3, 4, 6 also run in a 0.12 x 0.24 x 0.12 m box with 30 mm cells (its coarse
 grain against the resolved run of that box, and against the sub-box's, which mixes
-two boxes). Then one knob at a time at
+two boxes); s = 3, 4, 6 there again with the exchange smoothed over one kernel
+(L = 24 mm), so that every s sees the same gas resolution. Then one knob at a time at
 s = 2: DEM dt t_c/10 and t_c/50 (t_c/20 the default), gas step (so n_c) 1 and 4 ms
 (2 ms), 6 and 9 gas cells across (3), the Gidaspow and Beetstra drag laws (Di
 Felice), Taylor-Hood gas elements (Q2/Q1, also at s = 1; equal order), the gas
@@ -82,7 +83,10 @@ def sweeps(quick: bool) -> list[tuple[str, str, tuple, dict]]:
         return [("coarse grain", "defaults", (2.0, 4.0), {}),
                 ("DEM dt", "t_c/10", (2.0,), {"contact": {"dt_fraction": 10.0}})]
     out = [("coarse grain", "defaults", SCALES, {}),
-           ("coarse grain, 0.12 m box", "0.12 m box", (1.0, 3.0, 4.0, 6.0), LARGE_BOX)]
+           ("coarse grain, 0.12 m box", "0.12 m box", (1.0, 3.0, 4.0, 6.0), LARGE_BOX),
+           # the same gas resolution for every s there: one kernel, d_c at s = 6
+           ("coarse grain, 0.12 m box", "0.12 m box at L = 24 mm", (3.0, 4.0, 6.0),
+            {**LARGE_BOX, "gas": {"filter_length": 0.024}})]
     out += [("DEM dt", "t_c/10", (1.0, 2.0), {"contact": {"dt_fraction": 10.0}}),
             ("DEM dt", "t_c/50", (2.0,), {"contact": {"dt_fraction": 50.0}})]
     out += [("coupling interval", f"gas_dt {1e3 * g:g} ms", (2.0,), {"gas": {"gas_dt": g}})
