@@ -129,9 +129,10 @@ def compare(rows: list[dict]) -> None:
 
 
 def rule(rows: list[dict]) -> dict:
-    """The mean deficits per diameter (beds at least MIN_ACROSS diameters wide), the Eq. 34 sensitivity d ln U / d void at the
-    resolved sub-box's void, and the largest s (d_f = 4 mm) whose packing alone keeps
-    the lift-off within 5 % of the resolved bed's, per box."""
+    """The mean deficits per diameter (beds at least MIN_ACROSS diameters wide), the
+    Eq. 34 sensitivity d ln U / d void at the resolved sub-box's void, and the largest
+    s (d_f = 4 mm) whose packing alone keeps the lift-off within 5 % of the resolved
+    bed's, per box."""
     from gasgrain.correlations import ergun_liftoff_velocity
 
     scene = scene_for((1.0,), {}, quick=False)

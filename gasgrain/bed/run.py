@@ -160,7 +160,8 @@ class BedRun:
         end = sim.time + st.max_time
         # a bed let go at rest falls at g t: not at rest before it would fall at
         # REST_CHECK_FROM times the rest speed (so a short check_every cannot stop it mid-air)
-        earliest = sim.time + REST_CHECK_FROM * st.rest_speed / math.hypot(*self.scene.vessel.gravity)
+        g = math.hypot(*self.scene.vessel.gravity)
+        earliest = sim.time + REST_CHECK_FROM * st.rest_speed / g
         chunk = max(1, int(round(st.check_every / sim.dt)))
         rms, settled = math.inf, st.max_time == 0
         while sim.time < end - 0.5 * sim.dt and not settled:
