@@ -12,7 +12,7 @@ import numpy as np
 from dem_core import _core
 from gasgrain.bed.geometry import VesselGeometry
 from gasgrain.bed.model import BedScene
-from gasgrain.bed.sizes import diameters
+from gasgrain.bed.sizes import bounds, diameters, draw
 from gasgrain.scene_schema import SceneError
 
 
@@ -34,7 +34,10 @@ def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
     if scene.fill.method == "file":
         return _from_file(scene, geometry)
     rng = np.random.default_rng(scene.fill.seed)
-    d = [diameters(s, density_of(scene, k), rng) for k, s in enumerate(scene.species)]
+    if scene.fill.height:  # as many as reach the height at the densest packing
+        d = [draw(s, n, rng) for s, n in zip(scene.species, _counts_for_height(scene, geometry))]
+    else:
+        d = [diameters(s, density_of(scene, k), rng) for k, s in enumerate(scene.species)]
     species = np.concatenate([np.full(len(dk), k) for k, dk in enumerate(d)])
     d = np.concatenate(d)
     order = rng.permutation(len(d))  # species mixed over the sites
@@ -61,6 +64,17 @@ def initial_particles(scene: BedScene, geometry: VesselGeometry) -> Particles:
 CANDIDATES_PER_PARTICLE, JAMMED = 4, 1e-3
 #: Candidates checked against each other at once.
 CHUNK = 256
+
+
+def _counts_for_height(scene: BedScene, geometry: VesselGeometry) -> list[int]:
+    from gasgrain.bed.fill_height import VolumeBelow, counts_for_height
+
+    up = up_of(scene)
+    lo, hi = fill_region(scene, geometry)
+    corners = np.array(np.meshgrid(*zip(lo, hi), indexing="ij")).reshape(3, -1).T
+    d_max = max(bounds(s)[1] for s in scene.species)
+    return counts_for_height(scene, VolumeBelow(geometry, up), float((corners @ up).max()),
+                             scene.fill.pitch * d_max)
 
 
 def fill_region(scene: BedScene, geometry: VesselGeometry) -> tuple[np.ndarray, np.ndarray]:

@@ -143,6 +143,11 @@ class Fill:
     jitter: float = key(float, 0.04, "", "random shift of each site, in largest diameters",
                         lambda v: None if 0 <= v < 0.05 else "must lie in [0, 0.05)")
     rain_speed: float = key(float, 1.0, "m/s", "rain: downward speed at release", positive)
+    height: float = key(float, 0.0, "m", "rain: the settled bed's top to fill to, along "
+                        "-gravity (the bed_height probe's measure); layers are released until "
+                        "the bed will reach it, and the species' count or mass give their "
+                        "shares of the mixture; 0: every particle given is rained in",
+                        non_negative)
     file: str = key(str, "", "", "method 'file': a CSV with columns x, y, z, diameter and "
                     "optionally species (a name), relative to the scene file")
     seed: int = key(int, 0, "", "random seed of sizes, sites and species", non_negative)

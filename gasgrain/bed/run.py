@@ -18,7 +18,7 @@ import numpy as np
 from mpi4py import MPI
 
 from dem_core import state as dem_state
-from gasgrain.bed.fill import density_of, initial_particles, up_of
+from gasgrain.bed.fill import Particles, density_of, initial_particles, up_of
 from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain import checkpoint
@@ -58,19 +58,30 @@ class BedRun:
         if scene.gas is not None or comm.size > 1:
             self.cut(self.particles.x[:, self.slab_axis()])
         self.up = up_of(scene)
-        p = self.particles
-        self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
-        # the solids' volume, and the Sauter mean of the diameters whose drag the
-        # particles take (d / s for a coarse grain): what Ergun's equation reads
-        fine = p.d / np.array([sp.coarse_grain for sp in scene.species])[p.species]
-        self.inserted_volume = float(np.sum(math.pi / 6 * p.d ** 3))
-        self.sauter_diameter = float(np.sum(fine ** 3) / np.sum(fine ** 2))
+        self._count_inserted()
         self.contact = contact_model(scene.contact, scene.materials, scene.vessel.wall_material)
         self.dem_dt = self._dem_dt()
         self.sim = self.outlets = self.coupled = None  # (built to settle, or from the cache)
         self.frames: list[dict] = []  # (rank 0) the first and last particle snapshots
 
     # -- building ---------------------------------------------------------------------
+    def _count_inserted(self) -> None:
+        p = self.particles
+        self.inserted_mass = float(np.sum(self._densities(p.species) * math.pi / 6 * p.d ** 3))
+        # the solids' volume, and the Sauter mean of the diameters whose drag the
+        # particles take (d / s for a coarse grain): what Ergun's equation reads
+        fine = p.d / np.array([sp.coarse_grain for sp in self.scene.species])[p.species]
+        self.inserted_volume = float(np.sum(math.pi / 6 * p.d ** 3))
+        self.sauter_diameter = float(np.sum(fine ** 3) / np.sum(fine ** 2))
+
+    def keep_first(self, n: int) -> None:
+        """Only the first n particles of the draw are in the bed (a rain fill to
+        fill.height released no more)."""
+        p = self.particles
+        if n < len(p.d):
+            self.particles = Particles(p.x, p.d[:n], p.species[:n])
+            self._count_inserted()
+
     def cut(self, load: np.ndarray) -> None:
         """The vessel's mesh for the gas and the decomposition, in slabs holding equal
         shares of `load` (the particles' coordinates along the slab axis)."""
@@ -155,6 +166,7 @@ class BedRun:
             while not rain.done:
                 rain.release()
                 sim.step(every)
+            self.keep_first(rain.n)
             self.say(f"  rained in {len(self.particles.d)} particles in {sim.time:.3g} s",
                      flush=True)
         end = sim.time + st.max_time
@@ -171,7 +183,8 @@ class BedRun:
         self.say(f"  settled: {settled} after {sim.time:.3g} s (rms speed "
                  f"{rms if math.isfinite(rms) else 0:.3g} m/s)", flush=True)
         return {"settle_time": sim.time, "settled": bool(settled),
-                "rms_speed": rms if math.isfinite(rms) else 0.0}
+                "rms_speed": rms if math.isfinite(rms) else 0.0,
+                "inserted": len(self.particles.d)}
 
     def _rms_speed(self) -> float:
         v2 = self.comm.allreduce(float((self.sim.velocities ** 2).sum()), op=MPI.SUM)
@@ -197,6 +210,7 @@ class BedRun:
             path = self.cache / f"bed_{settled.settled_key(self.scene, self.geometry.path)}.npz"
             if path.is_file():
                 bed, record = settled.load(path)
+                self.keep_first(record.get("inserted", len(self.particles.d)))
                 self.say(f"  the settled bed from {path}", flush=True)
                 return {**record, "from_cache": str(path)}, bed
         settling = self.settle()
@@ -216,6 +230,7 @@ class BedRun:
         """Back where the checkpoint was taken: its particles (and gas), the boundaries
         it had opened, the open boundaries' tallies."""
         line = resume.restored_timeline(record)
+        self.keep_first(record["settling"].get("inserted", len(self.particles.d)))
         if line.rebalances:  # the slabs the run was last cut in
             self.slab_load = self.comm.bcast(state.get("slab_load"))
             self.cut(self.slab_load)

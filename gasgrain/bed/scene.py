@@ -69,9 +69,10 @@ def read_bed_scene(raw: dict, base: Path) -> BedScene:
     _read_materials(scene, raw)
     _check_fill(scene)
     counted = scene.fill.method != "file"
+    _once("[[species]] name", [s.name for s in scene.species])
     for k, s in enumerate(scene.species):
         _check_species(f"species[{k}]", s, counted)
-    if counted:
+    if counted and not scene.fill.height:  # (with a height they are shares)
         _check_count(scene)
     _check_gas(scene)
     _check_probes(scene)
@@ -264,7 +265,6 @@ def _check_count(scene: BedScene) -> None:
 
     from gasgrain.bed.fill import density_of
 
-    _once("[[species]] name", [s.name for s in scene.species])
     total = sum(s.count or s.mass / mean_particle_mass(s, density_of(scene, k))
                 for k, s in enumerate(scene.species))
     if total > MAX_PARTICLES:
@@ -288,6 +288,10 @@ def _check_fill(scene: BedScene) -> None:
         f.file = str(path)
     elif f.file:
         raise SceneError(f"fill.file = {f.file!r} is read by fill.method = 'file' only")
+    if f.height and f.method != "rain":
+        raise SceneError(f"fill.height = {f.height:g} m is reached by a rain fill only: set "
+                         f"fill.method = 'rain', or leave fill.height out and give the "
+                         f"species' count or mass")
 
 
 def _check_gas(scene: BedScene) -> None:

@@ -55,6 +55,23 @@ def test_clear_of_the_walls(cylinder):
     assert not clear[x[:, 0] > R - r].any()
 
 
+def test_the_volume_below_a_height(cylinder):
+    """fill.height's V(h), integrated by points drawn in the tetrahedra: the meshed
+    cylinder's section is the same at every height, so V(h) = V(H) h / H to the
+    sampling's error (16 points in each of its 1,496 cells: measured within 0.21 %; the
+    draw is seeded), and V(H) is the inscribed polygon's prism, below pi R^2 H by
+    under 2.5 % for edges of R / 3 (measured 1.4 %)."""
+    from gasgrain.bed.fill_height import VolumeBelow
+
+    volume = VolumeBelow(cylinder, np.array([0.0, 1.0, 0.0]))
+    whole = volume(H)
+    assert 0.975 < whole / (np.pi * R ** 2 * H) < 1.0
+    for h in (0.25 * H, 0.5 * H, 0.8 * H):
+        assert volume(h) / whole == pytest.approx(h / H, rel=5e-3)
+        assert volume.height_of(volume(h)) == pytest.approx(h, rel=5e-3)
+    assert volume(-0.01) == 0.0 and volume.bottom == pytest.approx(0.0, abs=1e-12)
+
+
 def test_flat_groups_face_outward(cylinder):
     centre, normal, area = cylinder.plane("inlet")
     assert np.allclose(normal, [0, -1, 0]) and abs(centre[1]) < 1e-12

@@ -247,6 +247,25 @@ def test_a_coupled_bed_repartitioned_keeps_its_gas(tmp_path):
     assert mean(cut, "gas_out_m3_s") == pytest.approx(mean(kept, "gas_out_m3_s"), rel=1e-4)
 
 
+def test_a_rain_fill_to_a_height(tmp_path):
+    """The quick silo rained full to 40 mm (fill.height) with two species whose counts,
+    1 and 3, give their shares by number. The rain counts out the particles the bed
+    needs at the packing of its part at rest, so the settled top (the bed_height probe)
+    misses the height only by how well that packing is read: within half a bead, the
+    roughness of a rained top (measured: 0.15 mm of 5 mm). The shares follow the draw:
+    the small beads' number share within four binomial deviations of 3/4. Every bead
+    drawn but not needed is left out of the counts."""
+    raw = tomllib.loads((SCENES / "silo.toml").read_text())
+    raw["fill"] = {"method": "rain", "height": 0.04}
+    raw["species"].append({"name": "small", "diameter": 0.004, "density": 1000.0, "count": 3})
+    summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out", "quick=true",
+                                 "species.0.count=1", "run.duration=0.01")
+    balanced(summary)
+    assert float(rows[0]["fill_height_m"]) == pytest.approx(0.04, abs=0.5 * 0.005)
+    n, small = summary["inserted"], summary["species"]["small"]
+    assert abs(small / n - 0.75) < 4 * math.sqrt(0.75 * 0.25 / n), (small, n)
+
+
 @pytest.mark.parametrize("change, words", [
     ({"fill__region_lo": [0.5, 0.5, 0.5], "fill__region_hi": [0.6, 0.6, 0.6]},
      ["fill region", "lies outside the vessel"]),
@@ -254,7 +273,9 @@ def test_a_coupled_bed_repartitioned_keeps_its_gas(tmp_path):
     ({"vessel__parameters__h": 0.004}, ["smallest gas cell edge", "below the contact cut-off",
                                         "gas.filter_diameters = 1 to 2"]),
     ({"boundaries__2__particles": "open"}, ["'walls' is not flat"]),
-], ids=["region", "count", "cells", "open-wall"])
+    ({"fill__method": "rain", "fill__height": 0.2}, ["fill.height = 0.2",
+                                                     "give a height between"]),
+], ids=["region", "count", "cells", "open-wall", "height"])
 def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words):
     rc = main(["run", str(small_cylinder(tmp_path, **change)), "-o", str(tmp_path / "o"),
                "--cache", str(tmp_path / "c")])

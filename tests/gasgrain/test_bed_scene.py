@@ -142,6 +142,8 @@ BAD = [
     ("species", [], ["no [[species]] table"]),
     ("fill.region_lo", [0, 0, 0], ["region_lo and fill.region_hi go together"]),
     ("fill.pitch", 0.9, ["fill.pitch", ">= 1"]),
+    ("fill.height", 0.05, ["fill.height = 0.05", "rain fill only", "fill.method = 'rain'"]),
+    ("fill.height", -0.05, ["fill.height", ">= 0"]),
     ("fill.file", "bed.csv", ["fill.file", "method = 'file' only"]),
     ("fill.method", "file", ["fill.file = ''", "no such file"]),
     ("fill.method", "pour", ["fill.method", "'lattice', 'rain', 'random', 'file'"]),
