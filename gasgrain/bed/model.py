@@ -52,8 +52,13 @@ def size_table(v):
     return None
 
 
+def plane_heights(v):
+    return None if len(v) <= 2 and all(_is_number(x) for x in v) else \
+        "must be one height (gas_flow) or two (pressure_drop), in m"
+
+
 def group_pair(v):
-    return None if len(v) == 2 and all(isinstance(x, str) and x for x in v) else \
+    return None if not v or (len(v) == 2 and all(isinstance(x, str) and x for x in v)) else \
         "must be two boundary group names, e.g. ['inlet', 'outlet']"
 
 
@@ -218,8 +223,10 @@ PARTICLE_PROBES = ("particles", "bed_height", "mean_height", "rise_velocity",
 class Probe:
     name: str = key(str, REQUIRED, "", "the probe's column in probes.csv")
     kind: str = key(str, REQUIRED, "", "'pressure_drop' (area-mean p of between[0] minus "
-                    "between[1], Pa), 'gas_flow' (superficial gas volume flow out through "
-                    "`boundary`, m^3/s), 'outflow' (mass of particles that left through "
+                    "between[1], or of the planes at heights[0] and heights[1], Pa), "
+                    "'gas_flow' (superficial gas volume flow out through `boundary`, or up "
+                    "through the plane at heights[0]: the flux the solve conserves through "
+                    "the layer of cells it cuts, m^3/s), 'outflow' (mass of particles that left through "
                     "`boundary`, kg, cumulative), 'wall_load' (the particles' force on all "
                     "walls along -gravity, N: a floor carrying the bed reads minus its "
                     "weight, a lid holding it down plus); of the particles in the region: "
@@ -233,6 +240,9 @@ class Probe:
     between: list = key(list, [], "", "pressure_drop: two boundary groups", group_pair,
                         numbers=False)
     boundary: str = key(str, "", "", "outflow, gas_flow: a boundary group")
+    heights: list = key(list, [], "m", "pressure_drop (two), gas_flow (one): planes across "
+                        "gravity at these heights along -gravity (the bed_height probe's "
+                        "measure), instead of boundary groups", plane_heights)
     species: str = key(str, "", "", "only the particles of this species ('': all; "
                        "mixing_index: the species whose fraction is sampled)")
     region_lo: list = key(list, [], "m", "lower corner of the probe's box ([]: none)",

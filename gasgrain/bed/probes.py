@@ -13,6 +13,21 @@ from gasgrain.bed.geometry import VesselGeometry
 from gasgrain.bed.model import BedScene
 
 
+def check_plane_heights(scene: BedScene, geometry: VesselGeometry) -> None:
+    """Every probe plane cuts the vessel (refused before any work, naming the probe)."""
+    from gasgrain.bed.fill import up_of
+    from gasgrain.scene_schema import SceneError
+
+    along = geometry.points @ up_of(scene)
+    lo, hi = float(along.min()), float(along.max())
+    for k, p in enumerate(scene.probes):
+        for h in p.heights:
+            if not lo < h < hi:
+                raise SceneError(f"probes[{k}] ({p.name}): heights = {p.heights}: a plane at "
+                                 f"{h:g} m does not cut the vessel, which spans {lo:.4g} to "
+                                 f"{hi:.4g} m along -gravity")
+
+
 class Outlets:
     """The open boundaries: a particle whose centre has crossed one's plane has left
     through it. Called with the positions (CoupledSimulation's `exits`), it returns the
@@ -77,14 +92,18 @@ class ProbeSeries:
 
     def attach_gas(self, gas) -> None:
         """The gas probes, once the gas is on (before it, they read NaN)."""
-        from fem_gas.measures import boundary_flux, boundary_mean
+        from fem_gas.measures import boundary_flux, boundary_mean, layer_flux, plane_probe
 
         for p in self.scene.probes:
-            if p.kind == "pressure_drop":
-                a, b = (boundary_mean(gas, g) for g in p.between)
+            if p.kind == "pressure_drop":  # (a plane's: the area mean of p over its section)
+                a, b = ((lambda s=plane_probe(gas, h * self.up, self.up): s().pressure
+                         for h in p.heights) if p.heights
+                        else (boundary_mean(gas, g) for g in p.between))
                 self.gas_probes[p.name] = lambda a=a, b=b: a() - b()
-            elif p.kind == "gas_flow":
-                self.gas_probes[p.name] = boundary_flux(gas, p.boundary)
+            elif p.kind == "gas_flow":  # (a plane's: through its layer of cells, as conserved)
+                self.gas_probes[p.name] = ((lambda f=layer_flux(gas, p.heights[0] * self.up,
+                                                                self.up): f().total)
+                                           if p.heights else boundary_flux(gas, p.boundary))
 
     def sample(self, t: float) -> list[float]:
         row = [t] + [self._value(p) for p in self.scene.probes]

@@ -23,7 +23,7 @@ from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain import checkpoint
 from gasgrain.bed import rebalance, resume, settled
-from gasgrain.bed.probes import Outlets, ProbeSeries
+from gasgrain.bed.probes import Outlets, ProbeSeries, check_plane_heights
 from gasgrain.bed.rain import Rain
 from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
@@ -47,6 +47,7 @@ class BedRun:
         for b in scene.boundaries:  # flat, or refused before any work
             if b.particles == "open" or (b.gas == "inlet" and scene.gas is not None):
                 self.geometry.plane(b.group)
+        check_plane_heights(scene, self.geometry)
         self.particles = initial_particles(scene, self.geometry)
         self.gas_mesh = self.slab_load = None  # (slab_load: where a rebalance last cut)
         if scene.gas is not None:

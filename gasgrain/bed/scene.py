@@ -317,6 +317,28 @@ def _check_gas(scene: BedScene) -> None:
                          f"(run.duration = {scene.run.duration:g} s)")
 
 
+def _check_planes(where: str, p) -> None:
+    """A gas probe on boundary groups or on planes across gravity, not both."""
+    planes = {"pressure_drop": 2, "gas_flow": 1}.get(p.kind, 0)
+    if p.heights and not planes:
+        raise SceneError(f"{where}: heights place a pressure_drop or gas_flow probe; kind = "
+                         f"{p.kind!r} takes none")
+    if p.heights and (p.between or p.boundary):
+        raise SceneError(f"{where}: give heights (planes) or "
+                         f"{'between' if planes == 2 else 'boundary'} (groups), not both")
+    if p.heights and len(p.heights) != planes:
+        raise SceneError(f"{where}: kind = {p.kind!r} takes {planes} height"
+                         f"{'s' if planes > 1 else ''} (got {p.heights})")
+    if planes == 2 and len(p.heights) == 2 and p.heights[0] == p.heights[1]:
+        raise SceneError(f"{where}: heights = {p.heights} are one plane; give two heights")
+    if p.kind == "pressure_drop" and not (p.between or p.heights):
+        raise SceneError(f"{where}: kind = 'pressure_drop' needs between = [group, group] or "
+                         f"heights = [h1, h2] (m)")
+    if p.kind == "gas_flow" and not (p.boundary or p.heights):
+        raise SceneError(f"{where}: kind = 'gas_flow' needs boundary = GROUP or heights = [h] "
+                         f"(m)")
+
+
 def _check_probes(scene: BedScene) -> None:
     _once("[[probes]] name", [p.name for p in scene.probes])
     groups = {b.group: b for b in scene.boundaries}
@@ -325,10 +347,9 @@ def _check_probes(scene: BedScene) -> None:
         needs_gas = p.kind in ("pressure_drop", "gas_flow")
         if needs_gas and scene.gas is None:
             raise SceneError(f"{where}: kind = {p.kind!r} measures the gas; the scene has no [gas]")
+        _check_planes(where, p)
         on = p.between if p.kind == "pressure_drop" else [p.boundary] if p.kind in (
-            "outflow", "gas_flow") else []
-        if p.kind == "pressure_drop" and not p.between:
-            raise SceneError(f"{where}: kind = 'pressure_drop' needs between = [group, group]")
+            "outflow", "gas_flow") and not p.heights else []
         for group in on:
             if group not in groups:
                 raise SceneError(f"{where}: boundary {group!r} is not a [[boundaries]] group"

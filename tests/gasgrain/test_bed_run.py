@@ -151,7 +151,13 @@ def small_cylinder(tmp_path, **changes):
 def test_a_short_coupled_bed(tmp_path):
     """600 beads in the cylinder, the gas ramped to 1.6 m/s over 50 ms and held to
     80 ms. The gas leaving the top is the gas entering the base to 0.1 % (the flow is
-    incompressible; equal order conserves mass weakly). The inflow is U times the
+    incompressible; equal order conserves mass weakly), and the gas up through a plane
+    at 0.1 m (above the bed: no d_t eps between it and the top) is the outflow to the
+    solve's tolerance (measured to 9 digits): that probe counts the flux the continuity
+    equation conserves through the layer of cells the plane cuts. The pressure drop
+    between planes 10 um inside the inlet and the outlet is the groups' within 0.5 %
+    (measured -0.07 %: the planes' area mean is sampled on a 100 x 100 grid across the
+    section, the groups' integrated over their facets). The inflow is U times the
     inlet's meshed area to 2 %: the inlet sets U / eps at its nodes, and eps of the bed
     resting on the distributor varies between them (measured +0.9 %). The pressure
     drop is NaN before the gas is on only."""
@@ -159,6 +165,9 @@ def test_a_short_coupled_bed(tmp_path):
 
     raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.08).read_text())
     raw["probes"].append({"name": "gas_in_m3_s", "kind": "gas_flow", "boundary": "inlet"})
+    raw["probes"].append({"name": "gas_up_m3_s", "kind": "gas_flow", "heights": [0.1]})
+    raw["probes"].append({"name": "drop_planes_Pa", "kind": "pressure_drop",
+                          "heights": [0.00001, 0.14999]})
     raw["output"] = {"gas_every": 0.04}
     summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out")
     balanced(summary)
@@ -166,6 +175,9 @@ def test_a_short_coupled_bed(tmp_path):
     area = VesselGeometry(tmp_path / "out" / "vessel.msh").plane("inlet")[2]
     flow_out, flow_in = float(rows[-1]["gas_out_m3_s"]), -float(rows[-1]["gas_in_m3_s"])
     print(f"in {flow_in:.6g}, out {flow_out:.6g}, U A {1.6 * area:.6g} m^3/s")
+    last = {k: float(v) for k, v in rows[-1].items()}
+    assert last["gas_up_m3_s"] == pytest.approx(flow_out, rel=1e-6)
+    assert last["drop_planes_Pa"] == pytest.approx(last["pressure_drop_Pa"], rel=5e-3)
     assert flow_out == pytest.approx(flow_in, rel=1e-3)
     assert flow_in == pytest.approx(1.6 * area, rel=0.02)
     drops = [float(r["pressure_drop_Pa"]) for r in rows]
@@ -181,6 +193,9 @@ def test_a_coupled_bed_on_cells_finer_than_its_beads(tmp_path):
                                        vessel__parameters__h=0.004).read_text())
     raw["gas"]["filter_diameters"] = 1.0
     raw["probes"].append({"name": "gas_in_m3_s", "kind": "gas_flow", "boundary": "inlet"})
+    raw["probes"].append({"name": "gas_up_m3_s", "kind": "gas_flow", "heights": [0.1]})
+    raw["probes"].append({"name": "drop_planes_Pa", "kind": "pressure_drop",
+                          "heights": [0.00001, 0.14999]})
     summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out", ranks=2)
     balanced(summary)
     assert summary["ranks"] == 2 and summary["present"] == summary["inserted"] == 600
@@ -275,7 +290,9 @@ def test_a_rain_fill_to_a_height(tmp_path):
     ({"boundaries__2__particles": "open"}, ["'walls' is not flat"]),
     ({"fill__method": "rain", "fill__height": 0.2}, ["fill.height = 0.2",
                                                      "give a height between"]),
-], ids=["region", "count", "cells", "open-wall", "height"])
+    ({"probes__0__between": [], "probes__0__heights": [0.0, 0.5]},
+     ["probes[0] (pressure_drop_Pa): heights = [0.0, 0.5]", "does not cut the vessel"]),
+], ids=["region", "count", "cells", "open-wall", "height", "plane"])
 def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words):
     rc = main(["run", str(small_cylinder(tmp_path, **change)), "-o", str(tmp_path / "o"),
                "--cache", str(tmp_path / "c")])
