@@ -3,7 +3,6 @@ on a lattice inside the vessel (or read from a CSV), before they settle."""
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -152,31 +151,23 @@ def lattice_sites(scene: BedScene, geometry: VesselGeometry, d_max: float,
 
 
 def _from_file(scene: BedScene, geometry: VesselGeometry) -> Particles:
-    names = {s.name: k for k, s in enumerate(scene.species)}
+    """The particles of fill.file (gasgrain.bed.particle_file: a CSV or a .vtp)."""
+    from gasgrain.bed.particle_file import read
+
     path = Path(scene.fill.file)
-    with path.open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    need = {"x", "y", "z", "diameter"}
-    if not rows or not need <= set(rows[0]):
-        raise SceneError(f"fill.file = {str(path)!r}: needs a header with columns x, y, z, "
-                         f"diameter [, species] and one row per particle")
-    try:
-        x = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
-        d = np.array([float(r["diameter"]) for r in rows])
-    except ValueError as e:
-        raise SceneError(f"fill.file = {str(path)!r}: {e}") from None
-    species = np.zeros(len(rows), int)
-    if "species" in rows[0]:
-        unknown = sorted({r["species"] for r in rows} - set(names))
+    rows = read(path)
+    names = [s.name for s in scene.species]
+    species = np.zeros(len(rows.d), int)
+    if rows.species is not None:  # names, or indices into [[species]]
+        index = {**{str(k): k for k in range(len(names))}, **{n: k for k, n in enumerate(names)}}
+        unknown = sorted({str(v) for v in rows.species if str(v) not in index})
         if unknown:
             raise SceneError(f"fill.file = {str(path)!r}: species {unknown[:3]} are not "
-                             f"[[species]] names ({sorted(names)})")
-        species = np.array([names[r["species"]] for r in rows])
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(d)) and np.all(d > 0)):
-        raise SceneError(f"fill.file = {str(path)!r}: positions must be finite and "
-                         f"diameters > 0 (m)")
-    outside = np.flatnonzero(~geometry.contains(x))
+                             f"[[species]] names ({names}) or their indices (0 to "
+                             f"{len(names) - 1})")
+        species = np.array([index[str(v)] for v in rows.species])
+    outside = np.flatnonzero(~geometry.contains(rows.x))
     if len(outside):
         raise SceneError(f"fill.file = {str(path)!r}: {len(outside)} centres lie outside the "
-                         f"vessel, e.g. row {outside[0] + 1} at {x[outside[0]].tolist()}")
-    return Particles(x, d, species)
+                         f"vessel, e.g. row {outside[0] + 1} at {rows.x[outside[0]].tolist()}")
+    return Particles(rows.x, rows.d, species)

@@ -137,7 +137,7 @@ class Fill:
                       "'rain': layers of the region's top lattice layer released one after "
                       "another (the paper's fill); 'random': random places in the region, "
                       "no two closer than the largest diameter (random sequential "
-                      "addition); 'file': positions and diameters from a CSV",
+                      "addition); 'file': positions and diameters from a CSV or a .vtp",
                       choices=("lattice", "rain", "random", "file"))
     region_lo: list = key(list, [], "m", "lower corner of the fill region, cut by the vessel "
                           "([]: the vessel's bounds)", three_or_none)
@@ -154,7 +154,9 @@ class Fill:
                         "shares of the mixture; 0: every particle given is rained in",
                         non_negative)
     file: str = key(str, "", "", "method 'file': a CSV with columns x, y, z, diameter and "
-                    "optionally species (a name), relative to the scene file")
+                    "optionally species (a name), or a .vtp with point arrays diameter (or "
+                    "radius) and optionally species (an index from 0), as a run writes its "
+                    "particles_*.vtp; relative to the scene file")
     seed: int = key(int, 0, "", "random seed of sizes, sites and species", non_negative)
 
 

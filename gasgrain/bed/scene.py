@@ -284,7 +284,7 @@ def _check_fill(scene: BedScene) -> None:
         path = Path(f.file) if Path(f.file).is_absolute() else scene.base / f.file
         if not f.file or not path.is_file():
             raise SceneError(f"fill.file = {f.file!r}: no such file; method 'file' needs a CSV "
-                             f"with columns x, y, z, diameter [, species]")
+                             f"with columns x, y, z, diameter [, species] or a .vtp")
         f.file = str(path)
     elif f.file:
         raise SceneError(f"fill.file = {f.file!r} is read by fill.method = 'file' only")

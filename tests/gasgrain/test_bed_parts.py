@@ -72,6 +72,82 @@ def test_the_volume_below_a_height(cylinder):
     assert volume(-0.01) == 0.0 and volume.bottom == pytest.approx(0.0, abs=1e-12)
 
 
+def _file_fill(tmp_path, cylinder, name: str, text: str, species=("beads",)):
+    """The particles a file fill reads from `text` saved as `name`, in the cylinder."""
+    import tomllib
+
+    from gasgrain.bed.fill import initial_particles
+    from gasgrain.scene import load
+    from tests.gasgrain.test_bed_scene import SCENES, write
+
+    (tmp_path / name).write_text(text)
+    raw = tomllib.loads((SCENES / "silo.toml").read_text())
+    raw["species"] = [{"name": n, "diameter": 0.004, "density": 1000.0} for n in species]
+    raw["fill"] = {"method": "file", "file": name}
+    return initial_particles(load(write(tmp_path, raw)), cylinder)
+
+
+def test_a_bed_from_a_csv_or_a_vtp(tmp_path, cylinder):
+    """A file fill reads what was written: a CSV with species names, the .vtp a run
+    writes (species as indices), and a binary .vtp with radii (uncompressed, 64-bit
+    header: as ParaView saves one), to the digits written."""
+    import base64
+
+    from gasgrain.snapshots import write_vtp
+
+    x = np.array([[0.0, 0.01, 0.0], [0.01, 0.02, -0.005], [-0.01, 0.05, 0.01]])
+    d = np.array([0.004, 0.003, 0.0035])
+    rows = "".join(f"{a},{b},{c},{e},{n}\n" for (a, b, c), e, n in zip(x, d, "aba"))
+    p = _file_fill(tmp_path, cylinder, "bed.csv", "x,y,z,diameter,species\n" + rows, "ab")
+    assert np.array_equal(p.x, x) and np.array_equal(p.d, d) and p.species.tolist() == [0, 1, 0]
+    write_vtp(tmp_path / "bed.vtp", x, {"diameter": d, "species": [1, 0, 1]})
+    p = _file_fill(tmp_path, cylinder, "run.vtp", (tmp_path / "bed.vtp").read_text(), "ab")
+    assert np.array_equal(p.x, x) and np.array_equal(p.d, d) and p.species.tolist() == [1, 0, 1]
+
+    def binary(values, kind):
+        raw = np.asarray(values, kind).tobytes()
+        return base64.b64encode(np.uint64(len(raw)).tobytes() + raw).decode()
+
+    text = ('<VTKFile type="PolyData" header_type="UInt64"><PolyData><Piece NumberOfPoints="3">'
+            f'<Points><DataArray type="Float32" NumberOfComponents="3" format="binary">'
+            f'{binary(x.ravel(), "<f4")}</DataArray></Points><PointData>'
+            f'<DataArray type="Float64" Name="radius" format="binary">{binary(d / 2, "<f8")}'
+            f'</DataArray></PointData></Piece></PolyData></VTKFile>')
+    p = _file_fill(tmp_path, cylinder, "saved.vtp", text)
+    assert np.allclose(p.x, x, rtol=1e-7) and np.array_equal(p.d, d)
+    assert p.species.tolist() == [0, 0, 0]
+
+
+@pytest.mark.parametrize("name, text, words", [
+    ("bed.vtp", "<VTKFile><PolyData><Piece NumberOfPoints='1'><Points><DataArray "
+     "format='ascii'>0 0.01 0</DataArray></Points></Piece></PolyData></VTKFile>",
+     ["needs its points and a point array 'diameter' or 'radius'"]),
+    ("bed.vtp", "<VTKFile compressor='vtkZLibDataCompressor'><PolyData><Piece/></PolyData>"
+     "</VTKFile>", ["compressed data", "Compressor Type: None"]),
+    ("bed.vtp", "<VTKFile><PolyData><Piece NumberOfPoints='1'><Points><DataArray "
+     "format='appended' offset='0'/></Points><PointData><DataArray Name='diameter' "
+     "format='ascii'>0.004</DataArray></PointData></Piece></PolyData></VTKFile>",
+     ["stored 'appended'", "Data Mode: Ascii or Binary"]),
+    ("bed.vtp", "<VTKFile><PolyData><Piece NumberOfPoints='1'><Points><DataArray "
+     "format='ascii'>0 0.01 0</DataArray></Points><PointData><DataArray Name='diameter' "
+     "format='ascii'>0.004</DataArray><DataArray Name='species' format='ascii'>3"
+     "</DataArray></PointData></Piece></PolyData></VTKFile>", ["species ['3']", "0 to 0"]),
+    ("bed.vtp", "<VTKFile><PolyData>", ["not a VTK XML file"]),
+    ("bed.csv", "x,y,z,diameter\n0,0.01,0,-0.004\n", ["diameters > 0"]),
+    ("bed.csv", "x,y,z,diameter\n0,0.01\n", ["fill.file"]),
+    ("bed.csv", "x,y,z,diameter\n0,0.5,0,0.004\n", ["1 centres lie outside the vessel"]),
+    ("bed.csv", "x,y,z,diameter,species\n0,0.01,0,0.004,sand\n", ["species ['sand']"]),
+], ids=["no-sizes", "compressed", "appended", "species-index", "xml", "size", "short",
+        "outside", "species-name"])
+def test_a_bad_particle_file_is_refused(tmp_path, cylinder, name, text, words):
+    with pytest.raises(SceneError) as err:
+        _file_fill(tmp_path, cylinder, name, text)
+    message = str(err.value)
+    assert "\n" not in message and "fill.file" in message, message
+    for w in words:
+        assert w in message, message
+
+
 def test_flat_groups_face_outward(cylinder):
     centre, normal, area = cylinder.plane("inlet")
     assert np.allclose(normal, [0, -1, 0]) and abs(centre[1]) < 1e-12
