@@ -42,9 +42,48 @@ def step_and_hold(scene, particles) -> tuple[float, bool]:
     return gas_dt, hold
 
 
+def inlet_direction(geometry, b) -> np.ndarray:
+    """The unit vector inlet b's gas enters along (its direction, or the inward
+    normal); a SceneError where it does not point into the vessel."""
+    from gasgrain.scene_schema import SceneError
+
+    inward = -geometry.plane(b.group)[1]
+    if not b.direction:
+        return inward
+    d = np.asarray(b.direction, float) / np.linalg.norm(b.direction)
+    if d @ inward < 1e-3:
+        raise SceneError(f"boundary {b.group!r}: direction = {b.direction} does not point into "
+                         f"the vessel (the inward normal is {np.round(inward, 6).tolist()}); "
+                         f"give a direction within 90 degrees of it, or [] for the normal")
+    return d
+
+
+def inlet_profile(geometry, group: str, degree: int) -> Callable[[np.ndarray], np.ndarray]:
+    """The parabolic profile's factor at points x (3, n): 1 - (r/R)^2 about the group's
+    centroid within its plane (R: its farthest vertex; 0 beyond), divided by the mean
+    over the group of its interpolant in the velocity space of that degree (the vertex
+    rule for degree 1, the edge midpoints for 2: each exact for its interpolant), so
+    that the gas enters at the mean velocity given whatever the inlet's cells."""
+    centre, normal, area = geometry.plane(group)
+    tris = geometry.points[geometry.groups[group]]
+
+    def radial(x):  # (n, 3) -> r^2 within the plane
+        v = x - centre
+        return np.einsum("ij,ij->i", v, v) - (v @ normal) ** 2
+
+    r2_max = float(radial(geometry.points[np.unique(geometry.groups[group])]).max())
+    nodes = tris if degree == 1 else 0.5 * (tris + np.roll(tris, -1, axis=1))
+    tri_area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]),
+                                    axis=1)
+    f_nodes = 1.0 - radial(nodes.reshape(-1, 3)).reshape(-1, 3) / r2_max
+    mean = float((tri_area * f_nodes.mean(axis=1)).sum() / area)
+    return lambda x: np.maximum(1.0 - radial(x.T) / r2_max, 0.0) / mean
+
+
 def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
     """A gas condition per boundary group. Inlets: their velocity schedule at the run's
-    time clock() along the inward normal. Outlets: the quiescent gas's pressure,
+    time clock() along their direction (the inward normal by default), uniform or with
+    a parabolic profile (inlet_profile). Outlets: the quiescent gas's pressure,
     p = rho_g g.x (traction -p n, exact where eps = 1), so that outlets at different
     heights (a hopper's orifice and its top) drive no flow of their own."""
     import ufl
@@ -53,12 +92,13 @@ def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
 
     hydrostatic = -scene.gas.density * ufl.dot(ufl.as_vector(scene.vessel.gravity),
                                                ufl.SpatialCoordinate(mesh)) * ufl.FacetNormal(mesh)
-    out = {}
+    out, degree = {}, 2 if scene.gas.discretisation == "taylor-hood" else 1
     for b in scene.boundaries:
         if b.gas == "inlet":
-            inward = -geometry.plane(b.group)[1]
-            out[b.group] = Inlet(lambda x, b=b, n=inward: np.outer(
-                n * schedule_value(b.velocity, clock()), np.ones(x.shape[1])))
+            shape = (inlet_profile(geometry, b.group, degree) if b.profile == "parabolic"
+                     else lambda x: np.ones(x.shape[1]))
+            out[b.group] = Inlet(lambda x, b=b, n=inlet_direction(geometry, b), f=shape: np.outer(
+                n * schedule_value(b.velocity, clock()), f(x)))
         else:
             out[b.group] = {"outlet": Outlet(traction=hydrostatic), "wall": Wall(weak=True),
                             "slip": Slip()}[b.gas]

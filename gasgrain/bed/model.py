@@ -97,6 +97,13 @@ class Boundary:
     velocity: Any = key((int, float, list), 0.0, "m/s", "an inlet's superficial velocity: a "
                         "number, or [[t, U], ...] piecewise linear in the run's time (a ramp, "
                         "steps)", schedule, numbers=False)
+    profile: str = key(str, "uniform", "", "an inlet's velocity across it: 'uniform', or "
+                       "'parabolic' (1 - (r/R)^2 about its centroid, R its farthest vertex: "
+                       "a pipe's developed flow, a jet), scaled so that its mean over the "
+                       "group is `velocity`", choices=("uniform", "parabolic"))
+    direction: list = key(list, [], "", "an inlet's flow direction ([]: the inward normal); "
+                          "the gas enters at velocity x direction / |direction|, its flow "
+                          "that times the cosine to the normal", three_or_none)
     open_at: float = key(float, 0.0, "s", "an open boundary is a wall until this time of the "
                          "run (an orifice opened after the settling)", non_negative)
 

@@ -19,6 +19,7 @@ from mpi4py import MPI
 
 from dem_core import state as dem_state
 from gasgrain.bed.fill import Particles, density_of, initial_particles, up_of
+from gasgrain.bed.gas import inlet_direction
 from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain import checkpoint
@@ -45,8 +46,10 @@ class BedRun:
         self.wall0 = time.perf_counter()
         self.geometry = VesselGeometry(mesh_vessel(scene, out, comm))
         for b in scene.boundaries:  # flat, or refused before any work
-            if b.particles == "open" or (b.gas == "inlet" and scene.gas is not None):
+            if b.particles == "open":
                 self.geometry.plane(b.group)
+            if b.gas == "inlet" and scene.gas is not None:
+                inlet_direction(self.geometry, b)
         check_plane_heights(scene, self.geometry)
         self.particles = initial_particles(scene, self.geometry)
         self.gas_mesh = self.slab_load = None  # (slab_load: where a rebalance last cut)

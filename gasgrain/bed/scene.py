@@ -188,9 +188,15 @@ def _check_boundaries(scene: BedScene) -> None:
                          f"'inlet' / 'outlet' / 'wall' / 'slip')")
     for k, b in enumerate(scene.boundaries):
         where = f"boundaries[{k}] ({b.group})"
-        if b.gas != "inlet" and b.velocity != 0.0:
-            raise SceneError(f"{where}: velocity = {shown(b.velocity)} applies to gas = 'inlet' "
-                             f"only (this group is gas = {b.gas!r})")
+        inlet_keys = {"velocity": (b.velocity, 0.0), "profile": (b.profile, "uniform"),
+                      "direction": (b.direction, [])}
+        for name, (value, unset) in inlet_keys.items():
+            if b.gas != "inlet" and value != unset:
+                raise SceneError(f"{where}: {name} = {shown(value)} applies to gas = 'inlet' "
+                                 f"only (this group is gas = {b.gas!r})")
+        if b.direction and not any(b.direction):
+            raise SceneError(f"{where}: direction = {b.direction} has no length; give the "
+                             f"flow's direction, or [] for the inward normal")
         if b.particles != "open" and b.open_at:
             raise SceneError(f"{where}: open_at = {b.open_at:g} applies to particles = 'open' "
                              f"only")

@@ -148,6 +148,32 @@ def test_a_bad_particle_file_is_refused(tmp_path, cylinder, name, text, words):
         assert w in message, message
 
 
+def test_a_parabolic_inlet_keeps_the_mean_velocity(cylinder):
+    """inlet_profile over the cylinder's inlet (the base, y = 0), as quadratic elements
+    see it: the factor's mean over the inlet's triangles is 1 (each triangle's edge
+    midpoints: exact for a quadratic; checked here by 4,000 points drawn uniformly over
+    the triangles, whose mean has a standard error of 0.009: measured 0.9945), it is 0
+    at the rim and, as Poiseuille's profile in a round pipe, twice the mean on the
+    axis (to the inscribed polygon's shape: measured 1.965). For linear elements the
+    mean of its linear interpolant is 1: the vertex rule, to round-off."""
+    from gasgrain.bed.gas import inlet_profile
+
+    linear = inlet_profile(cylinder, "inlet", 1)
+    tris = cylinder.points[cylinder.groups["inlet"]]
+    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]),
+                                axis=1)
+    at_vertices = linear(tris.reshape(-1, 3).T).reshape(-1, 3).mean(axis=1)
+    assert (area * at_vertices).sum() / area.sum() == pytest.approx(1.0, rel=1e-12)
+    f = inlet_profile(cylinder, "inlet", 2)
+    rng = np.random.default_rng(3)
+    pick = rng.choice(len(tris), 4000, p=area / area.sum())
+    w = rng.dirichlet(np.ones(3), 4000)
+    x = np.einsum("nk,nkd->nd", w, tris[pick])
+    assert f(x.T).mean() == pytest.approx(1.0, abs=0.02)
+    assert f(np.array([[0.0], [0.0], [0.0]]))[0] == pytest.approx(2.0, rel=0.03)
+    assert f(np.array([[R], [0.0], [0.0]]))[0] == pytest.approx(0.0, abs=1e-9)
+
+
 def test_flat_groups_face_outward(cylinder):
     centre, normal, area = cylinder.plane("inlet")
     assert np.allclose(normal, [0, -1, 0]) and abs(centre[1]) < 1e-12

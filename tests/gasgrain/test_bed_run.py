@@ -158,8 +158,8 @@ def test_a_short_coupled_bed(tmp_path):
     between planes 10 um inside the inlet and the outlet is the groups' within 0.5 %
     (measured -0.07 %: the planes' area mean is sampled on a 100 x 100 grid across the
     section, the groups' integrated over their facets). The inflow is U times the
-    inlet's meshed area to 2 %: the inlet sets U / eps at its nodes, and eps of the bed
-    resting on the distributor varies between them (measured +0.9 %). The pressure
+    inlet's meshed area to the solve's tolerance: the inlet sets the superficial
+    velocity, the unknown, at its nodes (measured to 6 digits). The pressure
     drop is NaN before the gas is on only."""
     from gasgrain.bed.geometry import VesselGeometry
 
@@ -179,7 +179,7 @@ def test_a_short_coupled_bed(tmp_path):
     assert last["gas_up_m3_s"] == pytest.approx(flow_out, rel=1e-6)
     assert last["drop_planes_Pa"] == pytest.approx(last["pressure_drop_Pa"], rel=5e-3)
     assert flow_out == pytest.approx(flow_in, rel=1e-3)
-    assert flow_in == pytest.approx(1.6 * area, rel=0.02)
+    assert flow_in == pytest.approx(1.6 * area, rel=1e-6)
     drops = [float(r["pressure_drop_Pa"]) for r in rows]
     assert math.isnan(drops[0]) and all(math.isfinite(d) for d in drops[1:])
 
@@ -262,23 +262,44 @@ def test_a_coupled_bed_repartitioned_keeps_its_gas(tmp_path):
     assert mean(cut, "gas_out_m3_s") == pytest.approx(mean(kept, "gas_out_m3_s"), rel=1e-4)
 
 
+def test_a_parabolic_inlet_along_a_slanted_direction(tmp_path):
+    """The short coupled cylinder with its inlet's gas entering along (1, 2, 0), 26.6
+    degrees off the normal, with a parabolic profile: the gas that comes in is
+    U cos(26.6) times the inlet's area to the solve's tolerance (the inlet sets the
+    superficial velocity at its nodes, and the profile is scaled by the mean of its
+    linear interpolant over the inlet; measured to 6 digits), and leaves through the
+    top as much, to 0.1 %."""
+    from gasgrain.bed.geometry import VesselGeometry
+
+    raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.06, species__0__count=300,
+                                       boundaries__0__profile="parabolic",
+                                       boundaries__0__direction=[1.0, 2.0, 0.0]).read_text())
+    raw["probes"].append({"name": "gas_in_m3_s", "kind": "gas_flow", "boundary": "inlet"})
+    summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out")
+    area = VesselGeometry(tmp_path / "out" / "vessel.msh").plane("inlet")[2]
+    flow_in, flow_out = -float(rows[-1]["gas_in_m3_s"]), float(rows[-1]["gas_out_m3_s"])
+    assert flow_in == pytest.approx(1.6 * 2 / math.sqrt(5) * area, rel=1e-6)
+    assert flow_out == pytest.approx(flow_in, rel=1e-3)
+
+
 def test_a_rain_fill_to_a_height(tmp_path):
-    """The quick silo rained full to 40 mm (fill.height) with two species whose counts,
-    1 and 3, give their shares by number. The rain counts out the particles the bed
-    needs at the packing of its part at rest, so the settled top (the bed_height probe)
-    misses the height only by how well that packing is read: within half a bead, the
-    roughness of a rained top (measured: 0.15 mm of 5 mm). The shares follow the draw:
-    the small beads' number share within four binomial deviations of 3/4. Every bead
-    drawn but not needed is left out of the counts."""
+    """The quick silo rained full to 30 mm (fill.height) from a region below 60 mm, with
+    beads of 5 and 6 mm whose counts, 1 and 3, give their shares by number. The rain
+    counts out the particles the bed needs at the packing of its part at rest, so the
+    settled top (the bed_height probe) misses the height only by how well that packing
+    is read: within half a bead, the roughness of a rained top (measured: +0.45 mm).
+    The shares follow the draw: the large beads' number share within four binomial
+    deviations of 3/4. Every bead drawn but not needed is left out of the counts."""
     raw = tomllib.loads((SCENES / "silo.toml").read_text())
-    raw["fill"] = {"method": "rain", "height": 0.04}
-    raw["species"].append({"name": "small", "diameter": 0.004, "density": 1000.0, "count": 3})
+    raw["fill"] = {"method": "rain", "height": 0.03, "region_lo": [-0.035, 0.0, -0.035],
+                   "region_hi": [0.035, 0.06, 0.035]}
+    raw["species"].append({"name": "large", "diameter": 0.006, "density": 1000.0, "count": 3})
     summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out", "quick=true",
                                  "species.0.count=1", "run.duration=0.01")
     balanced(summary)
-    assert float(rows[0]["fill_height_m"]) == pytest.approx(0.04, abs=0.5 * 0.005)
-    n, small = summary["inserted"], summary["species"]["small"]
-    assert abs(small / n - 0.75) < 4 * math.sqrt(0.75 * 0.25 / n), (small, n)
+    assert float(rows[0]["fill_height_m"]) == pytest.approx(0.03, abs=0.5 * 0.006)
+    n, large = summary["inserted"], summary["species"]["large"]
+    assert abs(large / n - 0.75) < 4 * math.sqrt(0.75 * 0.25 / n), (large, n)
 
 
 @pytest.mark.parametrize("change, words", [
@@ -290,9 +311,11 @@ def test_a_rain_fill_to_a_height(tmp_path):
     ({"boundaries__2__particles": "open"}, ["'walls' is not flat"]),
     ({"fill__method": "rain", "fill__height": 0.2}, ["fill.height = 0.2",
                                                      "give a height between"]),
+    ({"boundaries__0__direction": [1.0, -0.1, 0.0]}, ["boundary 'inlet': direction = "
+                                                       "[1.0, -0.1, 0.0]", "does not point"]),
     ({"probes__0__between": [], "probes__0__heights": [0.0, 0.5]},
      ["probes[0] (pressure_drop_Pa): heights = [0.0, 0.5]", "does not cut the vessel"]),
-], ids=["region", "count", "cells", "open-wall", "height", "plane"])
+], ids=["region", "count", "cells", "open-wall", "height", "direction", "plane"])
 def test_errors_found_when_the_vessel_is_meshed(tmp_path, capsys, change, words):
     rc = main(["run", str(small_cylinder(tmp_path, **change)), "-o", str(tmp_path / "o"),
                "--cache", str(tmp_path / "c")])
