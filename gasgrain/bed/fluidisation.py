@@ -3,11 +3,15 @@ run once at each inlet velocity (a sweep), and from the runs the classic figures
 fluidised bed, with the definitions of the paper's study (gasgrain.analysis):
 
 - each run's gradient G: the mean pressure drop from the inlet to the outlet over the
-  sampled window, less the gas column's weight, per settled bed height H;
+  sampled window, less the gas column's weight, per settled bed height H; and its
+  in-bed gradient, the drop between planes at 15 % and 85 % of H per their distance,
+  less the gas's weight (the paper's study fits that band's slope);
 - each run's regime (gasgrain.analysis.regime): packed (the particles' mean height rose
   by at most 1 %), fluidised (it rose, and the walls carry under 5 % of the bed's
   weight), or held (by a lid, or by the floor and walls);
-- the packed branch against Ergun's equation (Eq. 33 of Hilton & Cleary), the
+- the packed branch against Ergun's equation (Eq. 33 of Hilton & Cleary): in the bed
+  (`ergun_error_prelift`) and as the drop per height (`ergun_error_prelift_bed_drop`,
+  which the top's cell lowers: docs/validation/bed_surface.md), the
   fluidised runs' plateau against the buoyant weight per height (Eq. 34; the plateau
   of every lifted run beside it), and the lift-off velocity where the packed branch's
   scale c times Ergun's curve reaches the plateau, against the Ergun/Eq. 34
@@ -36,8 +40,12 @@ from gasgrain.scene_schema import SceneError
 from gasgrain.tables import read_table
 
 #: The probes every run of the study records (their columns in probes.csv).
-DROP, MEAN_HEIGHT, BED_HEIGHT, WALLS = ("study_drop_Pa", "study_mean_height_m",
-                                       "study_bed_height_m", "study_wall_load_N")
+DROP, BAND, MEAN_HEIGHT, BED_HEIGHT, WALLS = ("study_drop_Pa", "study_band_drop_Pa",
+                                             "study_mean_height_m", "study_bed_height_m",
+                                             "study_wall_load_N")
+#: The in-bed band, in fractions of the settled bed's height: the paper's study's,
+#: away from the distributor and from the top, whose cell smears the bed's surface.
+BAND_FRACTIONS = [0.15, 0.85]
 
 
 def _only(raw: dict, role: str, given: str) -> tuple[int, str]:
@@ -76,6 +84,7 @@ def as_sweep(raw: dict) -> tuple[dict, dict]:
     del out["study"]
     out["probes"] = list(out.get("probes", [])) + [
         {"name": DROP, "kind": "pressure_drop", "between": [inlet, outlet]},
+        {"name": BAND, "kind": "pressure_drop", "bed_fractions": BAND_FRACTIONS},
         {"name": MEAN_HEIGHT, "kind": "mean_height"},
         {"name": BED_HEIGHT, "kind": "bed_height"},
         {"name": WALLS, "kind": "wall_load"}]
@@ -110,16 +119,22 @@ def analyse(sweep, out: Path) -> dict:
     d = summary["sauter_diameter"]
     after = study["sample_after"] or 0.5 * scene.run.duration
     weight = summary["inserted_mass"] * g
+    bottom, top = summary["bed_span"]
+    band_span = (BAND_FRACTIONS[1] - BAND_FRACTIONS[0]) * (top - bottom)
     velocities, gradient, spread, expansion, heights, walls = [], [], [], [], [], []
+    band, band_spread = [], []
     for run_name, values, _ in sweep.runs:
         s = _series(out / run_name)
         window = s["time"] >= after - 1e-12
         height = float(s[BED_HEIGHT][0])  # the settled bed, before the gas moves it
         per_height = (s[DROP][window] - column) / height
+        in_bed = s[BAND][window] / band_span - rho_g * g  # less the gas's own weight
         velocities.append(float(values[0]))
         heights.append(height)
         gradient.append(float(np.nanmean(per_height)))
         spread.append(float(np.nanstd(per_height)))
+        band.append(float(np.nanmean(in_bed)))
+        band_spread.append(float(np.nanstd(in_bed)))
         expansion.append(float(np.mean(s[MEAN_HEIGHT][window]) / s[MEAN_HEIGHT][0] - 1.0))
         walls.append(float(np.mean(s[WALLS][window])) / weight)
     height = float(np.mean(heights))  # (the same settled bed in every run)
@@ -136,11 +151,14 @@ def analyse(sweep, out: Path) -> dict:
         "inlet": study["inlet"], "outlet": study["outlet"], "inlet_area": area,
         "bed_height": height, "void": void, "sauter_diameter": d, "particle_density": rho_p,
         "sampled_after": after, "inflow": u.tolist(), "gradient_mean": gradient,
-        "gradient_std": spread, "ergun": ergun.tolist(), "expansion": expansion,
+        "gradient_std": spread, "band_fractions": BAND_FRACTIONS, "band_gradient_mean": band,
+        "band_gradient_std": band_spread, "ergun": ergun.tolist(), "expansion": expansion,
         "wall_load": walls, "regime": regimes, "liftoff_gradient": line,
         "ergun_scale": b["c"],
-        "ergun_error_prelift": (float(np.mean(grad[packed] / ergun[packed] - 1.0))
+        "ergun_error_prelift": (float(np.mean(np.array(band)[packed] / ergun[packed] - 1.0))
                                 if packed.any() else None),
+        "ergun_error_prelift_bed_drop": (float(np.mean(grad[packed] / ergun[packed] - 1.0))
+                                         if packed.any() else None),
         **{k: b[k] for k in ("plateau_error", "plateau_error_all_lifted", "liftoff_measured",
                              "liftoff_measured_all_lifted")},
         "liftoff_bracket": ([float(u[packed].max()), float(u[~packed].min())]
@@ -158,9 +176,11 @@ def write(result: dict, out: Path, title: str, rho_g: float, eta: float) -> list
     (out / "study.json").write_text(json.dumps(result, indent=1))
     with (out / "study.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["inflow_m_s", "gradient_Pa_m", "gradient_std_Pa_m", "ergun_Pa_m",
-                    "expansion", "wall_load_share", "regime"])
+        w.writerow(["inflow_m_s", "gradient_Pa_m", "gradient_std_Pa_m", "band_gradient_Pa_m",
+                    "band_gradient_std_Pa_m", "ergun_Pa_m", "expansion", "wall_load_share",
+                    "regime"])
         w.writerows(zip(*(result[k] for k in ("inflow", "gradient_mean", "gradient_std",
+                                               "band_gradient_mean", "band_gradient_std",
                                                "ergun", "expansion", "wall_load", "regime"))))
     gradient_figure(out / "study.png", {**result, "fine_diameter": result["sauter_diameter"]},
                     rho_g, eta, title=title)
@@ -168,7 +188,9 @@ def write(result: dict, out: Path, title: str, rho_g: float, eta: float) -> list
     speed = lambda v: "-" if v is None else f"{v:.3g} m/s"  # noqa: E731
     return [f"  bed {result['bed_height'] * 1e3:.1f} mm high, void fraction "
             f"{result['void']:.3f}, d32 {result['sauter_diameter'] * 1e3:.3g} mm",
-            f"  packed branch against Ergun {pct(result['ergun_error_prelift'])}, plateau "
+            f"  packed branch against Ergun: in the bed (15-85 % of its height) "
+            f"{pct(result['ergun_error_prelift'])}, the drop per height "
+            f"{pct(result['ergun_error_prelift_bed_drop'])}; plateau "
             f"against the buoyant weight {pct(result['plateau_error'])} (every lifted run: "
             f"{pct(result['plateau_error_all_lifted'])})",
             f"  lift-off {speed(result['liftoff_measured'])} (between "

@@ -232,18 +232,17 @@ PARTICLE_PROBES = ("particles", "bed_height", "mean_height", "rise_velocity",
 class Probe:
     name: str = key(str, REQUIRED, "", "the probe's column in probes.csv")
     kind: str = key(str, REQUIRED, "", "'pressure_drop' (area-mean p of between[0] minus "
-                    "between[1], or of the planes at heights[0] and heights[1], Pa), "
+                    "between[1], or of the planes at heights or bed_fractions, Pa), "
                     "'gas_flow' (superficial gas volume flow out through `boundary`, or up "
                     "through the plane at heights[0]: the flux the solve conserves through "
-                    "the layer of cells it cuts, m^3/s), 'outflow' (mass of particles that left through "
-                    "`boundary`, kg, cumulative), 'wall_load' (the particles' force on all "
-                    "walls along -gravity, N: a floor carrying the bed reads minus its "
-                    "weight, a lid holding it down plus); of the particles in the region: "
-                    "'particles' "
-                    "(count), 'bed_height' (98th percentile of their tops along -gravity, m), "
-                    "'mean_height' (m), 'rise_velocity' (mean velocity along -gravity, m/s), "
-                    "'kinetic_energy' (J) or 'mixing_index' (Lacey's, of `species` against "
-                    "the rest: 0 segregated, 1 random)",
+                    "the layer of cells it cuts, m^3/s), 'outflow' (mass of particles that "
+                    "left through `boundary`, kg, cumulative), 'wall_load' (the particles' "
+                    "force on all walls along -gravity, N: a floor carrying the bed reads "
+                    "minus its weight, a lid holding it down plus); of the particles in the "
+                    "region: 'particles' (count), 'bed_height' (98th percentile of their "
+                    "tops along -gravity, m), 'mean_height' (m), 'rise_velocity' (mean "
+                    "velocity along -gravity, m/s), 'kinetic_energy' (J) or 'mixing_index' "
+                    "(Lacey's, of `species` against the rest: 0 segregated, 1 random)",
                     choices=("pressure_drop", "gas_flow", "outflow", "wall_load")
                     + PARTICLE_PROBES)
     between: list = key(list, [], "", "pressure_drop: two boundary groups", group_pair,
@@ -252,6 +251,12 @@ class Probe:
     heights: list = key(list, [], "m", "pressure_drop (two), gas_flow (one): planes across "
                         "gravity at these heights along -gravity (the bed_height probe's "
                         "measure), instead of boundary groups", plane_heights)
+    bed_fractions: list = key(list, [], "", "pressure_drop: two planes across gravity at these "
+                              "fractions of the settled bed's height above the vessel's "
+                              "bottom (e.g. [0.15, 0.85]: the drop within the bed, away from "
+                              "its base and its top)", lambda v: None if not v or (
+                                  len(v) == 2 and 0 <= v[0] < v[1] <= 1) else
+                              "must be [f1, f2] with 0 <= f1 < f2 <= 1, or []")
     species: str = key(str, "", "", "only the particles of this species ('': all; "
                        "mixing_index: the species whose fraction is sampled)")
     region_lo: list = key(list, [], "m", "lower corner of the probe's box ([]: none)",

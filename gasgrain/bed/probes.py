@@ -13,6 +13,12 @@ from gasgrain.bed.geometry import VesselGeometry
 from gasgrain.bed.model import BedScene
 
 
+def bed_top(x: np.ndarray, r: np.ndarray, up: np.ndarray, comm) -> float:
+    """The 98th percentile of the tops of the spheres (x, r) of all ranks along up."""
+    tops = np.concatenate(comm.allgather(x @ up + r))
+    return float(np.percentile(tops, 98)) if len(tops) else float("nan")
+
+
 def check_plane_heights(scene: BedScene, geometry: VesselGeometry) -> None:
     """Every probe plane cuts the vessel (refused before any work, naming the probe)."""
     from gasgrain.bed.fill import up_of
@@ -64,9 +70,12 @@ class ProbeSeries:
     a run stopped at any time keeps its series)."""
 
     def __init__(self, scene: BedScene, path: Path | None, sim, outlets: Outlets,
-                 species_of_id: np.ndarray, d_max: float, rows: list | None = None) -> None:
-        """rows: the series so far (a resumed run's), written to path again."""
-        self.scene, self.sim, self.outlets = scene, sim, outlets
+                 species_of_id: np.ndarray, d_max: float, rows: list | None = None,
+                 bed_span: tuple[float, float] | None = None) -> None:
+        """rows: the series so far (a resumed run's), written to path again; bed_span:
+        the vessel's bottom and the settled bed's top along -gravity (for
+        bed_fractions)."""
+        self.scene, self.sim, self.outlets, self.bed_span = scene, sim, outlets, bed_span
         self.species_of_id, self.d_max = species_of_id, d_max
         self.index = {s.name: k for k, s in enumerate(scene.species)}
         self.comm = getattr(sim, "comm", MPI.COMM_SELF)
@@ -94,10 +103,16 @@ class ProbeSeries:
         """The gas probes, once the gas is on (before it, they read NaN)."""
         from fem_gas.measures import boundary_flux, boundary_mean, layer_flux, plane_probe
 
+        def heights(p) -> list[float]:
+            if not p.bed_fractions:
+                return p.heights
+            bottom, top = self.bed_span
+            return [bottom + f * (top - bottom) for f in p.bed_fractions]
+
         for p in self.scene.probes:
             if p.kind == "pressure_drop":  # (a plane's: the area mean of p over its section)
                 a, b = ((lambda s=plane_probe(gas, h * self.up, self.up): s().pressure
-                         for h in p.heights) if p.heights
+                         for h in heights(p)) if p.heights or p.bed_fractions
                         else (boundary_mean(gas, g) for g in p.between))
                 self.gas_probes[p.name] = lambda a=a, b=b: a() - b()
             elif p.kind == "gas_flow":  # (a plane's: through its layer of cells, as conserved)
@@ -130,8 +145,7 @@ class ProbeSeries:
             n = total(len(along))
             return total(float(along.sum())) / n if n else float("nan")
         if probe.kind == "bed_height":
-            tops = np.concatenate(self.comm.allgather(x @ self.up + sim.radii[keep]))
-            return float(np.percentile(tops, 98)) if len(tops) else float("nan")
+            return bed_top(x, sim.radii[keep], self.up, self.comm)
         target = self.index[probe.species]  # mixing_index
         is_a = self.species_of_id[sim.ids[keep]] == target
         x_all = np.concatenate(self.comm.allgather(x))

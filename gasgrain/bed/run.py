@@ -24,7 +24,7 @@ from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain import checkpoint
 from gasgrain.bed import rebalance, resume, settled
-from gasgrain.bed.probes import Outlets, ProbeSeries, check_plane_heights
+from gasgrain.bed.probes import Outlets, ProbeSeries, bed_top, check_plane_heights
 from gasgrain.bed.rain import Rain
 from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
@@ -275,11 +275,15 @@ class BedRun:
             line = resume.Timeline.start(self.scene, self.sim.time)
         else:
             settling, line = self._resume(state, record)
+        if "bed_span" not in settling:  # the settled bed's (a checkpoint keeps it)
+            settling["bed_span"] = [float((self.geometry.points @ self.up).min()),
+                                    bed_top(self.sim.positions, self.sim.radii, self.up,
+                                            self.comm)]
         s = self.scene
         root = self.comm.rank == 0
         series = ProbeSeries(s, self.out / "probes.csv" if root else None, self.sim, self.outlets,
                              self.particles.species, float(self.particles.d.max()),
-                             rows=record.get("rows", []))
+                             rows=record.get("rows", []), bed_span=settling.get("bed_span"))
         if self.coupled is not None:
             series.attach_gas(self.coupled.gas)
         duration = s.run.duration

@@ -326,6 +326,9 @@ def _check_gas(scene: BedScene) -> None:
 def _check_planes(where: str, p) -> None:
     """A gas probe on boundary groups or on planes across gravity, not both."""
     planes = {"pressure_drop": 2, "gas_flow": 1}.get(p.kind, 0)
+    if p.bed_fractions and (p.kind != "pressure_drop" or p.between or p.heights):
+        raise SceneError(f"{where}: bed_fractions place a pressure_drop probe's planes; give "
+                         f"them alone (not with between or heights), on kind = 'pressure_drop'")
     if p.heights and not planes:
         raise SceneError(f"{where}: heights place a pressure_drop or gas_flow probe; kind = "
                          f"{p.kind!r} takes none")
@@ -337,9 +340,9 @@ def _check_planes(where: str, p) -> None:
                          f"{'s' if planes > 1 else ''} (got {p.heights})")
     if planes == 2 and len(p.heights) == 2 and p.heights[0] == p.heights[1]:
         raise SceneError(f"{where}: heights = {p.heights} are one plane; give two heights")
-    if p.kind == "pressure_drop" and not (p.between or p.heights):
-        raise SceneError(f"{where}: kind = 'pressure_drop' needs between = [group, group] or "
-                         f"heights = [h1, h2] (m)")
+    if p.kind == "pressure_drop" and not (p.between or p.heights or p.bed_fractions):
+        raise SceneError(f"{where}: kind = 'pressure_drop' needs between = [group, group], "
+                         f"heights = [h1, h2] (m) or bed_fractions = [f1, f2]")
     if p.kind == "gas_flow" and not (p.boundary or p.heights):
         raise SceneError(f"{where}: kind = 'gas_flow' needs boundary = GROUP or heights = [h] "
                          f"(m)")
