@@ -157,7 +157,8 @@ def test_a_short_coupled_bed(tmp_path):
     equation conserves through the layer of cells the plane cuts. The pressure drop
     between planes 10 um inside the inlet and the outlet is the groups' within 0.5 %
     (measured -0.07 %: the planes' area mean is sampled on a 100 x 100 grid across the
-    section, the groups' integrated over their facets). The inflow is U times the
+    section, the groups' integrated over their facets), and the drop between planes at
+    15 and 85 % of the settled bed's height (bed_fractions) a part of it. The inflow is U times the
     inlet's meshed area to the solve's tolerance: the inlet sets the superficial
     velocity, the unknown, at its nodes (measured to 6 digits). The pressure
     drop is NaN before the gas is on only."""
@@ -168,6 +169,8 @@ def test_a_short_coupled_bed(tmp_path):
     raw["probes"].append({"name": "gas_up_m3_s", "kind": "gas_flow", "heights": [0.1]})
     raw["probes"].append({"name": "drop_planes_Pa", "kind": "pressure_drop",
                           "heights": [0.00001, 0.14999]})
+    raw["probes"].append({"name": "in_bed_Pa", "kind": "pressure_drop",
+                          "bed_fractions": [0.15, 0.85]})
     raw["output"] = {"gas_every": 0.04}
     summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out")
     balanced(summary)
@@ -178,6 +181,7 @@ def test_a_short_coupled_bed(tmp_path):
     last = {k: float(v) for k, v in rows[-1].items()}
     assert last["gas_up_m3_s"] == pytest.approx(flow_out, rel=1e-6)
     assert last["drop_planes_Pa"] == pytest.approx(last["pressure_drop_Pa"], rel=5e-3)
+    assert 0 < last["in_bed_Pa"] < last["pressure_drop_Pa"]  # a part of the bed's drop
     assert flow_out == pytest.approx(flow_in, rel=1e-3)
     assert flow_in == pytest.approx(1.6 * area, rel=1e-6)
     drops = [float(r["pressure_drop_Pa"]) for r in rows]
@@ -196,6 +200,8 @@ def test_a_coupled_bed_on_cells_finer_than_its_beads(tmp_path):
     raw["probes"].append({"name": "gas_up_m3_s", "kind": "gas_flow", "heights": [0.1]})
     raw["probes"].append({"name": "drop_planes_Pa", "kind": "pressure_drop",
                           "heights": [0.00001, 0.14999]})
+    raw["probes"].append({"name": "in_bed_Pa", "kind": "pressure_drop",
+                          "bed_fractions": [0.15, 0.85]})
     summary, rows = gasgrain_run(write(tmp_path, raw), tmp_path / "out", ranks=2)
     balanced(summary)
     assert summary["ranks"] == 2 and summary["present"] == summary["inserted"] == 600
