@@ -186,6 +186,10 @@ class BedRun:
             settled = rms < st.rest_speed and sim.time >= earliest - 0.5 * sim.dt
         self.say(f"  settled: {settled} after {sim.time:.3g} s (rms speed "
                  f"{rms if math.isfinite(rms) else 0:.3g} m/s)", flush=True)
+        if self.scene.fill.height:  # (short of it only if the draw ran out)
+            top = bed_top(sim.positions, sim.radii, self.up, self.comm)
+            self.say(f"  bed top at {top:.4g} m (fill.height {self.scene.fill.height:g} m)",
+                     flush=True)
         return {"settle_time": sim.time, "settled": bool(settled),
                 "rms_speed": rms if math.isfinite(rms) else 0.0,
                 "inserted": len(self.particles.d)}
