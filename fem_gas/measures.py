@@ -187,8 +187,9 @@ def plane_probe(gas, point, normal, samples: int = 100) -> Callable[[], PlaneSam
     origin = np.asarray(point, dtype=float).reshape(d)
     tangents = np.linalg.svd(n[None, :])[2][1:]  # d - 1 unit vectors across n
     x = mesh.geometry.x[:, :d]
-    lo = mesh.comm.allreduce(x.min(axis=0, initial=np.inf), op=MPI.MIN)
-    hi = mesh.comm.allreduce(x.max(axis=0, initial=-np.inf), op=MPI.MAX)
+    # (arrays: MPI.MIN / MAX of the pickling allreduce compare them as wholes)
+    lo = np.min(mesh.comm.allgather(x.min(axis=0, initial=np.inf)), axis=0)
+    hi = np.max(mesh.comm.allgather(x.max(axis=0, initial=-np.inf)), axis=0)
     corners = np.array(np.meshgrid(*zip(lo, hi))).reshape(d, -1).T - origin
     reach = corners @ tangents.T  # the bounding box's corners in the plane's coordinates
     edges = [np.linspace(a, b, samples + 1) for a, b in zip(reach.min(axis=0), reach.max(axis=0))]

@@ -192,7 +192,10 @@ def test_a_coupled_bed_on_cells_finer_than_its_beads(tmp_path):
     """The short coupled cylinder meshed at 4 mm (one bead diameter, below the 4.4 mm
     contact cut-off that centroid deposition needs), the exchange smoothed over one
     diameter, on 2 ranks: it runs, every bead present, and the gas leaving the top is
-    the gas entering the base to 0.1 % (as on the 12 mm cells)."""
+    the gas entering the base to 0.1 % (as on the 12 mm cells). The plane probes,
+    their sections cut by both ranks' cells, read as serially: the flow up through
+    0.1 m is the outflow to the solve's tolerance, the drop between planes next to
+    the inlet and the outlet the groups' within 0.5 %, the in-bed drop a part of it."""
     raw = tomllib.loads(small_cylinder(tmp_path, run__duration=0.06,
                                        vessel__parameters__h=0.004).read_text())
     raw["gas"]["filter_diameters"] = 1.0
@@ -207,6 +210,10 @@ def test_a_coupled_bed_on_cells_finer_than_its_beads(tmp_path):
     assert summary["ranks"] == 2 and summary["present"] == summary["inserted"] == 600
     flow_out, flow_in = float(rows[-1]["gas_out_m3_s"]), -float(rows[-1]["gas_in_m3_s"])
     assert flow_in > 0 and flow_out == pytest.approx(flow_in, rel=1e-3)
+    last = {k: float(v) for k, v in rows[-1].items()}
+    assert last["gas_up_m3_s"] == pytest.approx(flow_out, rel=1e-6)
+    assert last["drop_planes_Pa"] == pytest.approx(last["pressure_drop_Pa"], rel=5e-3)
+    assert 0 < last["in_bed_Pa"] < last["pressure_drop_Pa"]
 
 
 @pytest.mark.slow
