@@ -49,7 +49,7 @@ class VolumeBelow:
         order = np.argsort(heights)
         self.heights = heights[order]
         self.volume = np.cumsum(np.repeat(volume / POINTS_PER_TET, POINTS_PER_TET)[order])
-        self.bottom = float((geometry.points @ up).min())
+        self.bottom = geometry.extent_along(up)[0]
 
     def __call__(self, h: float) -> float:
         return float(np.interp(h, self.heights, self.volume, left=0.0))

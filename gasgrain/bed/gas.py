@@ -73,8 +73,7 @@ def inlet_profile(geometry, group: str, degree: int) -> Callable[[np.ndarray], n
 
     r2_max = float(radial(geometry.points[np.unique(geometry.groups[group])]).max())
     nodes = tris if degree == 1 else 0.5 * (tris + np.roll(tris, -1, axis=1))
-    tri_area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]),
-                                    axis=1)
+    tri_area = geometry.triangle_areas(group)
     f_nodes = 1.0 - radial(nodes.reshape(-1, 3)).reshape(-1, 3) / r2_max
     mean = float((tri_area * f_nodes.mean(axis=1)).sum() / area)
     return lambda x: np.maximum(1.0 - radial(x.T) / r2_max, 0.0) / mean

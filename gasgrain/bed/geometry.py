@@ -168,11 +168,20 @@ class VesselGeometry:
     def surface(self, groups: list[str]) -> TriangleSurface:
         return TriangleSurface(self.points, np.concatenate([self.groups[g] for g in groups]))
 
+    def extent_along(self, direction: np.ndarray) -> tuple[float, float]:
+        """The lowest and highest vertex along a unit vector."""
+        along = self.points @ direction
+        return float(along.min()), float(along.max())
+
+    def triangle_areas(self, group: str) -> np.ndarray:
+        tris = self.points[self.groups[group]]
+        return 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]),
+                                    axis=1)
+
     def plane(self, group: str) -> tuple[np.ndarray, np.ndarray, float]:
         """A flat group's (centroid, outward unit normal, area), or a SceneError."""
         tris = self.points[self.groups[group]]
-        cross = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
-        area = 0.5 * np.linalg.norm(cross, axis=1)
+        area = self.triangle_areas(group)
         centre = (tris.mean(axis=1) * area[:, None]).sum(axis=0) / area.sum()
         # the normal: the smallest principal axis of the group's vertices
         verts = self.points[np.unique(self.groups[group])]

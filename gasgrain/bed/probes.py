@@ -24,8 +24,7 @@ def check_plane_heights(scene: BedScene, geometry: VesselGeometry) -> None:
     from gasgrain.bed.fill import up_of
     from gasgrain.scene_schema import SceneError
 
-    along = geometry.points @ up_of(scene)
-    lo, hi = float(along.min()), float(along.max())
+    lo, hi = geometry.extent_along(up_of(scene))
     for k, p in enumerate(scene.probes):
         for h in p.heights:
             if not lo < h < hi:

@@ -280,7 +280,7 @@ class BedRun:
         else:
             settling, line = self._resume(state, record)
         if "bed_span" not in settling:  # the settled bed's (a checkpoint keeps it)
-            settling["bed_span"] = [float((self.geometry.points @ self.up).min()),
+            settling["bed_span"] = [self.geometry.extent_along(self.up)[0],
                                     bed_top(self.sim.positions, self.sim.radii, self.up,
                                             self.comm)]
         s = self.scene
