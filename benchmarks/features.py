@@ -26,9 +26,10 @@ Coupled pieces (inflow 1.2 m/s, paper grid 10 x 30 x 10, gas_dt 2 ms):
                  the same simulation's DEM with its gas forces held for as many DEM
                  steps, and a DEM-only twin without gas forces;
   output         gasgrain.fluidised_bed.run_inflow for `--output-time` s with no
-                 output, with checkpoints (every output_time/2) and the series
-                 file, and with those plus the snapshot at the end; the pressure
-                 samples themselves cannot be switched off.
+                 checkpoint and no ParaView files (output.snapshot = false), with
+                 checkpoints (every output_time/2), and with those plus
+                 the ParaView files and figures; the samples (probes.csv) and
+                 summary.json are always written.
 Writes benchmarks/results/features.json.
 """
 
@@ -168,24 +169,16 @@ def time_dem(variants: dict, steps: int, repeats: int) -> dict:
 def time_gas_solve(scene, bed: dict, steps: int, repeats: int) -> dict:
     """Coupled steps against the same DEM with held gas forces and a gas-free twin,
     interleaved on one evolving state (a packed bed near lift-off changes little)."""
-    from coupling import CoupledSimulation
     from gasgrain.cases import Case
-    from gasgrain.fluidised_bed import gas_dt_for, new_simulation
-    from gasgrain.fluidised_bed.run import _gas_solver
+    from gasgrain.fluidised_bed import coupled_start, new_simulation
 
     case = Case(0.006, 0.006)
-
-    def dem(gas: bool):
-        sim = new_simulation(scene, case)
-        if gas:
-            sim.enable_gas(scene.gas.drag, scene.gas.density, scene.gas.viscosity)
-        sim.add_particles(bed["x"], bed["r"], scene.particles.density)
-        sim.set_contact_history(bed["history"])
-        sim.dt = sim.contact_time() / scene.contact.dt_fraction
-        return sim
-
-    sim, twin = dem(True), dem(False)
-    run = CoupledSimulation(sim, _gas_solver(scene, INFLOW), gas_dt=gas_dt_for(scene, case, bed))
+    run = coupled_start(scene, case, bed, INFLOW, WORK / "gas_solve").coupled
+    sim = run.sim
+    twin = new_simulation(scene, case)  # the same DEM without gas
+    twin.add_particles(bed["x"], bed["r"], scene.particles.density)
+    twin.set_contact_history(bed["history"])
+    twin.dt = sim.dt
     run.step(1)  # first factorisation and form set-up
     twin.step(0)
     n = steps * run.coupling_interval
@@ -206,23 +199,20 @@ def time_output(scene, bed: dict, duration: float, repeats: int) -> dict:
     from gasgrain.fluidised_bed import run_inflow
 
     case = Case(0.006, 0.006)
-    walls = {"output off": [], "checkpoints and series": [], "output on": []}
+    walls = {"output off": [], "checkpoints": [], "output on": []}
     for _ in range(repeats):
         for name in walls:
             s = copy.deepcopy(scene)
             s.cases = dataclasses.replace(s.cases, duration=duration, sample_after=0.0)
-            s.output = dataclasses.replace(s.output, snapshot=name == "output on",
-                                           checkpoint_every=duration / 2)
+            s.output = dataclasses.replace(  # (off: no checkpoint falls within the run)
+                s.output, snapshot=name == "output on",
+                checkpoint_every=10 * duration if name == "output off" else duration / 2)
             out = WORK / "output"
             shutil.rmtree(out, ignore_errors=True)
-            (out / "runs").mkdir(parents=True)
             t0 = time.perf_counter()
-            if name == "output off":
-                run_inflow(s, case, bed, INFLOW, None)
-            else:
-                run_inflow(s, case, bed, INFLOW, out, run_dir=out / "runs")
+            run_inflow(s, case, bed, INFLOW, out)
             walls[name].append(time.perf_counter() - t0)
-    return dict(duration=duration, checkpoints=2, snapshots=1,
+    return dict(duration=duration,
                 **{name: dict(best_s=min(w), runs_s=w) for name, w in walls.items()})
 
 
@@ -267,10 +257,10 @@ def table(res: dict) -> list[dict]:
             g["gas solve on (coupled steps)"]),
         row("gas forces at all (DEM only vs held gas forces)", g["no gas (DEM only)"],
             g["gas solve off (DEM, gas forces held)"]),
-        row("output: checkpoints and series", o["output off"], o["checkpoints and series"],
-            f"{o['duration']:g} s run, 2 checkpoints"),
-        row("output: the snapshot at the end", o["checkpoints and series"], o["output on"],
-            "particles, gas (VTX), cross-section PNG"),
+        row("output: checkpoints", o["output off"], o["checkpoints"],
+            f"{o['duration']:g} s run, one every {o['duration'] / 2:g} s"),
+        row("output: ParaView files and figures", o["checkpoints"], o["output on"],
+            "particles at the start and end, gas (VTX) at the end, two PNGs"),
     ]
 
 

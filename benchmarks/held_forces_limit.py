@@ -33,7 +33,7 @@ def run(label: str, overrides: list[str], inflow: float) -> dict:
     from coupling import CouplingWarning
     from dem_core import InstabilityError
     from gasgrain.cases import cases_of
-    from gasgrain.fluidised_bed import gas_dt_for, holds_gas_forces, run_inflow, settled_bed
+    from gasgrain.fluidised_bed import gas_step_and_hold, run_inflow, settled_bed
     from gasgrain.scene import load
 
     scene = load(SCENE_FILE, BED + overrides)
@@ -41,8 +41,8 @@ def run(label: str, overrides: list[str], inflow: float) -> dict:
     bed = settled_bed(scene, case, CACHE)
     weight = bed["packing"]["n"] * 1000.0 * np.pi / 6 * case.diameter ** 3 * 9.81
     per_height = weight / (0.03 * 0.03 * bed["packing"]["height"])
-    row = dict(label=label, gas_dt=gas_dt_for(scene, case, bed),
-               held=holds_gas_forces(scene, case, bed))
+    gas_dt, held = gas_step_and_hold(scene, case, bed)
+    row = dict(label=label, gas_dt=gas_dt, held=held)
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", CouplingWarning)
@@ -67,12 +67,15 @@ def main() -> None:
 
     from gasgrain.correlations import ergun_liftoff_velocity
     from gasgrain.cases import cases_of
-    from gasgrain.fluidised_bed import lift_off_response_time, settled_bed
+    from gasgrain.bed.gas import response_times
+    from gasgrain.fluidised_bed import particle_kinds, settled_bed
     from gasgrain.scene import load
 
     scene = load(SCENE_FILE, BED)
     (case,) = cases_of(scene)
-    tau = lift_off_response_time(scene, case, settled_bed(scene, case, CACHE))
+    bed = settled_bed(scene, case, CACHE)
+    (tau,) = response_times(scene.gas, particle_kinds(scene, case, bed),
+                            1.0 - bed["packing"]["bulk"])
     inflow = 3.0 * ergun_liftoff_velocity(0.42, case.fine_diameter, 1000.0, 1.2, 1.8e-5)
     rows = [run("held at tau_p/2", ["gas.hold_forces=true"], inflow),
             run("held at 0.02 tau_p", ["gas.hold_forces=true",

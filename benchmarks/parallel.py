@@ -36,6 +36,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 SCENE = ROOT / "demos" / "scenes" / "fluidised_bed.toml"
 CACHE = ROOT / "results" / "checkpoints"
+WORK = HERE / "work" / "parallel"  # the coupled runs' folders
 
 
 def _timed(sim_or_run, advance, comm) -> float:
@@ -110,7 +111,7 @@ def coupled(steps: int, case, inflow: float, warmup: int, tiled: bool = False,
     from benchmarks.coarse_grain_speedup import tiled_bed
     from gasgrain import scene as scenes
     from gasgrain.cases import Case
-    from gasgrain.fluidised_bed import coupled_run, gas_mesh, settled_bed
+    from gasgrain.fluidised_bed import coupled_start, settled_bed
 
     comm = MPI.COMM_WORLD
     base = scenes.load(SCENE)  # the bed is settled (and cached) with the scene's own settings
@@ -122,7 +123,9 @@ def coupled(steps: int, case, inflow: float, warmup: int, tiled: bool = False,
     if tiled:
         bed = tiled_bed(bed, base.vessel.size)
     scene = scenes.load(SCENE, list(overrides))
-    sim, _, run = coupled_run(scene, case, bed, inflow, gas_mesh(scene, comm))
+    folder = WORK / f"coupled_{comm.size}"
+    started = coupled_start(scene, case, bed, inflow, folder, comm)
+    sim, run = started.sim, started.coupled
     gas_dt = run.gas_dt
     run.step(warmup)
     before = dict(vars(run.timing))

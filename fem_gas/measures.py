@@ -112,6 +112,35 @@ def layer_flux(gas, point, normal) -> Callable[[], LayerFlux]:
     return flux
 
 
+def gradient_fit(gas, up, low: float, high: float) -> Callable[[], float]:
+    """-dp/dh, the slope of the pressure against the height h = x . up fitted by least
+    squares over the pressure nodes with low < h < high (each rank's owned nodes, so
+    serial and decomposed runs fit the same points) [Pa/m], as a callable reading the
+    current solution. Over a bed, the local gradient Ergun's law describes; unlike the
+    drop between two planes, every node of the band has its say. A ValueError where the
+    band holds nodes at fewer than two heights."""
+    from mpi4py import MPI
+
+    owned = gas.Q.dofmap.index_map.size_local
+    h = gas.Q.tabulate_dof_coordinates()[:owned, :gas.dim] @ np.asarray(up, float)[:gas.dim]
+    band = np.flatnonzero((h > low) & (h < high))
+    y = h[band] - 0.5 * (low + high)  # (centred: the normal equations lose no digits)
+    comm = gas.mesh.comm
+    n, sy, syy = comm.allreduce(np.array([len(y), y.sum(), y @ y]), op=MPI.SUM)
+    if not n * syy - sy * sy > 1e-12 * (high - low) ** 2 * max(n, 1) ** 2:
+        raise ValueError(f"no pressure nodes at two heights or more between {low:.4g} and "
+                         f"{high:.4g} m to fit a gradient over: widen the band or refine the "
+                         f"mesh")
+
+    def slope() -> float:
+        p = gas.p.x.array[band]
+        n, sy, sp, syy, syp = comm.allreduce(np.array([len(p), y.sum(), p.sum(), y @ y, y @ p],
+                                                      dtype=float), op=MPI.SUM)
+        return float(-(n * syp - sy * sp) / (n * syy - sy * sy))
+
+    return slope
+
+
 def _located(mesh, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(cell on this rank or -1, number of ranks holding it) for each point x (n, 3)."""
     from dolfinx import geometry

@@ -82,42 +82,47 @@ def regime(expansion: float, walls: float) -> str:
     return "held by the lid" if walls > 0 else "held by the floor and walls"
 
 
-def inertia_share(run) -> float | None:
+def inertia_share(run, g: float = G) -> float | None:
     """M dv/dt over the run's sampled window, as a fraction of the bed weight (None for
     a run recorded without the centre of mass's velocity)."""
     t, v = run.times, run.rise_velocity
     if len(v) != len(t) or len(t) < 2 or not (math.isfinite(v[0]) and math.isfinite(v[-1])):
         return None
-    return (v[-1] - v[0]) / (G * (t[-1] - t[0]))
+    return (v[-1] - v[0]) / (g * (t[-1] - t[0]))
 
 
 def analyse_case(case, packing: dict, runs: list, scene: StudyScene) -> dict:
     """Figures of merit of one case from its runs (gasgrain.fluidised_bed.RunResult)."""
-    gas, rho_p = scene.gas, bed_density(scene)
-    rho_g, eta = gas.density, gas.viscosity
-    d_f = case.fine_diameter
-    void = 1.0 - packing["bulk"]
+    return {"case": case.name, "diameter": case.diameter, "fine_diameter": case.fine_diameter,
+            "scale": case.scale, "n": packing["n"], "eps_bed": packing["bed"],
+            "eps_bulk": packing["bulk"], "void": 1.0 - packing["bulk"],
+            **analyse_runs(runs, 1.0 - packing["bulk"], case.fine_diameter, bed_density(scene),
+                           scene.gas.density, scene.gas.viscosity)}
+
+
+def analyse_runs(runs: list, void: float, d_f: float, rho_p: float, rho_g: float, eta: float,
+                 g: float = G) -> dict:
+    """Figures of merit of a bed's runs at several inflows (gasgrain.fluidised_bed.
+    RunResult): a bed of void fraction `void`, particles of density rho_p whose drag is
+    that of diameter d_f, in a gas of density rho_g and viscosity eta."""
     runs = sorted(runs, key=lambda r: r.inflow)
     u = np.array([r.inflow for r in runs])
     mean = np.array([r.mean for r in runs])
     band = np.array([r.band_mean for r in runs])
     walls = np.array([np.mean(r.wall_load) for r in runs])  # fraction of the bed weight
-    inertia = [inertia_share(r) for r in runs]
+    inertia = [inertia_share(r, g) for r in runs]
     ergun = np.array([ergun_gradient(void, x, d_f, rho_g, eta) for x in u])
-    line = liftoff_gradient(void, rho_p, rho_g)
+    line = liftoff_gradient(void, rho_p, rho_g, g)
     expansion = np.array([np.mean(r.expansion) for r in runs])
     regimes = [regime(e, w) for e, w in zip(expansion, walls)]
     b = branches(mean, ergun, regimes, line, void, d_f, rho_g, eta)
     packed, fluid, lifted = b["packed"], b["fluid"], ~b["packed"]
-    predicted = ergun_liftoff_velocity(void, d_f, rho_p, rho_g, eta)
+    predicted = ergun_liftoff_velocity(void, d_f, rho_p, rho_g, eta, g)
     plateau_error, measured = b["plateau_error"], b["liftoff_measured"]
     plateau_error_lifted, measured_lifted = (b["plateau_error_all_lifted"],
                                              b["liftoff_measured_all_lifted"])
     error = lambda v: None if v is None else v / predicted - 1.0  # noqa: E731
     return {
-        "case": case.name, "diameter": case.diameter, "fine_diameter": d_f,
-        "scale": case.scale, "n": packing["n"], "eps_bed": packing["bed"],
-        "eps_bulk": packing["bulk"], "void": void,
         "inflow": u.tolist(), "gradient_mean": mean.tolist(),
         "gradient_std": [r.std for r in runs], "band_gradient_mean": band.tolist(),
         "band_gradient_std": [r.band_std for r in runs], "ergun": ergun.tolist(),
@@ -144,7 +149,7 @@ def analyse_case(case, packing: dict, runs: list, scene: StudyScene) -> dict:
         "liftoff_bracket": ([float(u[packed].max()), float(u[lifted].min())]
                             if packed.any() and lifted.any() else None),
         "liftoff_ergun_eq34": predicted,
-        "liftoff_wen_yu": wen_yu_velocity(d_f, rho_p, rho_g, eta),
+        "liftoff_wen_yu": wen_yu_velocity(d_f, rho_p, rho_g, eta, g),
         "liftoff_error": error(measured),
         "liftoff_measured_all_lifted": measured_lifted,
         "liftoff_error_all_lifted": error(measured_lifted),

@@ -13,14 +13,16 @@ fraction of 0.60, its DEM rate per particle-step the lattice's. Settling (once p
 
 from __future__ import annotations
 
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from mpi4py import MPI
 
 from gasgrain.cases import Case, cases_of, run_duration, run_name
-from gasgrain.fluidised_bed import coupled_run, gas_mesh, new_simulation, settled_bed, settled_path
+from gasgrain.fluidised_bed import coupled_start, new_simulation, settled_bed, settled_path
 from gasgrain.scene_checks import ASSUMED_SOLIDS, estimated_particles
 from gasgrain.scene_model import StudyScene
 
@@ -57,13 +59,17 @@ def lattice_bed(scene: StudyScene, case: Case) -> dict:
 def measure_case(scene: StudyScene, case: Case, cache: Path) -> CaseRates:
     settled = settled_path(scene, case, cache).exists()
     bed = settled_bed(scene, case, cache) if settled else lattice_bed(scene, case)
-    sim, gas, run = coupled_run(scene, case, bed, max(scene.cases.inflow), gas_mesh(scene))
-    run.step()  # compiles, factorises: not what a step costs
-    t = run.timing
-    dem0, ps0 = t.dem_s, t.particle_steps
-    t0 = time.perf_counter()
-    run.step(TIMED_STEPS)
-    wall = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as folder:
+        bed_of_run = coupled_start(scene, case, bed, max(scene.cases.inflow), Path(folder),
+                                   MPI.COMM_SELF)
+        sim, run = bed_of_run.sim, bed_of_run.coupled
+        run.step()  # compiles, factorises: not what a step costs
+        t = run.timing
+        dem0, ps0 = t.dem_s, t.particle_steps
+        t0 = time.perf_counter()
+        run.step(TIMED_STEPS)
+        wall = time.perf_counter() - t0
+        bed_of_run.gas_writer.close()
     dem = t.dem_s - dem0
     n = len(bed["r"])
     if not settled:

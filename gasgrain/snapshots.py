@@ -1,7 +1,7 @@
 """What a run leaves to look at: ParaView files of the particles (.vtp, listed in a
-.pvd) and of the gas (VTX), and pictures of the particles within one radius of a
-vessel's mid-plane (Fig. 6-like: the paper's box shaded by vertical velocity; a bed
-scene's settled bed beside its end)."""
+.pvd), and pictures of the particles within one radius of a vessel's mid-plane, the
+settled bed beside the end (Fig. 6-like: shaded by the vertical velocity, or coloured
+by species)."""
 
 from __future__ import annotations
 
@@ -86,18 +86,6 @@ def _speed_colours(lim: float):
     return "coolwarm", matplotlib.colors.Normalize(-max(lim, 1e-6), max(lim, 1e-6))
 
 
-def cross_section(path: Path, x: np.ndarray, r: np.ndarray, v: np.ndarray, size,
-                  title: str = "") -> None:
-    """The paper's box at its mid-plane z = Z/2, shaded by the vertical velocity."""
-    cmap, norm = _speed_colours(float(np.abs(v[:, 1]).max(initial=0.0)))
-    fig, (ax,), _ = _figure(1, 3.4, 7.5, cmap, norm, "v_y [m/s]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(title, fontsize=8)
-    section(ax, x, r, v[:, 1], np.zeros(3), np.asarray(size, float), (0, 1, 2), cmap, norm)
-    fig.savefig(path, dpi=110)
-    _pyplot().close(fig)
-
-
 def sections_figure(path: Path, frames: list[tuple[str, dict]], lo, hi, axes,
                     species: list[str], title: str) -> None:
     """A bed run's frames side by side (e.g. settled and end): each frame's particles
@@ -126,22 +114,3 @@ def sections_figure(path: Path, frames: list[tuple[str, dict]], lo, hi, axes,
         section(ax, f["x"], f["r"], f[colour], lo, hi, axes, cmap, norm)
     fig.savefig(path, dpi=110)
     _pyplot().close(fig)
-
-
-def write_snapshot(folder: Path, sim, gas, size) -> None:
-    """Particles (.vtp + .pvd), gas u, p, eps (VTX) and the cross-section PNG; on
-    several ranks (collective) the particles are gathered and rank 0 writes them."""
-    comm = gas.mesh.comm
-    names = ("positions", "velocities", "radii", "gas_force")
-    x, v, r, f = (sim.gather(*names) if comm.size > 1
-                  else [getattr(sim, name) for name in names])
-    if comm.rank == 0:
-        folder.mkdir(parents=True, exist_ok=True)
-        write_vtp(folder / "particles.vtp", x, {"velocity": v, "radius": r, "gas_force": f})
-        write_pvd(folder / "particles.pvd", [(sim.time, "particles.vtp")])
-        cross_section(folder / "cross_section.png", x, r, v, size,
-                      f"{folder.name}, t = {sim.time:.2f} s")
-    comm.Barrier()  # the folder exists before the gas writers open their files in it
-    writer = gas.writer(folder / "gas")
-    writer.write()
-    writer.close()

@@ -6,12 +6,12 @@ them all). Under mpiexec: each run is decomposed over the ranks, one after anoth
 world's N ranks form N/k groups (MPI_Comm_split), each running its share of the runs
 decomposed over its k ranks, side by side (a study on a cluster allocation).
 
-Each run keeps its samples in runs/<run>.series.csv (flushed as taken) and a checkpoint
-in runs/<run>.ckpt.npz (one per rank for a decomposed run; every
-output.checkpoint_every and at its end); a finished run is written to runs/<run>.json
-at once. resume_study() carries on a stopped or killed study in its folder: finished
-runs are read back, checkpointed ones continue (a serial one bit for bit; a
-decomposed one on the same number of ranks), the others start.
+Each run is a bed run (gasgrain.fluidised_bed.run) in the folder <run>/: its samples
+in probes.csv (flushed as taken), a checkpoint run.ckpt.npz (one per rank for a
+decomposed run) every output.checkpoint_every; a finished run is written to
+runs/<run>.json at once. resume_study() carries on a stopped or killed study in its
+folder: finished runs are read back, checkpointed ones continue (a serial one bit for
+bit; a decomposed one on the same number of ranks), the others start.
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ def _settle_task(scene, case, cache):
 def _run_task(scene, case, inflow, cache, out):
     bed = settled_bed(scene, case, cache)
     return run_inflow(scene, case, bed, inflow, out,
-                      report=lambda dt, steps: _progress.put((dt, steps)), run_dir=out / "runs")
+                      report=lambda dt, steps: _progress.put((dt, steps)))
 
 
 class NotAStudyFolder(ValueError):
@@ -252,8 +252,7 @@ def _run_in_groups(scene, beds, todo, cache, out, ranks_per_run, finished) -> di
     work = [rate[c.name] * run_duration(scene, u) for c, u in todo]
     mine = [todo[i] for i in share_runs(work, groups)[g]]
     for i, (case, u) in enumerate(mine):
-        r = run_inflow(scene, case, settled_bed(scene, case, cache), u, out,
-                       run_dir=out / "runs", comm=group)
+        r = run_inflow(scene, case, settled_bed(scene, case, cache), u, out, comm=group)
         finished(case, u, r, writer=group.rank == 0)
         if group.rank == 0:
             print(f"group {g + 1}/{groups}: {run_name(case, u)} done in {r.wall_s:.0f} s "
@@ -272,8 +271,7 @@ def _run_decomposed(scene, beds, todo, cache, out, jobs, finished) -> dict:
            if comm.rank == 0 else None)
     for case, u in todo:
         bed = settled_bed(scene, case, cache)
-        finished(case, u, run_inflow(scene, case, bed, u, out, report=bar and bar.add,
-                                     run_dir=out / "runs"))
+        finished(case, u, run_inflow(scene, case, bed, u, out, report=bar and bar.add))
     if bar is not None:
         bar.close()
     return packing

@@ -20,6 +20,7 @@ class Particles:
     x: np.ndarray         # (n, 3) centres [m]
     d: np.ndarray         # (n,) diameters [m]
     species: np.ndarray   # (n,) index into scene.species
+    history: object = None  # their contact springs, where a settled bed's file gave them
 
 
 def density_of(scene: BedScene, k: int) -> float:
@@ -170,4 +171,4 @@ def _from_file(scene: BedScene, geometry: VesselGeometry) -> Particles:
     if len(outside):
         raise SceneError(f"fill.file = {str(path)!r}: {len(outside)} centres lie outside the "
                          f"vessel, e.g. row {outside[0] + 1} at {rows.x[outside[0]].tolist()}")
-    return Particles(rows.x, rows.d, species)
+    return Particles(rows.x, rows.d, species, rows.history)

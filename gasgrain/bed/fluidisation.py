@@ -1,11 +1,12 @@
 """The fluidisation study of a bed scene (`[study] analysis = "fluidisation"`): the scene
 run once at each inlet velocity (a sweep), and from the runs the classic figures of a
-fluidised bed, with the definitions of the paper's study (gasgrain.analysis):
+fluidised bed, by the paper's study's analysis (gasgrain.analysis.analyse_runs):
 
 - each run's gradient G: the mean pressure drop from the inlet to the outlet over the
   sampled window, less the gas column's weight, per settled bed height H; and its
-  in-bed gradient, the drop between planes at 15 % and 85 % of H per their distance,
-  less the gas's weight (the paper's study fits that band's slope);
+  in-bed gradient, -dp/dh fitted over the pressure nodes between 15 % and 85 % of H,
+  less the gas's weight; the walls' share of the weight (their load averaged over
+  each sample's interval) and the centre of mass's rise velocity;
 - each run's regime (gasgrain.analysis.regime): packed (the particles' mean height rose
   by at most 1 %), fluidised (it rose, and the walls carry under 5 % of the bed's
   weight), or held (by a lid, or by the floor and walls);
@@ -32,17 +33,15 @@ from pathlib import Path
 
 import numpy as np
 
-from gasgrain.analysis import branches, regime
+from gasgrain.analysis import analyse_runs
 from gasgrain.bed.model import Study
-from gasgrain.correlations import (ergun_gradient, ergun_liftoff_velocity, liftoff_gradient,
-                                   wen_yu_velocity)
 from gasgrain.scene_schema import SceneError
 from gasgrain.tables import read_table
 
 #: The probes every run of the study records (their columns in probes.csv).
-DROP, BAND, MEAN_HEIGHT, BED_HEIGHT, WALLS = ("study_drop_Pa", "study_band_drop_Pa",
-                                             "study_mean_height_m", "study_bed_height_m",
-                                             "study_wall_load_N")
+DROP, BAND, MEAN_HEIGHT, BED_HEIGHT, WALLS, MASS, RISE = (
+    "study_drop_Pa", "study_band_gradient_Pa_m", "study_mean_height_m", "study_bed_height_m",
+    "study_wall_load_N", "study_mass_kg", "study_rise_velocity_m_s")
 #: The in-bed band, in fractions of the settled bed's height: the paper's study's,
 #: away from the distributor and from the top, whose cell smears the bed's surface.
 BAND_FRACTIONS = [0.15, 0.85]
@@ -84,10 +83,11 @@ def as_sweep(raw: dict) -> tuple[dict, dict]:
     del out["study"]
     out["probes"] = list(out.get("probes", [])) + [
         {"name": DROP, "kind": "pressure_drop", "between": [inlet, outlet]},
-        {"name": BAND, "kind": "pressure_drop", "bed_fractions": BAND_FRACTIONS},
+        {"name": BAND, "kind": "pressure_gradient", "bed_fractions": BAND_FRACTIONS},
         {"name": MEAN_HEIGHT, "kind": "mean_height"},
         {"name": BED_HEIGHT, "kind": "bed_height"},
-        {"name": WALLS, "kind": "wall_load"}]
+        {"name": WALLS, "kind": "wall_load"}, {"name": MASS, "kind": "mass"},
+        {"name": RISE, "kind": "rise_velocity"}]
     out["sweep"] = {f"boundaries.{k}.velocity": study.velocities}
     return out, {**study.__dict__, "inlet": inlet, "outlet": outlet}
 
@@ -99,8 +99,10 @@ def _series(folder: Path) -> dict[str, np.ndarray]:
 
 
 def analyse(sweep, out: Path) -> dict:
-    """The study's figures from the sweep's finished runs in `out`."""
+    """The study's figures from the sweep's finished runs in `out`
+    (gasgrain.analysis.analyse_runs, the paper's study's)."""
     from gasgrain.bed.geometry import VesselGeometry
+    from gasgrain.fluidised_bed.results import RunResult
 
     study = sweep.study
     name, _, scene = sweep.runs[0]
@@ -116,57 +118,26 @@ def analyse(sweep, out: Path) -> dict:
     column = rho_g * g * float((outlet_at - inlet_at) @ up)  # the quiescent gas's drop
     summary = json.loads((out / name / "summary.json").read_text())
     rho_p = summary["inserted_mass"] / summary["inserted_volume"]
-    d = summary["sauter_diameter"]
     after = study["sample_after"] or 0.5 * scene.run.duration
-    weight = summary["inserted_mass"] * g
-    bottom, top = summary["bed_span"]
-    band_span = (BAND_FRACTIONS[1] - BAND_FRACTIONS[0]) * (top - bottom)
-    velocities, gradient, spread, expansion, heights, walls = [], [], [], [], [], []
-    band, band_spread = [], []
+    runs = []
     for run_name, values, _ in sweep.runs:
         s = _series(out / run_name)
-        window = s["time"] >= after - 1e-12
+        done = json.loads((out / run_name / "summary.json").read_text())
+        w = s["time"] >= after - 1e-12
         height = float(s[BED_HEIGHT][0])  # the settled bed, before the gas moves it
-        per_height = (s[DROP][window] - column) / height
-        in_bed = s[BAND][window] / band_span - rho_g * g  # less the gas's own weight
-        velocities.append(float(values[0]))
-        heights.append(height)
-        gradient.append(float(np.nanmean(per_height)))
-        spread.append(float(np.nanstd(per_height)))
-        band.append(float(np.nanmean(in_bed)))
-        band_spread.append(float(np.nanstd(in_bed)))
-        expansion.append(float(np.mean(s[MEAN_HEIGHT][window]) / s[MEAN_HEIGHT][0] - 1.0))
-        walls.append(float(np.mean(s[WALLS][window])) / weight)
-    height = float(np.mean(heights))  # (the same settled bed in every run)
+        runs.append(RunResult(
+            run_name, float(values[0]), s["time"][w].tolist(),
+            ((s[DROP][w] - column) / height).tolist(), (s[BAND][w] - rho_g * g).tolist(),
+            (s[MEAN_HEIGHT][w] / s[MEAN_HEIGHT][0] - 1.0).tolist(),
+            (s[WALLS][w] / (s[MASS][w] * g)).tolist(), [], [], done["wall_s"],
+            {**(done["timing"] or {}), "cpu_s": done["cpu_s"]}, done["present"],
+            s[RISE][w].tolist()))
+    height = float(np.mean([_series(out / n)[BED_HEIGHT][0] for n, _, _ in sweep.runs]))
     void = 1.0 - summary["inserted_volume"] / (area * height)
-    u, grad = np.array(velocities), np.array(gradient)
-    ergun = np.array([ergun_gradient(void, x, d, rho_g, eta) for x in u])
-    regimes = [regime(e, w) for e, w in zip(expansion, walls)]
-    line = liftoff_gradient(void, rho_p, rho_g, g)
-    b = branches(grad, ergun, regimes, line, void, d, rho_g, eta)
-    packed = b["packed"]
-    predicted = ergun_liftoff_velocity(void, d, rho_p, rho_g, eta, g)
-    error = lambda v: None if v is None else v / predicted - 1.0  # noqa: E731
-    return {
-        "inlet": study["inlet"], "outlet": study["outlet"], "inlet_area": area,
-        "bed_height": height, "void": void, "sauter_diameter": d, "particle_density": rho_p,
-        "sampled_after": after, "inflow": u.tolist(), "gradient_mean": gradient,
-        "gradient_std": spread, "band_fractions": BAND_FRACTIONS, "band_gradient_mean": band,
-        "band_gradient_std": band_spread, "ergun": ergun.tolist(), "expansion": expansion,
-        "wall_load": walls, "regime": regimes, "liftoff_gradient": line,
-        "ergun_scale": b["c"],
-        "ergun_error_prelift": (float(np.mean(np.array(band)[packed] / ergun[packed] - 1.0))
-                                if packed.any() else None),
-        "ergun_error_prelift_bed_drop": (float(np.mean(grad[packed] / ergun[packed] - 1.0))
-                                         if packed.any() else None),
-        **{k: b[k] for k in ("plateau_error", "plateau_error_all_lifted", "liftoff_measured",
-                             "liftoff_measured_all_lifted")},
-        "liftoff_bracket": ([float(u[packed].max()), float(u[~packed].min())]
-                            if packed.any() and (~packed).any() else None),
-        "liftoff_ergun_eq34": predicted,
-        "liftoff_wen_yu": wen_yu_velocity(d, rho_p, rho_g, eta, g),
-        "liftoff_error": error(b["liftoff_measured"]),
-        "liftoff_error_all_lifted": error(b["liftoff_measured_all_lifted"])}
+    return {"inlet": study["inlet"], "outlet": study["outlet"], "inlet_area": area,
+            "bed_height": height, "void": void, "sauter_diameter": summary["sauter_diameter"],
+            "particle_density": rho_p, "sampled_after": after, "band_fractions": BAND_FRACTIONS,
+            **analyse_runs(runs, void, summary["sauter_diameter"], rho_p, rho_g, eta, g)}
 
 
 def write(result: dict, out: Path, title: str, rho_g: float, eta: float) -> list[str]:

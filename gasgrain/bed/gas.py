@@ -9,11 +9,6 @@ import numpy as np
 
 from gasgrain.bed.fill import density_of
 
-#: Assumed void fraction of the settled bed, for the gas step's stability cap (the
-#: drag response time at the Ergun lift-off: coupling.policy).
-BED_VOID = 0.4
-
-
 def schedule_value(value, t: float) -> float:
     """A number, or the piecewise-linear [[t, v], ...] at t (held beyond its ends)."""
     if not isinstance(value, list):
@@ -22,23 +17,30 @@ def schedule_value(value, t: float) -> float:
     return float(np.interp(t, times, values))
 
 
-def step_and_hold(scene, particles) -> tuple[float, bool]:
-    """gas.gas_dt capped at the shortest drag response time of any species at its
-    Ergun lift-off (of the fine particles, for a coarse grain: Eq. 25, 28), and
-    whether the gas forces are held over it (hold_forces "auto": where that is stable)."""
-    from coupling.policy import can_hold_forces, response_time, stable_gas_dt
+def response_times(gas, kinds: list[tuple[float, float, float]], void: float) -> list[float]:
+    """The drag response time [s] of each of the particles' `kinds` ((diameter, fine
+    diameter, density)) at its Ergun/Eq. 34 lift-off in a bed of void fraction `void`."""
+    from coupling.policy import response_time
     from gasgrain.correlations import ergun_liftoff_velocity
 
-    g, p = scene.gas, particles
-    taus = []
-    for k, sp in enumerate(scene.species):
-        d = float(p.d[p.species == k].min())
-        rho_p, d_f = density_of(scene, k), d / sp.coarse_grain
-        u_lift = ergun_liftoff_velocity(BED_VOID, d_f, rho_p, g.density, g.viscosity)
-        taus.append(response_time(g.drag, d, d_f, rho_p, BED_VOID, u_lift / BED_VOID,
-                                  g.density, g.viscosity))
-    gas_dt = stable_gas_dt(g.gas_dt, min(taus))
-    hold = can_hold_forces(gas_dt, min(taus)) if g.hold_forces == "auto" else g.hold_forces
+    return [response_time(gas.drag, d, d_f, rho_p, void, ergun_liftoff_velocity(
+        void, d_f, rho_p, gas.density, gas.viscosity) / void, gas.density, gas.viscosity)
+        for d, d_f, rho_p in kinds]
+
+
+def step_and_hold(gas, kinds: list[tuple[float, float, float]], void: float
+                  ) -> tuple[float, bool]:
+    """gas.gas_dt capped at half the shortest drag response time of the particles'
+    `kinds` ((diameter, fine diameter, density) of the smallest of each: a coarse
+    grain's drag is its fine particles', Eq. 25, 28) at their Ergun lift-off in the
+    settled bed (void fraction `void`): the coupling's stability limit
+    (coupling.policy); and whether the gas forces are held over it (hold_forces "auto":
+    where that is stable)."""
+    from coupling.policy import can_hold_forces, stable_gas_dt
+
+    taus = response_times(gas, kinds, void)
+    gas_dt = stable_gas_dt(gas.gas_dt, min(taus))
+    hold = can_hold_forces(gas_dt, min(taus)) if gas.hold_forces == "auto" else gas.hold_forces
     return gas_dt, hold
 
 
@@ -82,15 +84,23 @@ def inlet_profile(geometry, group: str, degree: int) -> Callable[[np.ndarray], n
 def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
     """A gas condition per boundary group. Inlets: their velocity schedule at the run's
     time clock() along their direction (the inward normal by default), uniform or with
-    a parabolic profile (inlet_profile). Outlets: the quiescent gas's pressure,
-    p = rho_g g.x (traction -p n, exact where eps = 1), so that outlets at different
-    heights (a hopper's orifice and its top) drive no flow of their own."""
+    a parabolic profile (inlet_profile). Outlets: the quiescent gas's pressure, zero
+    at the highest outlet, p = rho_g g.(x - x_top) (traction -p n, exact where
+    eps = 1), so that outlets at different heights (a hopper's orifice and its top)
+    drive no flow of their own; where they all lie at one height, p = 0 on them."""
     import ufl
 
     from fem_gas import Inlet, Outlet, Slip, Wall
 
-    hydrostatic = -scene.gas.density * ufl.dot(ufl.as_vector(scene.vessel.gravity),
-                                               ufl.SpatialCoordinate(mesh)) * ufl.FacetNormal(mesh)
+    up = -np.asarray(scene.vessel.gravity, float) / np.linalg.norm(scene.vessel.gravity)
+    heights = np.concatenate([geometry.points[np.unique(geometry.groups[b.group])] @ up
+                              for b in scene.boundaries if b.gas == "outlet"] or [[0.0]])
+    top = float(heights.max())
+    level = float(np.ptp(heights)) <= 1e-9 * float(np.ptp(geometry.points @ up))
+    x = ufl.SpatialCoordinate(mesh)
+    outlet = Outlet() if level else Outlet(traction=-scene.gas.density * (
+        ufl.dot(ufl.as_vector(scene.vessel.gravity), x) + np.linalg.norm(scene.vessel.gravity)
+        * top) * ufl.FacetNormal(mesh))
     out, degree = {}, 2 if scene.gas.discretisation == "taylor-hood" else 1
     for b in scene.boundaries:
         if b.gas == "inlet":
@@ -99,7 +109,7 @@ def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
             out[b.group] = Inlet(lambda x, b=b, n=inlet_direction(geometry, b), f=shape: np.outer(
                 n * schedule_value(b.velocity, clock()), f(x)))
         else:
-            out[b.group] = {"outlet": Outlet(traction=hydrostatic), "wall": Wall(weak=True),
+            out[b.group] = {"outlet": outlet, "wall": Wall(weak=True),
                             "slip": Slip()}[b.gas]
     return out
 
@@ -115,7 +125,10 @@ def coupled_gas(run, clock: Callable[[], float], restart: dict | None = None,
     from fem_gas.solver_options import solver_options
 
     s, g, sim = run.scene, run.scene.gas, run.sim
-    gas_dt, hold = step_and_hold(s, run.particles)
+    p = run.particles
+    smallest = {int(k): float(p.d[p.species == k].min()) for k in np.unique(p.species)}
+    gas_dt, hold = step_and_hold(g, [(d, d / s.species[k].coarse_grain, density_of(s, k))
+                                     for k, d in smallest.items()], run.bed_void)
     sim.enable_gas(g.drag, g.density, g.viscosity, g.pressure_gradient_force, hold)
     scale = np.array([sp.coarse_grain for sp in s.species])
     sim.drag_scale[:] = scale[run.particles.species[sim.ids]]  # Eq. 25, 28: drag x s^3

@@ -43,7 +43,9 @@ def mesh_vessel(scene, folder: Path, comm) -> Path:
     if comm.rank == 0 and not path.is_file():
         folder.mkdir(parents=True, exist_ok=True)
         try:
-            with gmsh_session():
+            with gmsh_session() as gmsh:
+                # binary: the vertices as the generator placed them, to the last bit
+                gmsh.option.setNumber("Mesh.Binary", 1)
                 if given is not None:
                     mesh_geo(given, path)
                 else:
@@ -167,6 +169,36 @@ class VesselGeometry:
 
     def surface(self, groups: list[str]) -> TriangleSurface:
         return TriangleSurface(self.points, np.concatenate([self.groups[g] for g in groups]))
+
+    def box_planes(self, groups: list[str]) -> list[tuple[np.ndarray, np.ndarray]] | None:
+        """The walls `groups` as the planes (point, inward unit normal) of the faces of
+        the vessel's bounding box they make, in the order x low, x high, y low, ...;
+        None unless the vessel is its bounding box (equal volumes) and every face the
+        groups touch is theirs whole. Plane contacts are exact where the triangles'
+        are, and cost less (no triangle is searched)."""
+        v = self.points[self.tets]
+        volume = float(np.abs(np.einsum("ij,ij->i", np.cross(v[:, 1] - v[:, 0],
+                                                             v[:, 2] - v[:, 0]),
+                                        v[:, 3] - v[:, 0])).sum()) / 6.0
+        size = self.hi - self.lo
+        if not groups or abs(volume / np.prod(size) - 1.0) > 1e-9:
+            return None
+        tris = self.points[np.concatenate([self.groups[g] for g in groups])]
+        areas = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]),
+                                     axis=1)
+        tol = 1e-9 * float(size.max())
+        planes, covered = [], 0.0
+        for axis in range(3):
+            face_area = float(np.prod(np.delete(size, axis)))
+            for side, (at, inward) in enumerate(((self.lo, 1.0), (self.hi, -1.0))):
+                on = np.all(np.abs(tris[:, :, axis] - at[axis]) < tol, axis=1)
+                if not on.any():
+                    continue
+                if abs(areas[on].sum() / face_area - 1.0) > 1e-9:
+                    return None  # (part of the face is another group's: an orifice)
+                planes.append((at.copy(), inward * np.eye(3)[axis]))
+                covered += areas[on].sum()
+        return planes if abs(covered / areas.sum() - 1.0) < 1e-9 else None
 
     def extent_along(self, direction: np.ndarray) -> tuple[float, float]:
         """The lowest and highest vertex along a unit vector."""

@@ -54,7 +54,7 @@ def size_table(v):
 
 def plane_heights(v):
     return None if len(v) <= 2 and all(_is_number(x) for x in v) else \
-        "must be one height (gas_flow) or two (pressure_drop), in m"
+        "must be one height (gas_flow) or two (pressure_drop, pressure_gradient), in m"
 
 
 def group_pair(v):
@@ -163,7 +163,8 @@ class Fill:
     file: str = key(str, "", "", "method 'file': a CSV with columns x, y, z, diameter and "
                     "optionally species (a name), or a .vtp with point arrays diameter (or "
                     "radius) and optionally species (an index from 0), as a run writes its "
-                    "particles_*.vtp; relative to the scene file")
+                    "particles_*.vtp, or a settled bed's .npz as the fluidised-bed study "
+                    "keeps it (with its contact springs); relative to the scene file")
     seed: int = key(int, 0, "", "random seed of sizes, sites and species", non_negative)
 
 
@@ -196,12 +197,20 @@ class Run:
 class Output:
     sample_every: float = key(float, 0.01, "s", "interval of the probes' time series "
                               "(probes.csv, flushed per row)", positive)
+    sample_start: float = key(float, 0.0, "s", "the first sample after the settled bed's "
+                              "(at t = 0), the others every sample_every after it (e.g. the "
+                              "end of a start-up transient); 0: at sample_every",
+                              non_negative)
     particles_every: float = key(float, 0.0, "s", "interval of ParaView particle files "
                                  "(particles_*.vtp, particles.pvd); 0: the start and end only",
                                  non_negative)
     gas_every: float = key(float, 0.0, "s", "interval of the gas's ParaView files (gas/u.bp, "
                            "gas/p_eps.bp: u, p, eps; VTX) once the gas is on; 0: the end only",
                            non_negative)
+    paraview: bool = key(bool, True, "", "the particles' and the gas's ParaView files "
+                         "(particles_*.vtp, particles.pvd, gas/) and the figures "
+                         "(sections.png, probes.png); false: probes.csv and summary.json "
+                         "only (e.g. the many runs of a sweep)")
     checkpoint_every: float = key(float, 0.1, "s", "interval of the run's checkpoints "
                                   "(run.ckpt.npz, removed when the run ends): a run stopped "
                                   "goes on from the last by `gasgrain run --resume DIR`; 0: "
@@ -224,7 +233,7 @@ class Study:
 
 
 #: Probe kinds that read the particles in the probe's region (and species).
-PARTICLE_PROBES = ("particles", "bed_height", "mean_height", "rise_velocity",
+PARTICLE_PROBES = ("particles", "mass", "bed_height", "mean_height", "rise_velocity",
                    "kinetic_energy", "mixing_index")
 
 
@@ -233,28 +242,36 @@ class Probe:
     name: str = key(str, REQUIRED, "", "the probe's column in probes.csv")
     kind: str = key(str, REQUIRED, "", "'pressure_drop' (area-mean p of between[0] minus "
                     "between[1], or of the planes at heights or bed_fractions, Pa), "
+                    "'pressure_gradient' (-dp/dh fitted by least squares over the pressure "
+                    "nodes between the planes at heights or bed_fractions, Pa/m; the gas's "
+                    "own weight included), "
                     "'gas_flow' (superficial gas volume flow out through `boundary`, or up "
                     "through the plane at heights[0]: the flux the solve conserves through "
                     "the layer of cells it cuts, m^3/s), 'outflow' (mass of particles that "
                     "left through `boundary`, kg, cumulative), 'wall_load' (the particles' "
-                    "force on all walls along -gravity, N: a floor carrying the bed reads "
-                    "minus its weight, a lid holding it down plus); of the particles in the "
-                    "region: 'particles' (count), 'bed_height' (98th percentile of their "
-                    "tops along -gravity, m), 'mean_height' (m), 'rise_velocity' (mean "
-                    "velocity along -gravity, m/s), 'kinetic_energy' (J) or 'mixing_index' "
+                    "force on all walls along -gravity, N, the mean over the gas steps of the "
+                    "sample_every before the sample: a floor carrying the bed reads minus "
+                    "its weight, a lid holding it down plus); of the particles in the "
+                    "region: 'particles' (count), 'mass' (kg), 'bed_height' (98th "
+                    "percentile of their tops along -gravity, m), 'mean_height' (m), "
+                    "'rise_velocity' (their centre of mass's velocity along -gravity, "
+                    "m/s), 'kinetic_energy' (translational and rotational, J) or "
+                    "'mixing_index' "
                     "(Lacey's, of `species` against the rest: 0 segregated, 1 random)",
-                    choices=("pressure_drop", "gas_flow", "outflow", "wall_load")
+                    choices=("pressure_drop", "pressure_gradient", "gas_flow", "outflow",
+                             "wall_load")
                     + PARTICLE_PROBES)
     between: list = key(list, [], "", "pressure_drop: two boundary groups", group_pair,
                         numbers=False)
     boundary: str = key(str, "", "", "outflow, gas_flow: a boundary group")
-    heights: list = key(list, [], "m", "pressure_drop (two), gas_flow (one): planes across "
-                        "gravity at these heights along -gravity (the bed_height probe's "
-                        "measure), instead of boundary groups", plane_heights)
-    bed_fractions: list = key(list, [], "", "pressure_drop: two planes across gravity at these "
-                              "fractions of the settled bed's height above the vessel's "
-                              "bottom (e.g. [0.15, 0.85]: the drop within the bed, away from "
-                              "its base and its top)", lambda v: None if not v or (
+    heights: list = key(list, [], "m", "pressure_drop, pressure_gradient (two), gas_flow "
+                        "(one): planes across gravity at these heights along -gravity (the "
+                        "bed_height probe's measure), instead of boundary groups",
+                        plane_heights)
+    bed_fractions: list = key(list, [], "", "pressure_drop, pressure_gradient: two planes "
+                              "across gravity at these fractions of the settled bed's height "
+                              "above the vessel's bottom (e.g. [0.15, 0.85]: within the bed, "
+                              "away from its base and its top)", lambda v: None if not v or (
                                   len(v) == 2 and 0 <= v[0] < v[1] <= 1) else
                               "must be [f1, f2] with 0 <= f1 < f2 <= 1, or []")
     species: str = key(str, "", "", "only the particles of this species ('': all; "

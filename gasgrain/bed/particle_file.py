@@ -2,7 +2,9 @@
 diameter and optionally species (names), or a VTK PolyData file (.vtp) with point
 arrays `diameter` (or `radius`) and optionally `species` (the index of a [[species]],
 from 0), as a bed run writes its particles_*.vtp or ParaView saves one with its data
-mode ASCII or binary (uncompressed): a later scene starts from an earlier run's bed."""
+mode ASCII or binary (uncompressed): a later scene starts from an earlier run's bed;
+or a settled bed as the fluidised-bed study keeps it (.npz: centres x, radii r, species
+m, and the contact springs, with which the bed starts as it settled)."""
 
 from __future__ import annotations
 
@@ -26,10 +28,13 @@ class ParticleRows:
     x: np.ndarray           # (n, 3) centres [m]
     d: np.ndarray           # (n,) diameters [m]
     species: list | None    # per particle: a name (CSV) or an index (VTP); None: the first
+    history: object = None  # the contact springs (dem_core ContactHistory) of an .npz bed
 
 
 def read(path: Path) -> ParticleRows:
-    rows = _read_vtp(path) if path.suffix.lower() == ".vtp" else _read_csv(path)
+    suffix = path.suffix.lower()
+    rows = (_read_vtp(path) if suffix == ".vtp" else _read_npz(path) if suffix == ".npz"
+            else _read_csv(path))
     if not (np.all(np.isfinite(rows.x)) and np.all(np.isfinite(rows.d)) and np.all(rows.d > 0)):
         raise SceneError(f"fill.file = {str(path)!r}: positions must be finite and "
                          f"diameters > 0 (m)")
@@ -99,3 +104,22 @@ def _read_vtp(path: Path) -> ParticleRows:
     if species is not None and not np.all(species == np.round(species)):
         raise SceneError(f"{where}: 'species' must hold [[species]] indices (0, 1, ...)")
     return ParticleRows(x, d, None if species is None else species.astype(int).tolist())
+
+
+def _read_npz(path: Path) -> ParticleRows:
+    from dem_core.contact_history import ContactHistory
+    from gasgrain import checkpoint
+
+    try:
+        data, _ = checkpoint.read(path)
+        fields = ContactHistory.__dataclass_fields__
+        history = ContactHistory(**{f: data[f"h_{f}"] for f in fields})
+        x, r = np.asarray(data["x"], float), np.asarray(data["r"], float)
+        species = data["m"].astype(int).tolist() if "m" in data else None
+    except (checkpoint.CheckpointError, KeyError) as e:
+        raise SceneError(f"fill.file = {str(path)!r}: not a settled bed (.npz with x, r, m and "
+                         f"its contact springs, as the fluidised-bed study keeps them): "
+                         f"{str(e)[:200]}") from None
+    if x.shape != (len(r), 3):
+        raise SceneError(f"fill.file = {str(path)!r}: {len(x)} centres for {len(r)} radii")
+    return ParticleRows(x, 2.0 * r, species, history)

@@ -11,6 +11,7 @@ from mpi4py import MPI
 
 from gasgrain.bed.geometry import VesselGeometry
 from gasgrain.bed.model import BedScene
+from gasgrain.scene_schema import SceneError
 
 
 def bed_top(x: np.ndarray, r: np.ndarray, up: np.ndarray, comm) -> float:
@@ -22,7 +23,6 @@ def bed_top(x: np.ndarray, r: np.ndarray, up: np.ndarray, comm) -> float:
 def check_plane_heights(scene: BedScene, geometry: VesselGeometry) -> None:
     """Every probe plane cuts the vessel (refused before any work, naming the probe)."""
     from gasgrain.bed.fill import up_of
-    from gasgrain.scene_schema import SceneError
 
     lo, hi = geometry.extent_along(up_of(scene))
     for k, p in enumerate(scene.probes):
@@ -81,6 +81,7 @@ class ProbeSeries:
         g = np.asarray(scene.vessel.gravity, float)
         self.up = -g / np.linalg.norm(g)
         self.gas_probes: dict = {}
+        self.walls_window = [0.0, 0]  # the wall loads summed for the next sample, and how many
         self.names = ["time"] + [p.name for p in scene.probes]
         self.rows: list[list[float]] = []
         self._fh = None
@@ -100,7 +101,8 @@ class ProbeSeries:
 
     def attach_gas(self, gas) -> None:
         """The gas probes, once the gas is on (before it, they read NaN)."""
-        from fem_gas.measures import boundary_flux, boundary_mean, layer_flux, plane_probe
+        from fem_gas.measures import (boundary_flux, boundary_mean, gradient_fit, layer_flux,
+                                      plane_probe)
 
         def heights(p) -> list[float]:
             if not p.bed_fractions:
@@ -109,7 +111,12 @@ class ProbeSeries:
             return [bottom + f * (top - bottom) for f in p.bed_fractions]
 
         for p in self.scene.probes:
-            if p.kind == "pressure_drop":  # (a plane's: the area mean of p over its section)
+            if p.kind == "pressure_gradient":
+                try:
+                    self.gas_probes[p.name] = gradient_fit(gas, self.up, *heights(p))
+                except ValueError as e:
+                    raise SceneError(f"probe {p.name!r} (pressure_gradient): {e}") from None
+            elif p.kind == "pressure_drop":  # (a plane's: the area mean of p over its section)
                 a, b = ((lambda s=plane_probe(gas, h * self.up, self.up): s().pressure
                          for h in heights(p)) if p.heights or p.bed_fractions
                         else (boundary_mean(gas, g) for g in p.between))
@@ -119,30 +126,53 @@ class ProbeSeries:
                                                                 self.up): f().total)
                                            if p.heights else boundary_flux(gas, p.boundary))
 
+    def _wall_load_now(self) -> float:  # (each rank's wall contacts are its own particles')
+        return self.comm.allreduce(float(self.sim.wall_loads().sum(axis=0) @ self.up),
+                                   op=MPI.SUM)
+
+    def accumulate(self) -> None:
+        """The walls' load now, into the mean the next sample's wall_load probes report
+        (called after each gas step of the sample_every before a sample; collective)."""
+        if any(p.kind == "wall_load" for p in self.scene.probes):
+            self.walls_window[0] += self._wall_load_now()
+            self.walls_window[1] += 1
+
+    def wall_load(self) -> float:
+        """The mean wall load accumulated since the last sample (none: the load now)."""
+        total, n = self.walls_window
+        return total / n if n else self._wall_load_now()
+
     def sample(self, t: float) -> list[float]:
         row = [t] + [self._value(p) for p in self.scene.probes]
+        self.walls_window = [0.0, 0]
         self._append(row)
         return row
 
     def _value(self, probe) -> float:
         sim, total = self.sim, lambda v: self.comm.allreduce(v, op=MPI.SUM)
-        if probe.kind in ("pressure_drop", "gas_flow"):
+        if probe.kind in ("pressure_drop", "pressure_gradient", "gas_flow"):
             return float(self.gas_probes[probe.name]()) if probe.name in self.gas_probes \
                 else float("nan")
         if probe.kind == "outflow":
             return total(self.outlets.mass[probe.boundary])
-        if probe.kind == "wall_load":  # (each rank's wall contacts are its own particles')
-            return total(float(self.sim.wall_loads().sum(axis=0) @ self.up))
+        if probe.kind == "wall_load":
+            return self.wall_load()
         keep = self._selected(probe)
-        x, v = sim.positions[keep], sim.velocities[keep]
+        x, v, m = sim.positions[keep], sim.velocities[keep], sim.masses[keep]
         if probe.kind == "particles":
             return float(total(int(keep.sum())))
-        if probe.kind == "kinetic_energy":
-            return total(float(0.5 * (sim.masses[keep] * (v ** 2).sum(axis=1)).sum()))
-        if probe.kind in ("rise_velocity", "mean_height"):
-            along = (v if probe.kind == "rise_velocity" else x) @ self.up
-            n = total(len(along))
-            return total(float(along.sum())) / n if n else float("nan")
+        if probe.kind == "mass":
+            return total(float(m.sum()))
+        if probe.kind == "kinetic_energy":  # translational and rotational (solid spheres)
+            w, r = sim.angular_velocities[keep], sim.radii[keep]
+            return total(float(0.5 * (m * ((v ** 2).sum(axis=1)
+                                           + 0.4 * r ** 2 * (w ** 2).sum(axis=1))).sum()))
+        if probe.kind == "rise_velocity":  # (their centre of mass's: their momentum / mass)
+            mass = total(float(m.sum()))
+            return total(float(m @ (v @ self.up))) / mass if mass else float("nan")
+        if probe.kind == "mean_height":
+            n = total(len(x))
+            return total(float((x @ self.up).sum())) / n if n else float("nan")
         if probe.kind == "bed_height":
             return bed_top(x, sim.radii[keep], self.up, self.comm)
         target = self.index[probe.species]  # mixing_index

@@ -58,6 +58,7 @@ def repartition(run, line, series) -> None:
     from dem_core import state as dem_state
 
     coupled, fields, skip = run.coupled, None, set()
+    timing = run.gas_timing() if coupled is not None else None
     tau = run.sim.time - line.t0
     state = coupled.capture_state() if coupled is not None else dem_state.capture(run.sim)
     if coupled is not None:
@@ -75,7 +76,7 @@ def repartition(run, line, series) -> None:
         dem_state.restore(run.sim, local)
     else:
         run.keep_gas_frames(tau)
-        run.couple(line.t0, restart=local, fields=fields)
+        run.couple(line.t0, restart=local, fields=fields, timing=timing)
         series.attach_gas(run.coupled.gas)
     series.sim, series.outlets = run.sim, run.outlets
     line.rebalances += 1

@@ -37,6 +37,7 @@ class Timeline:
     opened: list = field(default_factory=list)       # open boundaries opened so far
     snapshots: list = field(default_factory=list)    # (tau, file) of particles.pvd
     wall_s: float = 0.0         # wall time of the run before this process took it on
+    cpu_s: float = 0.0          # this rank's CPU time of the run before this process
     rebalances: int = 0         # repartitions so far (gasgrain.bed.rebalance)
     balanced: float = 1.0       # the imbalance the last repartition reached
 
@@ -53,12 +54,15 @@ def save(run, line: Timeline, series, settling: dict) -> None:
     """Every rank's checkpoint of `run` (a gasgrain.bed.run.BedRun; collective)."""
     state = (run.coupled.capture_state() if run.coupled is not None
              else dem_state.capture(run.sim))
-    if run.comm.rank == 0:
+    if run.comm.rank == 0 and run.frames:  # (none with output.paraview = false)
         state.update({f"frame_{k}": np.asarray(run.frames[0][k]) for k in FRAME})
         if run.slab_load is not None:  # the positions the slabs were last cut at
             state["slab_load"] = run.slab_load
-    record = {"timeline": {**dataclasses.asdict(line), "wall_s": run.wall_s(line)},
+    record = {"timeline": {**dataclasses.asdict(line), "wall_s": run.wall_s(line),
+                           "cpu_s": run.cpu_s(line)},
               "gas_on": run.coupled is not None, "rows": series.rows,
+              "walls_window": series.walls_window,
+              "gas_timing": run.gas_timing() if run.coupled is not None else None,
               "left_mass": run.outlets.mass, "left_count": run.outlets.count,
               "settling": settling}
     checkpoint.write_keeping_previous(checkpoint.rank_path(run.out, NAME, run.comm), state,

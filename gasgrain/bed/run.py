@@ -2,9 +2,9 @@
 schedule (open boundaries opening at their times, the gas on at gas.start, inlet
 velocities piecewise linear in time), its probes and its files.
 
-DEM only and serial, the particles are a plain dem_core.Simulation and nothing of
-the gas stack is imported. With [gas], or under mpiexec, the vessel's mesh is also
-the gas mesh and the particles' decomposition (cut in slabs along x).
+Serially the particles are a plain dem_core.Simulation, and DEM only nothing of the
+gas stack is imported. With [gas] the vessel's mesh is also the gas mesh; under
+mpiexec it is the particles' decomposition too, cut in slabs (gasgrain.bed.rebalance).
 """
 
 from __future__ import annotations
@@ -12,7 +12,9 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import asdict
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from mpi4py import MPI
@@ -23,13 +25,12 @@ from gasgrain.bed.gas import inlet_direction
 from gasgrain.bed.geometry import VesselGeometry, mesh_vessel
 from gasgrain.bed.model import BedScene
 from gasgrain import checkpoint
-from gasgrain.bed import rebalance, resume, settled
+from gasgrain.bed import outputs, rebalance, resume, settled
 from gasgrain.bed.probes import Outlets, ProbeSeries, bed_top, check_plane_heights
 from gasgrain.bed.rain import Rain
 from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
 from gasgrain.scene_checks import check_cell_size
-from gasgrain.snapshots import write_pvd, write_vtp
 
 
 #: Rest is not checked before a bed let go at rest would fall at this many rest speeds.
@@ -40,10 +41,16 @@ class BedRun:
     """One run of a bed scene in `out` (rank 0 writes the files)."""
 
     def __init__(self, scene: BedScene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
-                 say=print, cache: Path | None = None) -> None:
+                 say=print, cache: Path | None = None,
+                 report: Callable[[float, int], None] | None = None,
+                 bed_void: float | None = None) -> None:
+        """report(simulated seconds, particle steps): called after each step of the run
+        phase (a progress bar's); bed_void: the settled bed's void fraction, for the gas
+        step's cap (None: measured, 1 - the solids' volume over the vessel's below the
+        bed's top)."""
         self.scene, self.out, self.comm, self.say = scene, out, comm, say
-        self.cache = cache
-        self.wall0 = time.perf_counter()
+        self.cache, self.report, self.bed_void = cache, report, bed_void
+        self.wall0, self.cpu0 = time.perf_counter(), time.process_time()
         self.geometry = VesselGeometry(mesh_vessel(scene, out, comm))
         for b in scene.boundaries:  # flat, or refused before any work
             if b.particles == "open":
@@ -67,6 +74,7 @@ class BedRun:
         self.dem_dt = self._dem_dt()
         self.sim = self.outlets = self.coupled = None  # (built to settle, or from the cache)
         self.frames: list[dict] = []  # (rank 0) the first and last particle snapshots
+        self.series = None  # the probes, once run() has sampled them
 
     # -- building ---------------------------------------------------------------------
     def _count_inserted(self) -> None:
@@ -109,7 +117,7 @@ class BedRun:
         s = self.scene
         kwargs = dict(gravity=tuple(s.vessel.gravity), overlap_limit=s.contact.overlap_limit,
                       rotation=s.contact.rotation)
-        if self.gas_mesh is None:
+        if self.comm.size == 1:  # (serial, with gas too: the coupling needs no partition)
             sim = Simulation(self.contact, **kwargs)
         else:
             from coupling.partition import MeshPartition
@@ -118,7 +126,10 @@ class BedRun:
         sim.dt = self.dem_dt
         sim.sort_every = sort_interval(len(self.particles.d))
         walls = [b.group for b in s.boundaries if b.particles == "wall"]
-        if walls:
+        planes = self.geometry.box_planes(walls)  # (a box's walls: its faces' planes)
+        for point, normal in planes or []:
+            sim.add_plane(point, normal)
+        if walls and planes is None:
             sim.add_surface(self.geometry.surface(walls))
         # an open boundary is a wall until it opens: its closure, switched off then
         self.closures = {b.group: sim.add_surface(self.geometry.surface([b.group]))
@@ -133,7 +144,7 @@ class BedRun:
         """The particles `rows` of self.particles at x (velocities v), collectively."""
         p, s = self.particles, self.scene
         material = [s.species[k].material for k in p.species[rows]]
-        kw = {"replicated": True} if self.gas_mesh is not None else {}
+        kw = {"replicated": True} if self.comm.size > 1 else {}
         v = None if v is None else np.broadcast_to(v, x.shape)
         self.sim.add_particles(x, 0.5 * p.d[rows], self._densities(p.species[rows]), v,
                                ids=rows, material=material, **kw)
@@ -164,6 +175,8 @@ class BedRun:
         st = self.scene.settle
         if self.scene.fill.method != "rain":  # (a rain fill adds them layer by layer)
             self.add_particles(np.arange(len(self.particles.d)), self.particles.x)
+            if self.particles.history is not None:  # (a settled bed's springs)
+                sim.set_contact_history(self.particles.history)
         else:
             rain = Rain(self, self.scene.fill.rain_speed)
             every = max(1, int(round(rain.check_every / sim.dt)))
@@ -200,15 +213,53 @@ class BedRun:
         return math.sqrt(v2 / max(n, 1))
 
     # -- the run ----------------------------------------------------------------------
-    def couple(self, t0: float, restart: dict | None = None, fields: dict | None = None) -> None:
+    def couple(self, t0: float, restart: dict | None = None, fields: dict | None = None,
+               timing: dict | None = None) -> None:
+        """The gas on (or back on, from a checkpoint's state `restart`), its timing so far
+        `timing` (gas_timing()); the run then ends at the gas step nearest run.duration
+        and, coupled, checkpoints every checkpoint_every's worth of gas steps."""
         from gasgrain.bed.gas import coupled_gas
 
         self.coupled, hold = coupled_gas(self, lambda: self.sim.time - t0, restart, fields)
+        for part, values in (timing or {}).items():
+            for k, v in values.items():
+                setattr(self.coupled.timing if part == "loop" else self.coupled.gas.timing, k, v)
+        gas_dt, o = self.coupled.gas_dt, self.scene.output
+        self.last_gas_step = self.coupled.steps + round(
+            (self.scene.run.duration - (self.sim.time - t0)) / gas_dt)
+        self.checkpoint_steps = max(1, round(o.checkpoint_every / gas_dt)) \
+            if o.checkpoint_every else 0
+        self.holds_forces = hold
         self.comm.Barrier()  # (the run folder exists before the writers open files in it)
-        self.gas_writer = self.coupled.gas.writer(self.out / "gas")
+        self.gas_writer = (self.coupled.gas.writer(self.out / "gas") if self.scene.output.paraview
+                           else outputs.NoFiles())
         self.say(f"  gas on at t = {self.sim.time - t0:.3g} s: gas step "
                  f"{self.coupled.gas_dt * 1e3:.3g} ms, forces "
                  f"{'held' if hold else 're-evaluated'} over it", flush=True)
+
+    def _bed_figures(self, settling: dict) -> None:
+        """The settled bed's span along -gravity (the vessel's bottom, the bed's top) and
+        void fraction, into `settling` (a checkpoint keeps them)."""
+        if "bed_span" not in settling:
+            settling["bed_span"] = [self.geometry.extent_along(self.up)[0],
+                                    bed_top(self.sim.positions, self.sim.radii, self.up,
+                                            self.comm)]
+        settling["bed_void"] = self.bed_void = self._void(settling)
+
+    def _void(self, settling: dict) -> float:
+        """The settled bed's void fraction: bed_void, or the record's, or measured."""
+        if self.bed_void is not None:
+            return self.bed_void
+        if "bed_void" in settling:
+            return settling["bed_void"]
+        from gasgrain.bed.fill_height import VolumeBelow
+
+        below = VolumeBelow(self.geometry, self.up)(settling["bed_span"][1])
+        return 1.0 - self.inserted_volume / below
+
+    def gas_timing(self) -> dict:
+        """The coupled phase's timing so far: the loop's and the gas solver's."""
+        return {"loop": asdict(self.coupled.timing), "gas": asdict(self.coupled.gas.timing)}
 
     def _settled(self) -> tuple[dict, dict]:
         """(what the settling did, the settled bed): from the cache when a run of the
@@ -227,11 +278,21 @@ class BedRun:
             settled.save(path, bed, settling, self.comm)
         return {**settling, "from_cache": None}, bed
 
+    def start_coupled(self) -> None:
+        """The settled bed in a fresh simulation with the gas on: where the run phase
+        starts (gasgrain.plan times a few of its steps)."""
+        settling, bed = self._settled()
+        self._restart_from(bed)
+        self._bed_figures(settling)
+        self.couple(self.sim.time)
+
     def _restart_from(self, bed: dict) -> None:
         """A fresh simulation holding the settled bed at rest, with its springs."""
         self.sim = self._simulation()
         self.add_particles(bed["ids"], bed["x"])
         self.sim.set_contact_history(bed["history"])
+        if self.sim.sort_every:  # (the rows in the fill's order: neighbours far apart)
+            self.sim.sort_spatially()
         self.outlets = Outlets(self.scene, self.geometry, self.sim)
 
     def _resume(self, state: dict, record: dict) -> tuple[dict, resume.Timeline]:
@@ -243,12 +304,13 @@ class BedRun:
             self.slab_load = self.comm.bcast(state.get("slab_load"))
             self.cut(self.slab_load)
         self.rebuild(line, (record["left_mass"], record["left_count"]))
+        self.bed_void = self._void(record["settling"])
         if record["gas_on"]:
             self.keep_gas_frames(float(state["clock"][0]) - line.t0)
-            self.couple(line.t0, restart=state)
+            self.couple(line.t0, restart=state, timing=record.get("gas_timing"))
         else:
             dem_state.restore(self.sim, state)
-        if self.comm.rank == 0:
+        if self.comm.rank == 0 and "frame_x" in state:
             self.frames = [resume.frame_of(state)]
         self.say(f"  resumed from its checkpoint at t = {self.sim.time - line.t0:.3g} s",
                  flush=True)
@@ -279,25 +341,23 @@ class BedRun:
             line = resume.Timeline.start(self.scene, self.sim.time)
         else:
             settling, line = self._resume(state, record)
-        if "bed_span" not in settling:  # the settled bed's (a checkpoint keeps it)
-            settling["bed_span"] = [self.geometry.extent_along(self.up)[0],
-                                    bed_top(self.sim.positions, self.sim.radii, self.up,
-                                            self.comm)]
+        self._bed_figures(settling)
         s = self.scene
         root = self.comm.rank == 0
         series = ProbeSeries(s, self.out / "probes.csv" if root else None, self.sim, self.outlets,
                              self.particles.species, float(self.particles.d.max()),
                              rows=record.get("rows", []), bed_span=settling.get("bed_span"))
+        series.walls_window = record.get("walls_window", [0.0, 0])
         if self.coupled is not None:
             series.attach_gas(self.coupled.gas)
-        duration = s.run.duration
-        if state is None:
-            self._snapshot(0.0, line.snapshots)
-            self._sample(series, line, 0.0)
+        if state is None:  # the settled bed's sample, then from output.sample_start on
+            outputs.snapshot(self, 0.0, line.snapshots)
+            series.sample(0.0)
+            line.next_sample = s.output.sample_start or s.output.sample_every
         half = 0.5 * self.sim.dt  # (the DEM step stays as it is)
         opens = {b.group: b.open_at for b in s.boundaries
                  if b.particles == "open" and b.group not in line.opened}
-        while (tau := self.sim.time - line.t0) < duration - half:
+        while not self._ended(tau := self.sim.time - line.t0):
             for group, at in list(opens.items()):
                 if tau >= at - half:
                     self.sim.set_surface_active(self.closures[group], False)
@@ -306,42 +366,54 @@ class BedRun:
             if s.gas is not None and self.coupled is None and tau >= s.gas.start - half:
                 self.couple(line.t0)
                 series.attach_gas(self.coupled.gas)
-            if self.coupled is not None:
-                self.coupled.step()
-            else:
-                events = [line.next_sample, line.next_checkpoint, duration, *opens.values()]
-                if s.gas is not None:
-                    events.append(s.gas.start)
-                until = min(e for e in events if e > tau + half)
-                self.sim.step(max(1, int(round((until - tau) / self.sim.dt))))
-                self.outlets.remove()
+            self._advance(tau, line, series, opens)
             self._after_step(self.sim.time - line.t0, line, series, settling)
         tau = self.sim.time - line.t0
         if series.rows[-1][0] < tau - half:  # the end, sampled too
             series.sample(tau)
-        self._snapshot(tau, line.snapshots)
+        outputs.snapshot(self, tau, line.snapshots)
         if self.coupled is not None:
             o = s.output
             if not o.gas_every or line.next_gas - o.gas_every < tau - half:
                 self.gas_writer.write()  # the end, unless just written
             self.gas_writer.close()
         series.close()
-        summary = self._summary(settling, series, line)
+        self.series = series  # (its rows at full precision: probes.csv keeps 9 digits)
+        summary = outputs.summary(self, settling, series, line)
         if root:  # (the summary first: a kill between the two leaves a finished run)
             (self.out / "summary.json").write_text(json.dumps(summary, indent=1))
         checkpoint.remove(self.out, resume.NAME, self.comm, keep_last=False)
-        if root:
-            self._sections()
-            if s.probes:
-                from gasgrain.figures import series_figure
-
-                series_figure(self.out / "probes.png", series.names, series.rows,
-                              f"{s.scene.name}: {summary['inserted']} particles")
+        if root and s.output.paraview:
+            outputs.figures(self, series, summary)
         return summary
 
-    def _sample(self, series: ProbeSeries, line: resume.Timeline, tau: float) -> None:
-        series.sample(tau)
-        line.next_sample += self.scene.output.sample_every
+    def _ended(self, tau: float) -> bool:
+        """At run.duration: coupled, at the gas step nearest it."""
+        if self.coupled is not None:
+            return self.coupled.steps >= self.last_gas_step
+        return tau >= self.scene.run.duration - 0.5 * self.sim.dt
+
+    def _advance(self, tau: float, line: resume.Timeline, series: ProbeSeries,
+                 opens: dict) -> None:
+        """One gas step, or the DEM alone up to the next thing due."""
+        s, sim = self.scene, self.sim
+        if self.coupled is not None:
+            done = self.coupled.timing.particle_steps
+            self.coupled.step()
+            if sim.time - line.t0 > line.next_sample - s.output.sample_every:
+                series.accumulate()  # (wall loads: the mean over the sample's interval)
+            if self.report is not None:
+                self.report(self.coupled.gas_dt, self.coupled.timing.particle_steps - done)
+            return
+        events = [line.next_sample, line.next_checkpoint, s.run.duration, *opens.values()]
+        if s.gas is not None:
+            events.append(s.gas.start)
+        until = min(e for e in events if e > tau + 0.5 * sim.dt)
+        n = max(1, int(round((until - tau) / sim.dt)))
+        sim.step(n)
+        self.outlets.remove()
+        if self.report is not None:
+            self.report(n * sim.dt, n * sim.n_particles)
 
     def _after_step(self, tau: float, line: resume.Timeline, series: ProbeSeries,
                     settling: dict) -> None:
@@ -349,22 +421,28 @@ class BedRun:
         checkpoint, a progress line."""
         o, half = self.scene.output, 0.5 * self.sim.dt
         if tau >= line.next_sample - half:
-            self._sample(series, line, tau)
-            limit, ending = self.scene.run.rebalance_above, tau >= self.scene.run.duration - half
+            series.sample(tau)
+            line.next_sample += o.sample_every
+            limit, ending = self.scene.run.rebalance_above, self._ended(tau)
             if self.comm.size > 1 and limit and not ending and \
                     imbalance(self.sim, self.comm) > max(limit, rebalance.AGAIN * line.balanced):
                 rebalance.repartition(self, line, series)
         if tau >= line.next_snapshot - half:
-            self._snapshot(tau, line.snapshots)
+            outputs.snapshot(self, tau, line.snapshots)
             line.next_snapshot += o.particles_every
         if self.coupled is not None and o.gas_every and tau >= line.next_gas - half:
             self.gas_writer.write()
             line.next_gas += o.gas_every
-        if tau >= line.next_checkpoint - half and tau < self.scene.run.duration - half:
-            line.next_checkpoint += o.checkpoint_every
+        if self.coupled is not None:  # (a checkpoint rebuilds the neighbour list: on set steps)
+            due = self.checkpoint_steps and self.coupled.steps % self.checkpoint_steps == 0
+        else:
+            due = tau >= line.next_checkpoint - half
+            if due:
+                line.next_checkpoint += o.checkpoint_every
+        if due and not self._ended(tau):
             resume.save(self, line, series, settling)
         if tau >= line.report:
-            self.say(f"  t = {tau:.3g} / {self.scene.run.duration:g} s, {self._count()} "
+            self.say(f"  t = {tau:.3g} / {self.scene.run.duration:g} s, {self.count()} "
                      f"particles", flush=True)
             line.report += self.scene.run.duration / 10
 
@@ -373,59 +451,10 @@ class BedRun:
         """The run's wall time so far: this process's and, resumed, the runs' before."""
         return line.wall_s + time.perf_counter() - self.wall0
 
-    def _count(self) -> int:
+    def cpu_s(self, line: resume.Timeline) -> float:
+        """This rank's CPU time of the run so far (what other processes' load does not
+        inflate), resumed runs' included."""
+        return line.cpu_s + time.process_time() - self.cpu0
+
+    def count(self) -> int:
         return self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
-
-    def _snapshot(self, tau: float, entries: list) -> None:
-        """particles_<k>.vtp (velocity, diameter, species) and particles.pvd (rank 0)."""
-        if entries and abs(entries[-1][0] - tau) < 1e-12:
-            return
-        sim = self.sim
-        parts = self.comm.gather((sim.positions.copy(), sim.velocities.copy(), sim.radii.copy(),
-                                  sim.ids.copy()), root=0)
-        if self.comm.rank != 0:
-            return
-        x, v, r, ids = (np.concatenate(a) for a in zip(*parts))
-        species = self.particles.species[ids]  # ids number the particles as filled
-        name = f"particles_{len(entries):04d}.vtp"
-        write_vtp(self.out / name, x, {"velocity": v, "diameter": 2 * r, "species": species})
-        entries.append((tau, name))
-        write_pvd(self.out / "particles.pvd", entries)
-        frame = {"x": x, "r": r, "species": species, "rise": v @ self.up, "t": tau}
-        self.frames = [self.frames[0] if self.frames else frame, frame]  # the first, the last
-
-    def _sections(self) -> None:
-        """sections.png: the settled bed beside the end, at the vessel's mid-plane."""
-        from gasgrain.snapshots import sections_figure
-
-        up = int(np.argmax(np.abs(self.scene.vessel.gravity)))
-        across = self.slab_axis()
-        first, last = self.frames
-        sections_figure(self.out / "sections.png",
-                        [("settled, t = 0", first), (f"end, t = {last['t']:.3g} s", last)],
-                        self.geometry.lo, self.geometry.hi, (across, up, 3 - across - up),
-                        [sp.name for sp in self.scene.species], self.scene.scene.name)
-
-    def _summary(self, settling: dict, series: ProbeSeries, line: resume.Timeline) -> dict:
-        comm, sim = self.comm, self.sim
-        present_mass = comm.allreduce(float(sim.masses.sum()), op=MPI.SUM)
-        left = {g: {"count": comm.allreduce(self.outlets.count[g], op=MPI.SUM),
-                    "mass": comm.allreduce(self.outlets.mass[g], op=MPI.SUM)}
-                for g in self.outlets.planes}
-        rows = np.array(series.rows)
-        half = rows[rows[:, 0] >= 0.5 * self.scene.run.duration]
-        probes = {name: {"final": float(rows[-1, k]),
-                         "mean_second_half": float(np.nanmean(half[:, k])) if len(half) and
-                         np.isfinite(half[:, k]).any() else None}
-                  for k, name in enumerate(series.names) if k}
-        return {"name": self.scene.scene.name, "ranks": comm.size,
-                "inserted": len(self.particles.d), "inserted_mass": self.inserted_mass,
-                "inserted_volume": self.inserted_volume,
-                "sauter_diameter": self.sauter_diameter,
-                "present": self._count(), "present_mass": present_mass, "left": left,
-                "species": {sp.name: int((self.particles.species == k).sum())
-                            for k, sp in enumerate(self.scene.species)},
-                **settling, "duration": self.scene.run.duration,
-                "gas": self.scene.gas is not None,
-                "imbalance": imbalance(self.sim, self.comm), "rebalances": line.rebalances,
-                "probes": probes, "wall_s": self.wall_s(line)}

@@ -290,7 +290,8 @@ def _check_fill(scene: BedScene) -> None:
         path = Path(f.file) if Path(f.file).is_absolute() else scene.base / f.file
         if not f.file or not path.is_file():
             raise SceneError(f"fill.file = {f.file!r}: no such file; method 'file' needs a CSV "
-                             f"with columns x, y, z, diameter [, species] or a .vtp")
+                             f"with columns x, y, z, diameter [, species], a .vtp or a "
+                             f"settled bed's .npz")
         f.file = str(path)
     elif f.file:
         raise SceneError(f"fill.file = {f.file!r} is read by fill.method = 'file' only")
@@ -325,13 +326,17 @@ def _check_gas(scene: BedScene) -> None:
 
 def _check_planes(where: str, p) -> None:
     """A gas probe on boundary groups or on planes across gravity, not both."""
-    planes = {"pressure_drop": 2, "gas_flow": 1}.get(p.kind, 0)
-    if p.bed_fractions and (p.kind != "pressure_drop" or p.between or p.heights):
-        raise SceneError(f"{where}: bed_fractions place a pressure_drop probe's planes; give "
-                         f"them alone (not with between or heights), on kind = 'pressure_drop'")
+    planes = {"pressure_drop": 2, "pressure_gradient": 2, "gas_flow": 1}.get(p.kind, 0)
+    if p.bed_fractions and (planes != 2 or p.between or p.heights):
+        raise SceneError(f"{where}: bed_fractions place a pressure_drop or pressure_gradient "
+                         f"probe's planes; give them alone (not with between or heights)")
     if p.heights and not planes:
-        raise SceneError(f"{where}: heights place a pressure_drop or gas_flow probe; kind = "
-                         f"{p.kind!r} takes none")
+        raise SceneError(f"{where}: heights place a pressure_drop, pressure_gradient or "
+                         f"gas_flow probe; kind = {p.kind!r} takes none")
+    if p.kind == "pressure_gradient" and (p.between or not (p.heights or p.bed_fractions)):
+        raise SceneError(f"{where}: kind = 'pressure_gradient' is fitted between two planes: "
+                         f"give heights = [h1, h2] (m) or bed_fractions = [f1, f2]"
+                         + (", not between" if p.between else ""))
     if p.heights and (p.between or p.boundary):
         raise SceneError(f"{where}: give heights (planes) or "
                          f"{'between' if planes == 2 else 'boundary'} (groups), not both")
@@ -353,7 +358,7 @@ def _check_probes(scene: BedScene) -> None:
     groups = {b.group: b for b in scene.boundaries}
     for k, p in enumerate(scene.probes):
         where = f"probes[{k}] ({p.name})"
-        needs_gas = p.kind in ("pressure_drop", "gas_flow")
+        needs_gas = p.kind in ("pressure_drop", "pressure_gradient", "gas_flow")
         if needs_gas and scene.gas is None:
             raise SceneError(f"{where}: kind = {p.kind!r} measures the gas; the scene has no [gas]")
         _check_planes(where, p)

@@ -29,19 +29,18 @@ an open top, through which particles leave and are counted ("open"); the gas ent
 (weakly imposed) or slip side walls.
 
 The study's parts: settling (the box, the contact law, the settled bed per case),
-run (one inflow's coupled run, sampling, checkpoints), results (what a run records);
+run (one inflow, run as a bed scene: gasgrain.bed), results (what a run records);
 gasgrain.cases names the cases and runs, gasgrain.study runs them all.
 """
 
-from gasgrain.fluidised_bed.results import (SERIES, RunResult, SeriesFile, result_from_json,
-                                            result_json)
-from gasgrain.fluidised_bed.run import (coupled_run, gas_dt_for, gas_mesh, holds_gas_forces,
-                                        lift_off_response_time, run_inflow)
+from gasgrain.fluidised_bed.results import RunResult, result_from_json, result_json
+from gasgrain.fluidised_bed.run import (bed_scene, coupled_start, gas_step_and_hold,
+                                        particle_kinds, run_inflow)
 from gasgrain.fluidised_bed.settling import (contact_law, dem_dt, load_settled,
                                              new_simulation, save_settled, settled_bed,
                                              settled_path)
 
-__all__ = ["SERIES", "RunResult", "SeriesFile", "contact_law",
-           "coupled_run", "dem_dt", "gas_dt_for", "gas_mesh", "holds_gas_forces",
-           "lift_off_response_time", "load_settled", "new_simulation", "result_from_json",
-           "result_json", "run_inflow", "save_settled", "settled_bed", "settled_path"]
+__all__ = ["RunResult", "bed_scene", "contact_law", "coupled_start", "dem_dt",
+           "gas_step_and_hold", "load_settled", "new_simulation", "particle_kinds",
+           "result_from_json", "result_json", "run_inflow", "save_settled", "settled_bed",
+           "settled_path"]

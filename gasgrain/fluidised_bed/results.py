@@ -1,10 +1,8 @@
-"""What one run of the fluidised-bed study records: its samples (RunResult), the
-series file they are flushed to as taken, and their JSON form."""
+"""What one run of the fluidised-bed study records (RunResult), and its JSON form."""
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -41,31 +39,6 @@ class RunResult:
     @property
     def band_std(self) -> float:
         return float(np.std(self.band_gradients))
-
-
-#: The sampled time series, one row per sample, as written to <run>.series.csv.
-SERIES = ("times", "gradients", "band_gradients", "expansion", "wall_load", "left",
-          "kinetic_energy", "rise_velocity")
-
-
-class SeriesFile:
-    """The samples of one run as CSV, appended and flushed as they are taken, so a
-    killed run keeps every sample up to its last one."""
-
-    def __init__(self, path: Path, result: RunResult) -> None:
-        # (re)started from a checkpoint: the file holds exactly the checkpoint's samples
-        self._fh = path.open("w")
-        self._fh.write(",".join(SERIES) + "\n")
-        for k in range(len(result.times)):
-            self.append(result, k)
-
-    def append(self, result: RunResult, k: int = -1) -> None:
-        self._fh.write(",".join(repr(getattr(result, name)[k]) for name in SERIES) + "\n")
-        self._fh.flush()
-
-    def close(self) -> None:
-        self._fh.close()
-
 
 
 def result_json(r: RunResult) -> dict:

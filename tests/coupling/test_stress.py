@@ -39,7 +39,7 @@ from dem_core.simulation import fine_drag
 from fem_gas import GasProperties, GasSolver, Inlet, box_mesh
 from gasgrain.correlations import ergun_liftoff_velocity
 from gasgrain.cases import cases_of
-from gasgrain.fluidised_bed import gas_dt_for, holds_gas_forces, run_inflow, settled_bed
+from gasgrain.fluidised_bed import gas_step_and_hold, run_inflow, settled_bed
 from gasgrain.scene import load
 from tests.support.demos import SCENE
 
@@ -55,9 +55,9 @@ def test_fine_coarse_grain_below_the_gas_step_stays_stable(tmp_path):
                          "output.snapshot=false"])
     (case,) = cases_of(scene)
     bed = settled_bed(scene, case, tmp_path)
-    dt = gas_dt_for(scene, case, bed)
+    dt, held = gas_step_and_hold(scene, case, bed)
     assert dt < 0.5 * scene.gas.gas_dt  # tau_p < gas_dt: capped
-    assert not holds_gas_forces(scene, case, bed)  # "auto": re-evaluated at tau_p / 2
+    assert not held  # "auto": re-evaluated at tau_p / 2
     with warnings.catch_warnings():
         warnings.simplefilter("error", CouplingWarning)  # the capped step stays below tau_p
         r = run_inflow(scene, case, bed, 3.0 * u_lift, None)

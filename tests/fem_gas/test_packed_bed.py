@@ -160,3 +160,20 @@ def test_plane_probe_measures_the_section(plug_flow):
     assert oblique.flux == pytest.approx(U * side ** 2, rel=1e-2)
     with pytest.raises(ValueError, match="does not cut the gas mesh"):
         plane_probe(s, (0, 0.5, 0), (0, 1, 0))
+
+
+def test_gradient_fit_reads_the_plug_flows_gradient(plug_flow):
+    """-dp/dh fitted over the pressure nodes of a band: the plug flow's pressure is
+    linear in y, so the fit is its gradient, Ergun's plus the gas's weight, exact to the
+    solve's round-off (bound 1e-9 relative), whatever the band; along -y the sign
+    turns; a band without nodes at two heights cannot be fitted and is refused."""
+    from fem_gas.measures import gradient_fit
+
+    expected = ergun_gradient(EPS, U, D) + RHO * 9.81
+    for low, high in ((0.0, 0.306), (0.05, 0.2), (0.1, 0.15)):
+        assert gradient_fit(plug_flow, (0, 1, 0), low, high)() == pytest.approx(expected,
+                                                                                rel=1e-9)
+    assert gradient_fit(plug_flow, (0, -1, 0), -0.2, -0.05)() == pytest.approx(-expected,
+                                                                               rel=1e-9)
+    with pytest.raises(ValueError, match="no pressure nodes at two heights"):
+        gradient_fit(plug_flow, (0, 1, 0), 0.101, 0.103)  # around one layer of nodes

@@ -15,7 +15,6 @@ refused, naming the checkpoint.
 """
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -73,12 +72,11 @@ def test_decomposed_study_equals_the_serial_one(studies):
     assert_same_samples(whole, split)
     out = tmp / "ranks2"
     for name in ("summary.json", "table2.csv", "resolved_6mm.csv", "resolved_6mm.png",
-                 f"{RUN}/particles.vtp", f"{RUN}/cross_section.png", f"{RUN}/gas/u.bp"):
+                 f"{RUN}/particles_0001.vtp", f"{RUN}/sections.png", f"{RUN}/gas/u.bp"):
         assert (out / name).exists(), name
-    points = (out / RUN / "particles.vtp").read_text().split('NumberOfPoints="')[1]
+    points = (out / RUN / "particles_0001.vtp").read_text().split('NumberOfPoints="')[1]
     assert int(points.split('"')[0]) == whole["n_particles"]  # gathered from both ranks
-    assert sorted(p.name for p in (out / "runs").glob("*.ckpt*")) == [
-        f"{RUN}.ckpt.rank0of2.npz", f"{RUN}.ckpt.rank1of2.npz"]
+    assert not list((out / RUN).glob("run.ckpt*"))  # a finished run keeps none
     assert (json.loads((out / "summary.json").read_text())["table2"]
             == json.loads((tmp / "serial" / "summary.json").read_text())["table2"])
 
@@ -88,7 +86,7 @@ def test_killed_decomposed_study_resumes_on_as_many_ranks(studies, kill_after):
     out = tmp / "killed"
     # into the run, past a checkpoint and some samples
     kill_after(MPI2 + STUDY + ["-o", str(out)] + cache, tmp,
-               out / "runs" / f"{RUN}.ckpt.rank1of2.npz", 1.0)
+               out / RUN / "run.ckpt.rank1of2.npz", 1.0)
     assert not (out / "runs" / f"{RUN}.json").exists(), "the run finished before the kill"
 
     serial = run(GASGRAIN + ["run", "--resume", str(out)] + cache, tmp)
@@ -100,14 +98,14 @@ def test_killed_decomposed_study_resumes_on_as_many_ranks(studies, kill_after):
     assert_same_samples(record(tmp / "ranks2"), record(out))
 
 
-def test_a_checkpoint_one_rank_cannot_read_stops_every_rank(studies, tmp_path):
+def test_a_checkpoint_one_rank_cannot_read_stops_every_rank(studies, kill_after, tmp_path):
     """Only rank 1's checkpoint is unreadable, so only rank 1 raises: the resume must
     end on every rank (MPI_Abort, exit 2) naming the file, not leave rank 0 waiting."""
     tmp, cache, _ = studies
     out = tmp_path / "bad"
-    shutil.copytree(tmp / "ranks2", out)
-    (out / "runs" / f"{RUN}.json").unlink()  # so the run resumes from its checkpoints
-    (out / "runs" / f"{RUN}.ckpt.rank1of2.npz").write_text("not a checkpoint")
+    kill_after(MPI2 + STUDY + ["-o", str(out)] + cache, tmp,
+               out / RUN / "run.ckpt.rank1of2.npz", 1.0)
+    (out / RUN / "run.ckpt.rank1of2.npz").write_text("not a checkpoint")
     resumed = run(MPI2 + ["run", "--resume", str(out)] + cache, tmp)
     assert resumed.returncode == 2 and "Traceback" not in resumed.stderr
     assert "(rank 1)" in resumed.stderr and "rank1of2.npz cannot be read" in resumed.stderr
@@ -148,7 +146,7 @@ def test_two_groups_of_two_ranks_run_and_resume(studies, kill_after, tmp_path):
     tmp, cache, _ = studies
     out = tmp_path / "groups4"
     cmd = MPI4 + STUDY + TWO_INFLOWS + ["--ranks-per-run", "2", "-o", str(out)] + cache
-    kill_after(cmd, tmp, out / "runs" / f"{RUN}.ckpt.rank1of2.npz", 1.0)
+    kill_after(cmd, tmp, out / RUN / "run.ckpt.rank1of2.npz", 1.0)
     assert not (out / "runs" / f"{RUN}.json").exists(), "the run finished before the kill"
     wrong = run(MPI4 + ["run", "--resume", str(out), "--ranks-per-run", "3"] + cache, tmp)
     assert wrong.returncode == 2 and "--ranks-per-run 3 must be a divisor" in wrong.stderr

@@ -64,9 +64,10 @@ def test_packed_bed_follows_ergun(bed, tmp_path, gas):
     print(f"   gas {r.mean / line:.4f} + walls {-np.mean(r.wall_load):.4f} of the weight")
     assert balance == pytest.approx(1.0, abs=0.01)
     snap = tmp_path / f"{case.name}_U0.6"
-    points = ET.parse(snap / "particles.vtp").getroot().find(".//Piece")
+    points = ET.parse(snap / "particles_0001.vtp").getroot().find(".//Piece")  # the end
     assert int(points.get("NumberOfPoints")) == bed["packing"]["n"]
-    assert (snap / "cross_section.png").stat().st_size > 1000
+    assert {a.get("Name") for a in points.find("PointData")} >= {"velocity", "gas_force"}
+    assert (snap / "sections.png").stat().st_size > 1000
     assert (snap / "gas" / "u.bp").exists()
 
 

@@ -32,7 +32,7 @@ def plan(tmp, cache):
 @pytest.fixture(scope="module")
 def scene_and_bed(tmp_path_factory):
     from gasgrain.cases import cases_of
-    from gasgrain.fluidised_bed import gas_dt_for, settled_bed
+    from gasgrain.fluidised_bed import gas_step_and_hold, settled_bed
     from gasgrain.scene import load
 
     tmp = tmp_path_factory.mktemp("plan")
@@ -40,7 +40,7 @@ def scene_and_bed(tmp_path_factory):
     scene = load(SCENE, [o for o in TINY if o != "--set"])
     case = cases_of(scene)[0]
     bed = settled_bed(scene, case, tmp / "cache")
-    return tmp, scene, case, bed, gas_dt_for(scene, case, bed), unsettled
+    return tmp, scene, case, bed, gas_step_and_hold(scene, case, bed)[0], unsettled
 
 
 def test_plan_lists_every_run_with_its_steps(scene_and_bed):

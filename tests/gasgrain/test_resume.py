@@ -4,12 +4,13 @@
 Reference: the uninterrupted run of the same scene (a small box of 6 mm spheres, two
 inflow velocities, run one after the other). The killed study's process group gets
 SIGKILL while its first run is between checkpoints; what it had sampled is on disk
-(the series file, flushed per sample). After --resume every run's record (times,
+(the run's probes.csv, flushed per sample). After --resume every run's record (times,
 pressure gradients, expansion, wall loads, counts) equals the uninterrupted one
 exactly: the restart is bit for bit, and the samples taken after the last checkpoint
 are taken again, not duplicated.
 """
 
+import csv
 import json
 import os
 import signal
@@ -18,7 +19,6 @@ import sys
 import time
 from pathlib import Path
 
-from gasgrain.fluidised_bed import SERIES
 from tests.support.demos import SCENE
 
 GASGRAIN = [sys.executable, "-m", "gasgrain.cli"]
@@ -46,10 +46,10 @@ def test_killed_study_resumes_to_the_same_result(tmp_path, kill_after):
     out = tmp_path / "killed"
     # into the run, past a checkpoint and some samples
     code = kill_after(GASGRAIN + STUDY + ["-o", str(out)] + cache, tmp_path,
-                      out / "runs" / "resolved_6mm_U0.6.ckpt.npz", 0.3)
+                      out / "resolved_6mm_U0.6" / "run.ckpt.npz", 0.3)
     assert code == -signal.SIGKILL
     assert not (out / "summary.json").exists(), "the study finished before it was killed"
-    kept = (out / "runs" / "resolved_6mm_U0.6.series.csv").read_text().splitlines()
+    kept = (out / "resolved_6mm_U0.6" / "probes.csv").read_text().splitlines()
     assert len(kept) > 1  # header and the samples up to the kill
 
     resumed = subprocess.run(GASGRAIN + ["run", "--resume", str(out)] + cache,
@@ -58,10 +58,11 @@ def test_killed_study_resumes_to_the_same_result(tmp_path, kill_after):
     assert "resuming" in resumed.stdout
     assert records(out) == records(tmp_path / "whole")
     assert len(records(out)) == 2
-    series = (out / "runs" / "resolved_6mm_U0.6.series.csv").read_text().splitlines()
-    assert len(series) == 1 + len(records(out)["resolved_6mm_U0.6.json"]["times"])
-    assert series[0].split(",") == list(SERIES)
-    assert all(len([float(v) for v in row.split(",")]) == len(SERIES) for row in series[1:])
+    with (out / "resolved_6mm_U0.6" / "probes.csv").open() as fh:
+        times = [float(row["time"]) for row in csv.DictReader(fh)]
+    assert times == sorted(set(times))  # every sample once, in order: none taken twice
+    assert all(min(abs(t - u) for u in times) < 1e-8
+               for t in records(out)["resolved_6mm_U0.6.json"]["times"])
 
 
 def test_resume_refuses_a_folder_without_a_study(tmp_path):
@@ -111,7 +112,7 @@ def test_killed_study_leaves_no_worker_running(tmp_path):
     out = tmp_path / "killed"
     proc = subprocess.Popen(GASGRAIN + STUDY + ["-o", str(out), "--cache", str(tmp_path)],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    first = out / "runs" / "resolved_6mm_U0.6.ckpt.npz"
+    first = out / "resolved_6mm_U0.6" / "run.ckpt.npz"
     deadline = time.monotonic() + 120
     while not first.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)

@@ -153,6 +153,22 @@ class DistributedSimulation(Simulation):
             self._given_history.append(history)
             self._dirty = True
 
+    def contact_history(self) -> ContactHistory:
+        """As Simulation's, with the springs that set_contact_history gave and no
+        redistribution has handed out yet: those of this rank's particles (a pair's
+        under its first id), so that a bed captured before its first step keeps them."""
+        current = super().contact_history()
+        if not self._given_history:
+            return current
+        parts = [current]
+        for h in self._given_history:
+            pairs, walls = np.isin(h.pair_ids[:, 0], self.ids), np.isin(h.wall_ids, self.ids)
+            parts.append(ContactHistory(h.pair_ids[pairs], h.pair_springs[pairs],
+                                        h.wall_ids[walls], h.wall_keys[walls],
+                                        h.wall_springs[walls], h.wall_normals[walls]))
+        return ContactHistory(**{f: np.concatenate([getattr(h, f) for h in parts])
+                                 for f in ContactHistory.__dataclass_fields__})
+
     def global_count(self) -> int:
         """Particles on all ranks (collective)."""
         return self.comm.allreduce(self.n_particles, op=MPI.SUM)
