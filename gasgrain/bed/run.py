@@ -27,14 +27,10 @@ from gasgrain.bed.model import BedScene
 from gasgrain import checkpoint
 from gasgrain.bed import outputs, rebalance, resume, settled
 from gasgrain.bed.probes import Outlets, ProbeSeries, bed_top, check_plane_heights
-from gasgrain.bed.rain import Rain
+from gasgrain.bed.settling import settle
 from gasgrain.bed.rebalance import imbalance
 from gasgrain.materials import contact_model
 from gasgrain.scene_checks import check_cell_size
-
-
-#: Rest is not checked before a bed let go at rest would fall at this many rest speeds.
-REST_CHECK_FROM = 10.0
 
 
 class BedRun:
@@ -109,7 +105,7 @@ class BedRun:
         spread = np.ptp(self.particles.x, axis=0)
         return max((a for a in range(3) if a != vertical), key=lambda a: spread[a])
 
-    def _simulation(self):
+    def simulation(self):
         from dem_core import Simulation
         from dem_core.parallel import DistributedSimulation
         from dem_core.spatial_order import sort_interval
@@ -165,52 +161,6 @@ class BedRun:
         probe.add_particles(x, 0.5 * p.d[rows], self._densities(p.species[rows]),
                             material=[self.scene.species[p.species[r]].material for r in rows])
         return probe.default_dt(self.scene.contact.dt_fraction)
-
-    # -- settling ---------------------------------------------------------------------
-    def settle(self) -> dict:
-        """Run without gas, open boundaries closed (a rain fill first releases its
-        layers), until the rms speed is below settle.rest_speed or settle.max_time has
-        passed since the last particle was in."""
-        self.sim = sim = self._simulation()
-        st = self.scene.settle
-        if self.scene.fill.method != "rain":  # (a rain fill adds them layer by layer)
-            self.add_particles(np.arange(len(self.particles.d)), self.particles.x)
-            if self.particles.history is not None:  # (a settled bed's springs)
-                sim.set_contact_history(self.particles.history)
-        else:
-            rain = Rain(self, self.scene.fill.rain_speed)
-            every = max(1, int(round(rain.check_every / sim.dt)))
-            while not rain.done:
-                rain.release()
-                sim.step(every)
-            self.keep_first(rain.n)
-            self.say(f"  rained in {len(self.particles.d)} particles in {sim.time:.3g} s",
-                     flush=True)
-        end = sim.time + st.max_time
-        # a bed let go at rest falls at g t: not at rest before it would fall at
-        # REST_CHECK_FROM times the rest speed (so a short check_every cannot stop it mid-air)
-        g = math.hypot(*self.scene.vessel.gravity)
-        earliest = sim.time + REST_CHECK_FROM * st.rest_speed / g
-        chunk = max(1, int(round(st.check_every / sim.dt)))
-        rms, settled = math.inf, st.max_time == 0
-        while sim.time < end - 0.5 * sim.dt and not settled:
-            sim.step(min(chunk, max(1, int(round((end - sim.time) / sim.dt)))))
-            rms = self._rms_speed()
-            settled = rms < st.rest_speed and sim.time >= earliest - 0.5 * sim.dt
-        self.say(f"  settled: {settled} after {sim.time:.3g} s (rms speed "
-                 f"{rms if math.isfinite(rms) else 0:.3g} m/s)", flush=True)
-        if self.scene.fill.height:  # (short of it only if the draw ran out)
-            top = bed_top(sim.positions, sim.radii, self.up, self.comm)
-            self.say(f"  bed top at {top:.4g} m (fill.height {self.scene.fill.height:g} m)",
-                     flush=True)
-        return {"settle_time": sim.time, "settled": bool(settled),
-                "rms_speed": rms if math.isfinite(rms) else 0.0,
-                "inserted": len(self.particles.d)}
-
-    def _rms_speed(self) -> float:
-        v2 = self.comm.allreduce(float((self.sim.velocities ** 2).sum()), op=MPI.SUM)
-        n = self.comm.allreduce(self.sim.n_particles, op=MPI.SUM)
-        return math.sqrt(v2 / max(n, 1))
 
     # -- the run ----------------------------------------------------------------------
     def couple(self, t0: float, restart: dict | None = None, fields: dict | None = None,
@@ -272,7 +222,7 @@ class BedRun:
                 self.keep_first(record.get("inserted", len(self.particles.d)))
                 self.say(f"  the settled bed from {path}", flush=True)
                 return {**record, "from_cache": str(path)}, bed
-        settling = self.settle()
+        settling = settle(self)
         bed = settled.capture(self.sim, self.comm)
         if path is not None:
             settled.save(path, bed, settling, self.comm)
@@ -288,7 +238,7 @@ class BedRun:
 
     def _restart_from(self, bed: dict) -> None:
         """A fresh simulation holding the settled bed at rest, with its springs."""
-        self.sim = self._simulation()
+        self.sim = self.simulation()
         self.add_particles(bed["ids"], bed["x"])
         self.sim.set_contact_history(bed["history"])
         if self.sim.sort_every:  # (the rows in the fill's order: neighbours far apart)
@@ -326,7 +276,7 @@ class BedRun:
     def rebuild(self, line: resume.Timeline, tallies: tuple[dict, dict]) -> None:
         """A fresh simulation of the vessel's walls, the boundaries `line` opened open,
         with the open boundaries' tallies so far (mass, count per group)."""
-        self.sim = self._simulation()
+        self.sim = self.simulation()
         for group in line.opened:
             self.sim.set_surface_active(self.closures[group], False)
         self.outlets = Outlets(self.scene, self.geometry, self.sim)

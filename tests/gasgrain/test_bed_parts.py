@@ -325,6 +325,7 @@ def test_a_bed_let_go_at_rest_is_not_settled_before_it_has_fallen(tmp_path):
     import tomllib
 
     from gasgrain.bed.run import BedRun
+    from gasgrain.bed.settling import settle
     from gasgrain.scene import load
     from tests.gasgrain.test_bed_scene import SCENES, write
 
@@ -335,6 +336,6 @@ def test_a_bed_let_go_at_rest_is_not_settled_before_it_has_fallen(tmp_path):
                                         "settle.check_every=1e-9", "settle.max_time=0.5"])
     run = BedRun(scene, tmp_path / "out", say=lambda *a, **k: None)
     start = float(run.particles.x[:, 1].mean())
-    settling = run.settle()
+    settling = settle(run)
     assert settling["settled"] and settling["settle_time"] > 10 * 0.02 / 9.81
     assert float(run.sim.positions[:, 1].mean()) < start - 0.005
