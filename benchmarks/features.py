@@ -95,7 +95,7 @@ def dem_variants(scene, bed: dict) -> dict:
             else:
                 sim.add_surface(box_triangles(size))
         sim.add_particles(bed["x"], bed["r"], scene.particles.density)
-        if sim.contact.friction > 0:
+        if law is None or law.friction > 0:  # (the scene's law has friction)
             sim.set_contact_history(bed["history"])
         sim.dt = sim.contact_time() / scene.contact.dt_fraction
         if gas is not None:
