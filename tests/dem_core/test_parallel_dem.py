@@ -82,3 +82,14 @@ def test_lost_particles_and_small_cells_stop_every_rank(run_case, ranks):
     else:
         assert "rank 1's part of the gas mesh is thinner than the contact reach" in \
             errors["cutoff"] and "between ranks 0 and 2" in errors["cutoff"]
+
+
+@pytest.mark.parametrize("ranks", [1, 2, 3])
+def test_springs_given_before_the_first_step_are_held(run_case, ranks):
+    """Springs given by set_contact_history are the simulation's from then on: before
+    any step (which hands them to the ranks) contact_history() holds each once, on the
+    rank of its pair's first particle, so a bed captured then keeps them all (15 pair
+    and 16 floor springs across the slab boundaries; their sum exactly)."""
+    held = run_case(CASE, ranks, "springs")
+    assert (held["pairs"], held["walls"]) == (15, 16)
+    assert held["spring_sum"] == pytest.approx(15 * 3 * 1e-6 + 16 * 3 * 2e-6, rel=1e-12)

@@ -10,7 +10,8 @@
       with "sorted", the rows sorted in space every 7 steps (sort_every);
   settle : a 6 mm lattice (2,700 spheres) settles for 10^4 steps; prints the count,
       the solid fraction of the bed's core and the migrations;
-  lost : the ledger and the slabs' thickness checks (see lost()).
+  lost : the ledger and the slabs' thickness checks (see lost());
+  springs : springs given before the first step, as contact_history() holds them.
 """
 
 import json
@@ -117,8 +118,32 @@ def lost() -> dict:
     return errors
 
 
+def springs() -> dict:
+    """A row of touching spheres across the slab boundaries given springs (one per
+    pair, one per floor contact) before any step: the springs contact_history() holds
+    on all ranks (each under the rank of its pair's first particle) and their total."""
+    from dem_core.contact_history import ContactHistory
+
+    sim = simulation(10)
+    n = 16
+    # each pressed 30 um into the next and 10 um into the floor: every spring a contact's
+    x = np.column_stack([0.004 + 0.995 * D * np.arange(n), np.full(n, D / 2 - 1e-5),
+                         np.full(n, 0.05)])
+    sim.add_particles(x, D / 2, 1000.0, replicated=True)
+    ids = np.arange(n)
+    pairs = np.column_stack([ids[:-1], ids[1:]])
+    sim.set_contact_history(ContactHistory(
+        pairs, np.full((n - 1, sim.history_width), 1e-6), ids, np.full(n, 2, np.int64),
+        np.full((n, sim.history_width), 2e-6), np.tile([0.0, 1.0, 0.0], (n, 1))))
+    h = sim.contact_history()
+    return {"pairs": MPI.COMM_WORLD.allreduce(len(h.pair_ids)),
+            "walls": MPI.COMM_WORLD.allreduce(len(h.wall_ids)),
+            "spring_sum": MPI.COMM_WORLD.allreduce(float(h.pair_springs.sum()
+                                                         + h.wall_springs.sum()))}
+
+
 if __name__ == "__main__":
     result = {"collision": lambda: collision(*sys.argv[2:5]), "settle": settle,
-              "lost": lost}[sys.argv[1]]()
+              "lost": lost, "springs": springs}[sys.argv[1]]()
     if MPI.COMM_WORLD.rank == 0:
         print("RESULT " + json.dumps(result))
