@@ -129,6 +129,7 @@ def analyse_runs(runs: list, void: float, d_f: float, rho_p: float, rho_g: float
         "expansion": expansion.tolist(), "regime": regimes,
         "sampled_window": [[r.times[0], r.times[-1]] if r.times else None for r in runs],
         "liftoff_gradient": line,
+        "ergun_scale": b["c"],  # the packed branch's scale c against Ergun's curve
         "ergun_error_prelift": (float(np.mean(band[packed] / ergun[packed] - 1.0))
                                 if packed.any() else None),
         "ergun_error_prelift_bed_drop": (float(np.mean(mean[packed] / ergun[packed] - 1.0))

@@ -188,13 +188,14 @@ class BedRun:
                  f"{'held' if hold else 're-evaluated'} over it", flush=True)
 
     def _bed_figures(self, settling: dict) -> None:
-        """The settled bed's span along -gravity (the vessel's bottom, the bed's top) and
-        void fraction, into `settling` (a checkpoint keeps them)."""
+        """The settled bed's span along -gravity (the vessel's bottom, the bed's top) and,
+        with gas, its void fraction, into `settling` (a checkpoint keeps them)."""
         if "bed_span" not in settling:
             settling["bed_span"] = [self.geometry.extent_along(self.up)[0],
                                     bed_top(self.sim.positions, self.sim.radii, self.up,
                                             self.comm)]
-        settling["bed_void"] = self.bed_void = self._void(settling)
+        if self.scene.gas is not None:
+            settling["bed_void"] = self.bed_void = self._void(settling)
 
     def _void(self, settling: dict) -> float:
         """The settled bed's void fraction: bed_void, or the record's, or measured."""
@@ -254,8 +255,8 @@ class BedRun:
             self.slab_load = self.comm.bcast(state.get("slab_load"))
             self.cut(self.slab_load)
         self.rebuild(line, (record["left_mass"], record["left_count"]))
-        self.bed_void = self._void(record["settling"])
         if record["gas_on"]:
+            self.bed_void = self._void(record["settling"])
             self.keep_gas_frames(float(state["clock"][0]) - line.t0)
             self.couple(line.t0, restart=state, timing=record.get("gas_timing"))
         else:
