@@ -84,10 +84,10 @@ def inlet_profile(geometry, group: str, degree: int) -> Callable[[np.ndarray], n
 def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
     """A gas condition per boundary group. Inlets: their velocity schedule at the run's
     time clock() along their direction (the inward normal by default), uniform or with
-    a parabolic profile (inlet_profile). Outlets: the quiescent gas's pressure, zero
-    at the highest outlet, p = rho_g g.(x - x_top) (traction -p n, exact where
-    eps = 1), so that outlets at different heights (a hopper's orifice and its top)
-    drive no flow of their own; where they all lie at one height, p = 0 on them."""
+    a parabolic profile (inlet_profile). Outlets: where they all lie at one height,
+    p = 0 on them; else the quiescent gas's pressure, p = rho_g g.x (zero at the
+    origin's height; traction -p n, exact where eps = 1), so that outlets at different
+    heights (a hopper's orifice and its top) drive no flow of their own."""
     import ufl
 
     from fem_gas import Inlet, Outlet, Slip, Wall
@@ -95,12 +95,9 @@ def conditions(scene, geometry, mesh, clock: Callable[[], float]) -> dict:
     up = -np.asarray(scene.vessel.gravity, float) / np.linalg.norm(scene.vessel.gravity)
     heights = np.concatenate([geometry.points[np.unique(geometry.groups[b.group])] @ up
                               for b in scene.boundaries if b.gas == "outlet"] or [[0.0]])
-    top = float(heights.max())
     level = float(np.ptp(heights)) <= 1e-9 * float(np.ptp(geometry.points @ up))
-    x = ufl.SpatialCoordinate(mesh)
-    outlet = Outlet() if level else Outlet(traction=-scene.gas.density * (
-        ufl.dot(ufl.as_vector(scene.vessel.gravity), x) + np.linalg.norm(scene.vessel.gravity)
-        * top) * ufl.FacetNormal(mesh))
+    outlet = Outlet() if level else Outlet(traction=-scene.gas.density * ufl.dot(
+        ufl.as_vector(scene.vessel.gravity), ufl.SpatialCoordinate(mesh)) * ufl.FacetNormal(mesh))
     out, degree = {}, 2 if scene.gas.discretisation == "taylor-hood" else 1
     for b in scene.boundaries:
         if b.gas == "inlet":

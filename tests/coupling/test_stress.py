@@ -7,7 +7,7 @@ lift-off against the 2 ms gas step) at 3x its Ergun/Eq. 34 lift-off velocity. At
 why), so the run caps the gas step at tau_p / 2 and re-evaluates the drag at every
 DEM step (hold_forces "auto": held forces, explicit over the gas step, went unstable
 here at tau_p / 2); it must then stay bounded and its fluidised bed's time-mean
-pressure drop carry its weight: the plateau within 5 % of W / (A H) (measured +4.2 %
+pressure drop carry its weight: the plateau within 5 % of W / (A H) (measured +3.3 %
 over 0.1 s; the bed does not reach the lid).
 (2) A dense frozen bed at gas fraction 0.30 filling the column (an FCC lattice
 commensurate with the 10 mm cells, so every node but the box's 8 corners sees

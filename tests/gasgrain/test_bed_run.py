@@ -451,9 +451,9 @@ def test_polydisperse_bed_segregates(tmp_path, ranks):
     """250 heavy 4 mm and 3000 light 3 mm beads, mixed at random by the rain fill,
     fluidised at 1.5 m/s (between the species' Wen and Yu minimum fluidisation
     velocities, ~1.7 and ~0.85 m/s): after 0.6 s the heavy beads lie lower than the
-    light ones by 5 mm more than at the start (measured: 1.5 -> 14 mm serially, 1.6 ->
-    14 mm on 2 ranks), and Lacey's index has fallen from its random start by more than
-    0.05 (measured 0.99 -> 0.87 serially, 0.99 -> 0.86 on 2 ranks)."""
+    light ones by 5 mm more than at the start (measured: 1.4 -> 13.1 mm serially, 1.5 ->
+    13.8 mm on 2 ranks), and Lacey's index has fallen from its random start by more than
+    0.05 (measured 0.991 -> 0.934 serially, 0.986 -> 0.926 on 2 ranks)."""
     summary, rows = gasgrain_run(SCENES / "polydisperse_bed.toml", tmp_path / "pd", "quick=true",
                                  ranks=ranks)
     balanced(summary)

@@ -70,12 +70,12 @@ def test_fluidisation_study_of_the_papers_box(tmp_path, ranks):
     settled, then 0.4 and 2.0 m/s for 0.15 s each, sampled after 0.05 s; Eq. 34's
     lift-off at the bed's void is about 1.27 m/s):
     - 0.4 m/s stays packed, 2.0 m/s lifts;
-    - the packed run's in-bed gradient (between planes at 15 and 85 % of the bed's
+    - the packed run's in-bed gradient (fitted between 15 and 85 % of the bed's
       height) is Ergun's (Eq. 33) within 15 %: the spread of Ergun's own constants
       (150 / 1.75, against Macdonald et al.'s 180 / 1.8 for smooth spheres, 20 % in
       the viscous term), on cells of 1.7 d where the coupled sub-box reads within 6 %
-      (benchmarks/README.md, cell_size); measured -2.0 %, and -8.9 % as the whole
-      drop per height, which the top's cell lowers;
+      (benchmarks/README.md, cell_size); measured -3.0 % (-1.8 % on 2 ranks), and
+      -9.8 % (-9.4 %) as the whole drop per height, which the top's cell lowers;
     - in that run the gas and the walls carry the bed: gradient / Eq. 34 line minus
       the walls' share is 1 within 3 % (the momentum balance of a bed at rest);
     - the lifted bed's plateau is its buoyant weight per height within 10 % (Eq. 34).
