@@ -472,7 +472,7 @@ def test_gas_coupled_hopper_discharges_alike_on_two_ranks(tmp_path):
     ones), draining through its orifice with the gas solved, serially and on 2 ranks:
     every bead is present or counted out; the second half's discharge rate is the same
     on both within 10 % (a decomposed run is not bit-identical to the serial one; the
-    two measured 59.5 and 59.6 g/s); the gas leaves through the orifice with the beads
+    two measured 59.7 and 58.8 g/s); the gas leaves through the orifice with the beads
     (its mean outflow over the second half is positive: the beads drag it along)."""
     sets = ("quick=true", "species.0.diameter=0.004", "species.0.coarse_grain=2")
     rates = []
