@@ -6,12 +6,12 @@ Ergun/Eq. 34 lift-off velocity, the gas's drop per settled bed height, averaged 
 the second half of a 0.6 s run (0.3 s of sampling), must be the bed's weight per
 volume, (1 - eps_void) (rho_p - rho_g) g, within 5 %: the plateau fluctuates as
 bubbles pass (the demo's 2 s run at 1.6 m/s: 0.65 % under the weight, +-450 Pa/m, 8 %
-per sample), and 0.3 s holds only a few bubbles (measured here: -1.0 %, +-323 Pa/m).
+per sample), and 0.3 s holds only a few bubbles (measured here: -3.2 %, +-297 Pa/m).
 The bed's momentum balance closes too: the gas carries the weight, what the walls
-take and the bed's acceleration, within 0.01 of the weight (measured 0.002). The bed
-is fluidised and below the lid: mean expansion 2-50 % (measured 18 %). About four
-minutes (measured 231 s), after the bed's settling (2 minutes, shared with the fast
-tier's tests in a full run).
+take and the bed's acceleration, within 0.01 of the weight (measured 0.0035: walls
++0.0029, inertia -0.0310). The bed is fluidised and below the lid: mean expansion
+2-50 % (measured 23 %). About two minutes (measured 122 s), after the bed's settling
+(2 minutes, shared with the fast tier's tests in a full run).
 """
 
 import numpy as np
