@@ -119,12 +119,13 @@ def analyse(sweep, out: Path) -> dict:
     summary = json.loads((out / name / "summary.json").read_text())
     rho_p = summary["inserted_mass"] / summary["inserted_volume"]
     after = study["sample_after"] or 0.5 * scene.run.duration
-    runs = []
+    runs, heights = [], []
     for run_name, values, _ in sweep.runs:
         s = _series(out / run_name)
         done = json.loads((out / run_name / "summary.json").read_text())
         w = s["time"] >= after - 1e-12
         height = float(s[BED_HEIGHT][0])  # the settled bed, before the gas moves it
+        heights.append(height)
         runs.append(RunResult(
             run_name, float(values[0]), s["time"][w].tolist(),
             ((s[DROP][w] - column) / height).tolist(), (s[BAND][w] - rho_g * g).tolist(),
@@ -132,7 +133,7 @@ def analyse(sweep, out: Path) -> dict:
             (s[WALLS][w] / (s[MASS][w] * g)).tolist(), [], [], done["wall_s"],
             {**(done["timing"] or {}), "cpu_s": done["cpu_s"]}, done["present"],
             s[RISE][w].tolist()))
-    height = float(np.mean([_series(out / n)[BED_HEIGHT][0] for n, _, _ in sweep.runs]))
+    height = float(np.mean(heights))  # (the same settled bed in every run)
     void = 1.0 - summary["inserted_volume"] / (area * height)
     return {"inlet": study["inlet"], "outlet": study["outlet"], "inlet_area": area,
             "bed_height": height, "void": void, "sauter_diameter": summary["sauter_diameter"],

@@ -82,6 +82,7 @@ class ProbeSeries:
         self.up = -g / np.linalg.norm(g)
         self.gas_probes: dict = {}
         self.walls_window = [0.0, 0]  # the wall loads summed for the next sample, and how many
+        self._averages_walls = any(p.kind == "wall_load" for p in scene.probes)
         self.names = ["time"] + [p.name for p in scene.probes]
         self.rows: list[list[float]] = []
         self._fh = None
@@ -133,7 +134,7 @@ class ProbeSeries:
     def accumulate(self) -> None:
         """The walls' load now, into the mean the next sample's wall_load probes report
         (called after each gas step of the sample_every before a sample; collective)."""
-        if any(p.kind == "wall_load" for p in self.scene.probes):
+        if self._averages_walls:
             self.walls_window[0] += self._wall_load_now()
             self.walls_window[1] += 1
 

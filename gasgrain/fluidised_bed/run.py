@@ -141,10 +141,9 @@ def run_inflow(scene: StudyScene, case: Case, bed: dict, inflow: float, out: Pat
         run = bed_run(scene, case, bed, inflow, folder, comm, report)
         summary = run.run()
         rows = np.array(run.series.rows)
-        result = _result(scene, name, inflow, bed["packing"]["height"],
-                         {k: rows[:, j] for j, k in enumerate(run.series.names)}, summary,
-                         0.5 * run.sim.dt)
-        return result
+        return _result(scene, name, inflow, bed["packing"]["height"],
+                       {k: rows[:, j] for j, k in enumerate(run.series.names)}, summary,
+                       0.5 * run.sim.dt)
     finally:
         if temporary is not None:
             temporary.cleanup()
